@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(monolss VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MONOLSS_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(MONOLSS_BUILD_BENCH "Build the benchmarks" ON)
+option(MONOLSS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(MONOLSS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+if(MONOLSS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-sign-compare)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Every module includes its headers as "core/label.h", "geometry/...", "nn/...".
+set(MONOLSS_INCLUDE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(geometry)
+add_subdirectory(nn)
+add_subdirectory(apps)
+
+if(MONOLSS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MONOLSS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(MONOLSS_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -1,0 +1,12 @@
+# The `monolss` command: a table of subcommands (main.cc), one file per subcommand.
+add_library(monolss_apps_lib STATIC
+  demo_command.cc
+  eval_command.cc
+  eval_options_parsing.cc
+)
+target_include_directories(monolss_apps_lib PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_geometry monolss_nn CLI11::CLI11)
+
+add_executable(monolss main.cc)
+target_link_libraries(monolss PRIVATE monolss_apps_lib)
+set_target_properties(monolss PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

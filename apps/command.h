@@ -1,0 +1,17 @@
+// The subcommands of the `monolss` tool. Each file apps/<name>_command.cc adds its options to a
+// CLI11 subcommand and returns the function that runs it; main.cc holds the table.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace monolss::apps {
+
+// Runs the command after parsing; returns the process exit code.
+using CommandRunner = std::function<int()>;
+
+CommandRunner SetupEvalCommand(CLI::App* command);
+CommandRunner SetupDemoCommand(CLI::App* command);
+
+}  // namespace monolss::apps

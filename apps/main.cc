@@ -1,0 +1,52 @@
+// monolss: monocular 3D detection on KITTI-style data (evaluation, and later detection,
+// refinement, training and submissions), one subcommand per task.
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include "apps/command.h"
+#include "core/error.h"
+
+namespace {
+
+struct CommandEntry {
+  const char* name;
+  const char* summary;
+  monolss::apps::CommandRunner (*setup)(CLI::App*);
+};
+
+const CommandEntry kCommands[] = {
+    {"eval", "Evaluate KITTI-format results exactly like the official devkit",
+     monolss::apps::SetupEvalCommand},
+    {"demo", "Generate a small KITTI-format example and evaluate it (the embedded default job)",
+     monolss::apps::SetupDemoCommand},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"monolss: MonoLSS monocular 3D detection, refinement and KITTI evaluation in C++"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "monolss 0.1.0");
+  std::map<CLI::App*, monolss::apps::CommandRunner> runners;
+  for (const CommandEntry& entry : kCommands) {
+    CLI::App* command = app.add_subcommand(entry.name, entry.summary);
+    runners[command] = entry.setup(command);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : monolss::kInputErrorExitCode;
+  }
+  try {
+    for (CLI::App* command : app.get_subcommands()) return runners.at(command)();
+  } catch (const monolss::Error& e) {
+    std::fprintf(stderr, "monolss: error: %s\n", e.what());
+    return monolss::kInputErrorExitCode;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "monolss: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

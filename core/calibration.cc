@@ -1,0 +1,143 @@
+#include "core/calibration.h"
+
+#include <cstdio>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/text_fields.h"
+
+namespace monolss {
+namespace {
+
+// Reads a 3x4 matrix from 12 values, or from 16 values whose last row is 0 0 0 1.
+Eigen::Matrix<double, 3, 4> ToMatrix3x4(const std::vector<double>& v, const TextLocation& where,
+                                        const std::string& key) {
+  if (v.size() != 12 && v.size() != 16) {
+    ThrowLineError(where, key + ": expected 12 values (3x4) or 16 (4x4), found " +
+                              std::to_string(v.size()));
+  }
+  if (v.size() == 16 && !(v[12] == 0 && v[13] == 0 && v[14] == 0 && v[15] == 1)) {
+    ThrowLineError(where, key + ": the last row of a 4x4 matrix must be 0 0 0 1");
+  }
+  Eigen::Matrix<double, 3, 4> m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = v[r * 4 + c];
+  return m;
+}
+
+// R0_rect: 9 values (3x3), or 12/16 whose extra column is zero.
+Eigen::Matrix3d ToRotation(const std::vector<double>& v, const TextLocation& where,
+                           const std::string& key) {
+  if (v.size() == 9) {
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) = v[r * 3 + c];
+    return m;
+  }
+  if (v.size() != 12 && v.size() != 16) {
+    ThrowLineError(where, key + ": expected 9 values (3x3), 12 (3x4) or 16 (4x4), found " +
+                              std::to_string(v.size()));
+  }
+  const Eigen::Matrix<double, 3, 4> m = ToMatrix3x4(v, where, key);
+  if (m.col(3).cwiseAbs().maxCoeff() != 0) {
+    ThrowLineError(where, key + ": a rectifying rotation has no translation column");
+  }
+  return m.leftCols<3>();
+}
+
+std::string FormatValues(const double* values, int count) {
+  std::string out;
+  char buffer[32];
+  for (int i = 0; i < count; ++i) {
+    std::snprintf(buffer, sizeof(buffer), i == 0 ? "%.12e" : " %.12e", values[i]);
+    out += buffer;
+  }
+  return out;
+}
+
+std::string FormatMatrix3x4(const std::string& key, const Eigen::Matrix<double, 3, 4>& m) {
+  double v[12];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) v[r * 4 + c] = m(r, c);
+  return key + ": " + FormatValues(v, 12) + "\n";
+}
+
+}  // namespace
+
+Eigen::Vector3d Calibration::VeloToRect(const Eigen::Vector3d& X) const {
+  return R0_rect * (Tr_velo_to_cam.leftCols<3>() * X + Tr_velo_to_cam.col(3));
+}
+
+Calibration ParseCalibration(std::string_view text, const std::string& source) {
+  Calibration calib;
+  const std::vector<std::string_view> lines = SplitLines(text);
+  for (size_t n = 0; n < lines.size(); ++n) {
+    if (IsBlank(lines[n])) continue;
+    const TextLocation where{source, static_cast<int>(n + 1)};
+    const size_t colon = lines[n].find(':');
+    if (colon == std::string_view::npos) ThrowLineError(where, "expected 'KEY: values'");
+    const std::vector<std::string_view> key_fields = SplitFields(lines[n].substr(0, colon));
+    if (key_fields.size() != 1) ThrowLineError(where, "expected 'KEY: values'");
+    const std::string key(key_fields[0]);
+
+    bool* seen = nullptr;
+    int p_index = -1;
+    if (key.size() == 2 && key[0] == 'P' && key[1] >= '0' && key[1] <= '3') {
+      p_index = key[1] - '0';
+      seen = &calib.has_P[p_index];
+    } else if (key == "R0_rect" || key == "R_rect") {
+      seen = &calib.has_R0_rect;
+    } else if (key == "Tr_velo_to_cam" || key == "Tr_velo_cam") {
+      seen = &calib.has_Tr_velo_to_cam;
+    } else if (key == "Tr_imu_to_velo" || key == "Tr_imu_velo") {
+      seen = &calib.has_Tr_imu_to_velo;
+    } else {
+      continue;  // other keys (e.g. from raw-data calibs) are not used
+    }
+    if (*seen) ThrowLineError(where, key + " appears twice");
+
+    std::vector<double> values;
+    for (std::string_view field : SplitFields(lines[n].substr(colon + 1))) {
+      values.push_back(
+          ParseFiniteDouble(field, where, key + " value " + std::to_string(values.size() + 1)));
+    }
+    if (p_index >= 0) {
+      calib.P[p_index] = ToMatrix3x4(values, where, key);
+    } else if (seen == &calib.has_R0_rect) {
+      calib.R0_rect = ToRotation(values, where, key);
+    } else if (seen == &calib.has_Tr_velo_to_cam) {
+      calib.Tr_velo_to_cam = ToMatrix3x4(values, where, key);
+    } else {
+      calib.Tr_imu_to_velo = ToMatrix3x4(values, where, key);
+    }
+    *seen = true;
+  }
+  if (!calib.has_P[2]) ThrowLineError(TextLocation{source, 0}, "no P2 entry");
+  if (calib.P[2].row(2).leftCols<3>().isZero()) {
+    ThrowLineError(TextLocation{source, 0}, "P2 has a zero third row");
+  }
+  return calib;
+}
+
+Calibration ReadCalibrationFile(const std::string& path) {
+  return ParseCalibration(ReadTextFile(path), path);
+}
+
+std::string FormatCalibration(const Calibration& calib) {
+  std::string out;
+  for (int i = 0; i < 4; ++i) out += FormatMatrix3x4("P" + std::to_string(i), calib.P[i]);
+  double r[9];
+  for (int row = 0; row < 3; ++row)
+    for (int c = 0; c < 3; ++c) r[row * 3 + c] = calib.R0_rect(row, c);
+  out += "R0_rect: " + FormatValues(r, 9) + "\n";
+  out += FormatMatrix3x4("Tr_velo_to_cam", calib.Tr_velo_to_cam);
+  out += FormatMatrix3x4("Tr_imu_to_velo", calib.Tr_imu_to_velo);
+  return out;
+}
+
+void WriteCalibrationFile(const std::string& path, const Calibration& calib) {
+  WriteFileAtomically(path, FormatCalibration(calib));
+}
+
+}  // namespace monolss

@@ -1,0 +1,82 @@
+#include "core/text_fields.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <system_error>
+
+namespace monolss {
+
+std::vector<std::string_view> SplitLines(std::string_view text) {
+  std::vector<std::string_view> lines;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    start = end + 1;
+  }
+  return lines;
+}
+
+static bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+std::vector<std::string_view> SplitFields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsSpace(line[i])) ++i;
+    const size_t start = i;
+    while (i < line.size() && !IsSpace(line[i])) ++i;
+    if (i > start) fields.push_back(line.substr(start, i - start));
+  }
+  return fields;
+}
+
+bool IsBlank(std::string_view line) {
+  for (char c : line) {
+    if (!IsSpace(c)) return false;
+  }
+  return true;
+}
+
+double ParseFiniteDouble(std::string_view text, const TextLocation& where,
+                         std::string_view field) {
+  std::string_view digits = text;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double value = 0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, value, std::chars_format::general);
+  if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
+    ThrowFieldError(where, field, text, "is not a number");
+  }
+  if (ec == std::errc::result_out_of_range || !std::isfinite(value)) {
+    ThrowFieldError(where, field, text, "is not a finite number");
+  }
+  return value;
+}
+
+int ParseIntegral(std::string_view text, const TextLocation& where, std::string_view field) {
+  const double value = ParseFiniteDouble(text, where, field);
+  if (value != std::floor(value) || std::fabs(value) > 1e9) {
+    ThrowFieldError(where, field, text, "is not an integer");
+  }
+  return static_cast<int>(value);
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) throw Error(path + ": cannot open file for reading");
+  std::string text;
+  char buffer[1 << 14];
+  size_t got = 0;
+  while ((got = std::fread(buffer, 1, sizeof(buffer), file)) > 0) text.append(buffer, got);
+  const bool failed = std::ferror(file) != 0;  // e.g. the path is a directory
+  std::fclose(file);
+  if (failed) throw Error(path + ": read error (is it a directory?)");
+  return text;
+}
+
+}  // namespace monolss

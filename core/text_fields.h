@@ -1,0 +1,33 @@
+// Splitting text into lines and whitespace-separated fields, and strict number parsing,
+// shared by the KITTI label, calibration and split readers.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error.h"
+
+namespace monolss {
+
+// Splits on '\n'; strips a trailing '\r' from each line (CRLF files). A final line without a
+// newline is kept; the empty string after a final newline is not.
+std::vector<std::string_view> SplitLines(std::string_view text);
+
+// Splits on spaces and tabs (any run of them); leading/trailing blanks are ignored.
+std::vector<std::string_view> SplitFields(std::string_view line);
+
+// True when the line holds only blanks.
+bool IsBlank(std::string_view line);
+
+// Parses a finite double (decimal or scientific notation, optional leading '+');
+// anything else, NaN and infinities included, throws a field error.
+double ParseFiniteDouble(std::string_view text, const TextLocation& where, std::string_view field);
+
+// Parses an integer-valued number ("0", "2", "1.0"); throws a field error otherwise.
+int ParseIntegral(std::string_view text, const TextLocation& where, std::string_view field);
+
+// Reads a whole file; throws Error naming the file when it cannot be read.
+std::string ReadTextFile(const std::string& path);
+
+}  // namespace monolss

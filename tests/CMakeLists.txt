@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests that read ../shared find it through MONOLSS_SHARED_DIR (the default is the directory
+# beside the repository); they skip, saying so, when it is absent.
+get_filename_component(MONOLSS_DEFAULT_SHARED "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
+set(MONOLSS_SHARED_DIR "${MONOLSS_DEFAULT_SHARED}" CACHE PATH "The shared data directory")
+
+add_executable(monolss_core_tests
+  core/box3d_test.cc
+  core/calibration_test.cc
+  core/evaluator_test.cc
+  core/evaluator_kitti_test.cc
+  core/iou_test.cc
+  core/kitti_label_test.cc
+  core/split_test.cc
+  core/test_support.cc
+)
+target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_core_tests PRIVATE monolss_core GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+add_executable(monolss_cli_tests apps/cli_test.cc core/test_support.cc)
+target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(monolss_cli_tests PRIVATE
+  MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}"
+  MONOLSS_BINARY="$<TARGET_FILE:monolss>")
+add_dependencies(monolss_cli_tests monolss)
+gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
