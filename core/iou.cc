@@ -42,7 +42,12 @@ void ClipByEdge(const SmallPolygon& subject, const Eigen::Vector2d& a, const Eig
   }
 }
 
-double BevArea(const Box3D& box) { return box.l * box.w; }
+// The footprint's area as the devkit's boost::geometry::area computes it (from the corners), so
+// that a box intersected with itself gives an IoU of exactly 1.
+double BevArea(const Box3D& box) {
+  const std::array<Eigen::Vector2d, 4> corners = BevCorners(box);
+  return std::fabs(SignedArea(corners.data(), 4));
+}
 
 }  // namespace
 

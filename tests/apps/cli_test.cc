@@ -1,0 +1,191 @@
+// End-to-end tests of the `monolss` binary: exit codes, messages and output files.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/core/test_support.h"
+
+namespace monolss {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ScratchDir;
+
+struct RunResult {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+RunResult RunMonolss(const std::string& args) {
+  const std::string command = std::string(MONOLSS_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  RunResult result{-1, ""};
+  char buffer[4096];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.output.append(buffer, n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+const char* kGt =
+    "Car 0.00 0 -1.58 587.01 150.33 614.12 200.12 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59\n"
+    "DontCare -1 -1 -10 737.69 163.56 790.86 197.98 -1 -1 -1 -1000 -1000 -1000 -10\n";
+const char* kDet =
+    "Car -1 -1 -1.58 587.0 150.3 614.1 200.1 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59 0.9\n";
+
+// A tiny evaluation set: GT_DIR and DET_DIR with frames 000000..000049 (50 cars, so that the
+// devkit's 41 recall points are all reached).
+struct TinySet {
+  ScratchDir dir;
+  std::string gt, det;
+  TinySet() {
+    for (int i = 0; i < 50; ++i) {
+      char id[8];
+      std::snprintf(id, sizeof(id), "%06d", i);
+      dir.Write(std::string("gt/") + id + ".txt", kGt);
+      dir.Write(std::string("det/") + id + ".txt", kDet);
+    }
+    gt = dir.path() + "/gt";
+    det = dir.path() + "/det";
+  }
+};
+
+TEST(Cli, HelpForTheToolAndEveryCommand) {
+  RunResult r = RunMonolss("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("eval"), std::string::npos);
+  EXPECT_NE(r.output.find("demo"), std::string::npos);
+  r = RunMonolss("eval --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* flag : {"--gt-dir", "--det-dir", "--split", "--kitti-root", "--classes",
+                           "--overlaps", "--threads", "--json", "--stats-dir", "--plots",
+                           "--lenient", "--missing-as-empty"}) {
+    EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
+  }
+  EXPECT_EQ(RunMonolss("demo --help").exit_code, 0);
+  EXPECT_EQ(RunMonolss("").exit_code, 2);
+  EXPECT_EQ(RunMonolss("nonsense").exit_code, 2);
+}
+
+TEST(Cli, EvalWritesTableJsonStatsAndPlots) {
+  TinySet set;
+  const std::string out = set.dir.path() + "/out";
+  const RunResult r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --classes Car" +
+                          " --json " + out + "/r.json --stats-dir " + out + "/stats --plots " +
+                          out + "/plots");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("100.0000  100.0000  100.0000"), std::string::npos)
+      << r.output;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadFile(out + "/r.json"));
+  EXPECT_EQ(j["schema"], "monolss.eval/1");
+  EXPECT_EQ(j["num_frames"], 50);
+  EXPECT_EQ(j["results"]["Car"]["3d"]["R40"][1], 100.0);
+  EXPECT_EQ(j["results"]["Car"]["bev"]["precision"].size(), 3u);
+  EXPECT_EQ(j["results"]["Car"]["bev"]["precision"][0].size(), 41u);
+  EXPECT_EQ(j["results"]["Car"]["min_overlap"]["3d"], 0.7);
+  for (const char* name : {"stats_car_detection.txt", "stats_car_orientation.txt",
+                           "stats_car_detection_ground.txt", "stats_car_detection_3d.txt"}) {
+    EXPECT_TRUE(fs::exists(out + "/stats/" + name)) << name;
+  }
+  for (const char* name : {"Car_2d.png", "Car_aos.png", "Car_bev.png", "Car_3d.png"}) {
+    EXPECT_GT(fs::file_size(out + "/plots/" + name), 1000u) << name;
+  }
+}
+
+TEST(Cli, EvalSplitOverlapsAndClasses) {
+  TinySet set;
+  const std::string split = set.dir.Write("two.txt", "000000\n000002");
+  RunResult r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --split " + split +
+                    " --classes car,Pedestrian --overlaps loose --json " + set.dir.path() +
+                    "/j.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  nlohmann::json j = nlohmann::json::parse(testing::ReadFile(set.dir.path() + "/j.json"));
+  EXPECT_EQ(j["num_frames"], 2);
+  EXPECT_EQ(j["results"]["Car"]["min_overlap"]["bev"], 0.5);
+  EXPECT_TRUE(j["results"]["Pedestrian"]["2d"].is_null());
+  r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det +
+          " --classes Car --overlaps Car:0.5,0.3,0.3 --json " + set.dir.path() + "/j.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  j = nlohmann::json::parse(testing::ReadFile(set.dir.path() + "/j.json"));
+  EXPECT_EQ(j["results"]["Car"]["min_overlap"]["3d"], 0.3);
+  EXPECT_EQ(RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --classes Tram").exit_code, 2);
+  EXPECT_EQ(RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --overlaps 0.7,x,1").exit_code, 2);
+}
+
+TEST(Cli, MalformedInputNamesFileLineAndFieldAndWritesNothing) {
+  TinySet set;
+  set.dir.Write("det/000001.txt", std::string(kDet) + "Car -1 -1 0 1 2 x 4 1 1 1 1 1 1 1 0.5\n");
+  const std::string json = set.dir.path() + "/r.json";
+  RunResult r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --json " + json);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("det/000001.txt:2: field 7 (x2): 'x' is not a number"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(json));
+
+  r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --lenient --json " + json);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipped 1 malformed line"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(json));
+
+  set.dir.Write("det/000001.txt", "Car -1 -1 0 1 2 3 4 1 1 1 1 1 nan 1 0.5\n");
+  r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("field 14 (z): 'nan' is not a finite number"), std::string::npos);
+
+  set.dir.Write("det/000001.txt", kDet);
+  set.dir.Write("gt/000002.txt", "Car 0 0 0 1 2 3\n");
+  r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("gt/000002.txt:1: expected 15 fields"), std::string::npos) << r.output;
+}
+
+TEST(Cli, MissingResultFilesAreNamedUnlessTreatedAsEmpty) {
+  TinySet set;
+  fs::remove(set.det + "/000001.txt");
+  RunResult r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("1 result file(s) missing, ids: 000001"), std::string::npos) << r.output;
+  r = RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.det + " --missing-as-empty --classes Car");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("missing result file(s) read as empty"), std::string::npos);
+  EXPECT_EQ(RunMonolss("eval --gt-dir " + set.gt + " --det-dir " + set.dir.path() + "/nope").exit_code, 2);
+  EXPECT_EQ(RunMonolss("eval --det-dir " + set.det).exit_code, 2);  // neither --gt-dir nor --kitti-root
+}
+
+TEST(Cli, EvalOnRealKittiWithARootAndANamedSplit) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  const RunResult r = RunMonolss("eval --kitti-root " + kitti + " --split val_dev --det-dir " + kitti +
+                          "/predictions/monodle_val_dev/data --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("19.1093   14.8489   13.3772"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("1885 frames"), std::string::npos);
+}
+
+TEST(Cli, DemoGeneratesAndEvaluatesTheExample) {
+  ScratchDir dir;
+  const RunResult r = RunMonolss("demo --out " + dir.path() + " --frames 30");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Car"), std::string::npos);
+  EXPECT_NE(r.output.find("30 frames"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir.path() + "/eval/results.json"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/kitti/training/calib/000029.txt"));
+  // The example is a valid KITTI root for `monolss eval`.
+  const RunResult again = RunMonolss("eval --kitti-root " + dir.path() + "/kitti --split val --det-dir " +
+                              dir.path() + "/results/data");
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  // Same seed, same bytes.
+  ScratchDir second;
+  ASSERT_EQ(RunMonolss("demo --out " + second.path() + " --frames 30").exit_code, 0);
+  EXPECT_EQ(testing::ReadFile(dir.path() + "/results/data/000017.txt"),
+            testing::ReadFile(second.path() + "/results/data/000017.txt"));
+}
+
+}  // namespace
+}  // namespace monolss

@@ -1,0 +1,7 @@
+# libFuzzer targets; configure with the "fuzz" preset (clang). Run e.g.
+#   build/fuzz/tests/fuzz/kitti_parsers_fuzzer -max_total_time=60
+add_executable(kitti_parsers_fuzzer kitti_parsers_fuzzer.cc)
+target_include_directories(kitti_parsers_fuzzer PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_compile_options(kitti_parsers_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(kitti_parsers_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(kitti_parsers_fuzzer PRIVATE monolss_core)

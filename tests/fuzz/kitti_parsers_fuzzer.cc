@@ -1,0 +1,39 @@
+// Feeds arbitrary bytes to the label, calibration and split parsers. The only acceptable
+// outcomes are a parse or a monolss::Error; crashes, sanitizer reports and other exceptions are
+// findings. The first byte picks the parser and the label format.
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "core/calibration.h"
+#include "core/error.h"
+#include "core/kitti_label.h"
+#include "core/split.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
+  try {
+    switch (data[0] % 5) {
+      case 0:
+        monolss::ParseLabels(text, "fuzz", {monolss::LabelFormat::kGroundTruth, false});
+        break;
+      case 1:
+        monolss::ParseLabels(text, "fuzz", {monolss::LabelFormat::kResult, false});
+        break;
+      case 2: {
+        monolss::LabelReadStats stats;
+        monolss::ParseLabels(text, "fuzz", {monolss::LabelFormat::kResult, true}, &stats);
+        break;
+      }
+      case 3:
+        monolss::ParseCalibration(text, "fuzz");
+        break;
+      default:
+        monolss::ParseSplit(text, "fuzz");
+        break;
+    }
+  } catch (const monolss::Error&) {
+  }
+  return 0;
+}
