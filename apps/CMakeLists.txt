@@ -3,6 +3,7 @@ add_library(monolss_apps_lib STATIC
   demo_command.cc
   eval_command.cc
   eval_options_parsing.cc
+  synth_command.cc
 )
 target_include_directories(monolss_apps_lib PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_geometry monolss_nn CLI11::CLI11)

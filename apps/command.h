@@ -13,5 +13,6 @@ using CommandRunner = std::function<int()>;
 
 CommandRunner SetupEvalCommand(CLI::App* command);
 CommandRunner SetupDemoCommand(CLI::App* command);
+CommandRunner SetupSynthCommand(CLI::App* command);
 
 }  // namespace monolss::apps

@@ -18,6 +18,8 @@ struct CommandEntry {
 const CommandEntry kCommands[] = {
     {"eval", "Evaluate KITTI-format results exactly like the official devkit",
      monolss::apps::SetupEvalCommand},
+    {"synth", "Synthetic KITTI-format scenes and detector-like predictions",
+     monolss::apps::SetupSynthCommand},
     {"demo", "Generate a small KITTI-format example and evaluate it (the embedded default job)",
      monolss::apps::SetupDemoCommand},
 };

@@ -1,3 +1,7 @@
 add_executable(monolss_eval_bench eval_bench.cc)
 target_include_directories(monolss_eval_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_eval_bench PRIVATE monolss_core)
+
+add_executable(monolss_synth_bench synth_bench.cc)
+target_include_directories(monolss_synth_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_synth_bench PRIVATE monolss_core)

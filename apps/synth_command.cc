@@ -1,0 +1,165 @@
+// monolss synth: synthetic KITTI-format data. `synth scenes` writes a KITTI object root of
+// rendered street scenes with exact labels; `synth predictions` writes detector-like results
+// (with `monolss detect`'s sidecars) for a split; `synth fit-errors` fits the depth error model
+// to real predictions.
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "apps/command.h"
+#include "core/error.h"
+#include "core/depth_error_model.h"
+#include "core/eval_input.h"
+#include "core/kitti_root.h"
+#include "core/synth_dataset.h"
+#include "core/synth_predictions.h"
+
+namespace monolss::apps {
+namespace {
+
+struct ScenesArgs {
+  std::string out, size, classes = "Car,Van,Truck,Pedestrian,Cyclist", preview;
+  int frames = 100, first_id = 0, threads = 0;
+  uint64_t seed = 0;
+};
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream stream(text);
+  for (std::string part; std::getline(stream, part, ',');) {
+    if (!part.empty()) parts.push_back(part);
+  }
+  return parts;
+}
+
+int RunScenes(const ScenesArgs& args) {
+  SynthDatasetOptions options;
+  options.num_frames = args.frames;
+  options.seed = args.seed;
+  options.first_id = args.first_id;
+  options.num_threads = args.threads;
+  options.preview_path = args.preview;
+  options.scene.classes = SplitList(args.classes);
+  if (!args.size.empty()) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(args.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x') {
+      throw Error("--size '" + args.size + "': expected WIDTHxHEIGHT, e.g. 1242x375");
+    }
+    options.scene.width = w;
+    options.scene.height = h;
+  }
+  const SynthDatasetSummary s = WriteSynthDataset(args.out, options);
+  std::printf("wrote %d frames (%d labelled objects, %d DontCare) to %s in %.2f s (%.1f frames/s)\n",
+              s.frames, s.objects, s.dontcare, args.out.c_str(), s.seconds, s.frames / s.seconds);
+  return 0;
+}
+
+struct PredictionArgs {
+  std::string kitti_root, split, out;
+  uint64_t seed = 0;
+  int threads = 0;
+  double false_positives = 0.6;
+};
+
+int RunPredictions(const PredictionArgs& args) {
+  SynthPredictionOptions options;
+  options.seed = args.seed;
+  options.num_threads = args.threads;
+  options.false_positives_per_frame = args.false_positives;
+  if (!(args.false_positives >= 0 && args.false_positives < 100)) {
+    throw Error("--false-positives must be in [0, 100)");
+  }
+  const SynthPredictionSummary s = WriteSynthPredictions(args.kitti_root, args.split, args.out, options);
+  std::printf("wrote %d detections for %d frames to %s (KITTI .txt + .json sidecars)\n",
+              s.detections, s.frames, args.out.c_str());
+  return 0;
+}
+
+struct FitArgs {
+  std::string kitti_root, split, det_dir, type = "Car", plot;
+  std::string compare_root, compare_split, compare_det_dir;
+};
+
+DepthErrorFit FitOn(const std::string& root_path, const std::string& split,
+                    const std::string& det_dir, const std::string& type) {
+  const KittiRoot root(root_path);
+  EvalInputOptions input;
+  input.missing_as_empty = true;
+  return FitDepthErrors(LoadEvalFrames(root.LabelDir(), det_dir, root.ReadSplit(split), input),
+                        type);
+}
+
+int RunFit(const FitArgs& args) {
+  const DepthErrorFit fit = FitOn(args.kitti_root, args.split, args.det_dir, args.type);
+  std::printf("%s", FormatDepthErrorFit(fit).c_str());
+  std::optional<DepthErrorFit> other;
+  if (!args.compare_det_dir.empty()) {
+    other = FitOn(args.compare_root.empty() ? args.kitti_root : args.compare_root,
+                  args.compare_split.empty() ? args.split : args.compare_split,
+                  args.compare_det_dir, args.type);
+    std::printf("\ncompared predictions:\n%s", FormatDepthErrorFit(*other).c_str());
+  }
+  if (!args.plot.empty()) {
+    PlotDepthErrorFit(fit, args.det_dir, other ? &*other : nullptr, args.compare_det_dir,
+                      args.plot);
+  }
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner SetupSynthCommand(CLI::App* command) {
+  command->require_subcommand(1);
+  CLI::App* scenes = command->add_subcommand(
+      "scenes", "Render synthetic street scenes as a KITTI object root with exact labels");
+  auto scenes_args = std::make_shared<ScenesArgs>();
+  scenes->add_option("--out", scenes_args->out, "Output KITTI root")->required();
+  scenes->add_option("--frames", scenes_args->frames, "Number of frames")->capture_default_str();
+  scenes->add_option("--seed", scenes_args->seed, "Random seed (same seed, same bytes)")
+      ->capture_default_str();
+  scenes->add_option("--first-id", scenes_args->first_id, "Id of the first frame")
+      ->capture_default_str();
+  scenes->add_option("--size", scenes_args->size,
+                     "Image size WIDTHxHEIGHT for every frame (default: each KITTI camera's own)");
+  scenes->add_option("--classes", scenes_args->classes, "Classes to place")->capture_default_str();
+  scenes->add_option("--threads", scenes_args->threads, "Worker threads (0: one per core)");
+  scenes->add_option("--preview", scenes_args->preview,
+                     "Write a contact sheet PNG of the first frames with their labels drawn");
+
+  CLI::App* predictions = command->add_subcommand(
+      "predictions", "Write detector-like predictions (KITTI results + sidecars) for a split");
+  auto prediction_args = std::make_shared<PredictionArgs>();
+  predictions->add_option("--kitti-root", prediction_args->kitti_root, "KITTI root")->required();
+  predictions->add_option("--split", prediction_args->split, "Split name or file")->required();
+  predictions->add_option("--out", prediction_args->out, "Output directory")->required();
+  predictions->add_option("--seed", prediction_args->seed, "Random seed")->capture_default_str();
+  predictions->add_option("--false-positives", prediction_args->false_positives,
+                          "Mean false positives per frame")
+      ->capture_default_str();
+  predictions->add_option("--threads", prediction_args->threads, "Worker threads (0: per core)");
+
+  CLI::App* fit = command->add_subcommand(
+      "fit-errors", "Fit the depth-error-vs-distance model to a detector's KITTI predictions");
+  auto fit_args = std::make_shared<FitArgs>();
+  fit->add_option("--kitti-root", fit_args->kitti_root, "KITTI root with the ground truth")
+      ->required();
+  fit->add_option("--split", fit_args->split, "Split name or file")->required();
+  fit->add_option("--det-dir", fit_args->det_dir, "The predictions")->required();
+  fit->add_option("--class", fit_args->type, "Class to fit")->capture_default_str();
+  fit->add_option("--plot", fit_args->plot, "Write the curve as PNG");
+  fit->add_option("--compare-det-dir", fit_args->compare_det_dir,
+                  "Second predictions to compare (e.g. synthetic ones)");
+  fit->add_option("--compare-root", fit_args->compare_root, "Their KITTI root (default: same)");
+  fit->add_option("--compare-split", fit_args->compare_split, "Their split (default: same)");
+
+  return [=]() -> int {
+    if (scenes->parsed()) return RunScenes(*scenes_args);
+    if (predictions->parsed()) return RunPredictions(*prediction_args);
+    if (fit->parsed()) return RunFit(*fit_args);
+    return 2;
+  };
+}
+
+}  // namespace monolss::apps

@@ -1,0 +1,51 @@
+// How a monocular detector's depth error grows with distance, fitted to real predictions:
+// per 5 m bin of ground-truth depth, the median error (bias) and a robust standard deviation
+// (1.4826 x median absolute deviation) of z_det - z_gt over Car detections matched to ground
+// truth by 2D IoU > 0.5; then sigma(z) = a * z + b * z^2 and bias(z) = c * z^2 (monocular
+// detectors underestimate far depths) by least squares weighted by the bin counts.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/evaluation.h"
+
+namespace monolss {
+
+struct DepthErrorModel {
+  // Defaults: the fit to the MonoDLE-based predictions on val_dev (1885 frames) in the shared
+  // KITTI data, `monolss synth fit-errors` (see docs/synthetic.md).
+  double sigma_linear = 0.042570;     // a
+  double sigma_quadratic = 0.0001438;  // b
+  double bias_quadratic = -0.0005959;  // c
+  double Sigma(double z) const { return sigma_linear * z + sigma_quadratic * z * z; }
+  double Bias(double z) const { return bias_quadratic * z * z; }
+};
+
+struct DepthErrorBin {
+  double z_lo = 0, z_hi = 0;
+  int count = 0;
+  double median_error = 0;
+  double robust_sigma = 0;
+};
+
+struct DepthErrorFit {
+  std::vector<DepthErrorBin> bins;
+  DepthErrorModel model;
+  int matched = 0;       // matched ground truth
+  int ground_truth = 0;  // ground-truth objects of the class
+};
+
+// frames: ground truth and detections. Bins with fewer than min_count matches are not fitted.
+DepthErrorFit FitDepthErrors(const std::vector<EvalFrame>& frames, const std::string& type = "Car",
+                             double bin_width = 5, int min_count = 15);
+
+// A PNG of robust sigma (and bias) against depth: the fit's bins as points and the model as a
+// curve; an optional second fit (e.g. of synthetic predictions) drawn in another colour.
+void PlotDepthErrorFit(const DepthErrorFit& fit, const std::string& label,
+                       const DepthErrorFit* other, const std::string& other_label,
+                       const std::string& path);
+
+std::string FormatDepthErrorFit(const DepthErrorFit& fit);
+
+}  // namespace monolss

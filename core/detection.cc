@@ -1,0 +1,103 @@
+#include "core/detection.h"
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/text_fields.h"
+
+namespace monolss {
+
+std::string SidecarPath(const std::string& result_path) {
+  return std::filesystem::path(result_path).replace_extension(".json").string();
+}
+
+std::string FormatSidecar(const std::string& frame_id, const std::vector<Detection>& detections) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (size_t i = 0; i < detections.size(); ++i) {
+    const Detection& d = detections[i];
+    nlohmann::json o = {{"line", i + 1},
+                        {"type", d.object.type},
+                        {"score", d.object.score.value_or(0)},
+                        {"depth", d.depth},
+                        {"depth_sigma", d.depth_sigma}};
+    if (d.samples) {
+      o["samples"] = {{"depth", d.samples->depth},
+                      {"sigma", d.samples->sigma},
+                      {"selection", d.samples->selection}};
+    }
+    objects.push_back(std::move(o));
+  }
+  const nlohmann::json doc = {
+      {"schema", "monolss.detections/1"}, {"frame", frame_id}, {"objects", std::move(objects)}};
+  return doc.dump() + "\n";
+}
+
+void WriteDetections(const std::string& dir, const std::string& frame_id,
+                     const std::vector<Detection>& detections) {
+  std::string text;
+  for (const Detection& d : detections) text += FormatLabelLine(d.object, 2) + "\n";
+  WriteFileAtomically(dir + "/" + frame_id + ".json", FormatSidecar(frame_id, detections));
+  WriteFileAtomically(dir + "/" + frame_id + ".txt", text);
+}
+
+std::vector<Detection> ReadDetections(const std::string& result_path) {
+  const std::vector<KittiObject> objects =
+      ReadLabelFile(result_path, {LabelFormat::kResult, false});
+  std::vector<Detection> detections(objects.size());
+  for (size_t i = 0; i < objects.size(); ++i) {
+    detections[i].object = objects[i];
+    detections[i].depth = objects[i].box3d.z;
+  }
+  const std::string sidecar = SidecarPath(result_path);
+  if (!std::filesystem::exists(sidecar)) return detections;
+
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(ReadTextFile(sidecar));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(sidecar + ": not valid JSON (" + e.what() + ")");
+  }
+  try {
+    if (doc.value("schema", "") != "monolss.detections/1") {
+      throw Error(sidecar + ": schema is not monolss.detections/1");
+    }
+    const nlohmann::json& list = doc.at("objects");
+    if (list.size() != detections.size()) {
+      throw Error(sidecar + ": " + std::to_string(list.size()) + " objects, but " + result_path +
+                  " has " + std::to_string(detections.size()));
+    }
+    for (size_t i = 0; i < list.size(); ++i) {
+      const nlohmann::json& o = list[i];
+      const std::string where = sidecar + ": object " + std::to_string(i + 1);
+      if (o.at("line").get<size_t>() != i + 1 || o.at("type").get<std::string>() != objects[i].type) {
+        throw Error(where + ": does not describe line " + std::to_string(i + 1) + " of " +
+                    result_path);
+      }
+      Detection& d = detections[i];
+      d.depth = o.at("depth").get<double>();
+      d.depth_sigma = o.at("depth_sigma").get<double>();
+      if (o.contains("samples")) {
+        DepthSamples s;
+        const nlohmann::json& j = o.at("samples");
+        for (const char* key : {"depth", "sigma", "selection"}) {
+          if (j.at(key).size() != kNumDepthSamples) {
+            throw Error(where + ": samples." + key + " must hold " +
+                        std::to_string(kNumDepthSamples) + " values");
+          }
+        }
+        s.depth = j.at("depth").get<std::array<double, kNumDepthSamples>>();
+        s.sigma = j.at("sigma").get<std::array<double, kNumDepthSamples>>();
+        s.selection = j.at("selection").get<std::array<double, kNumDepthSamples>>();
+        d.samples = s;
+      }
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(sidecar + ": " + e.what());
+  }
+  return detections;
+}
+
+}  // namespace monolss

@@ -1,0 +1,87 @@
+#include "core/synth_dataset.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/label_drawing.h"
+#include "core/parallel.h"
+#include "core/png_encoder.h"
+#include "core/synth_render.h"
+
+namespace monolss {
+namespace {
+
+std::string FrameId(int index) {
+  char id[16];
+  std::snprintf(id, sizeof(id), "%06d", index);
+  return id;
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  WriteFileAtomically(path, EncodePngFast(image));
+}
+
+}  // namespace
+
+std::string SynthDatasetOptions::Validate() const {
+  if (num_frames < 1 || num_frames > 1000000) return "frames must be 1..1000000";
+  if (first_id < 0 || first_id + num_frames > 1000000) return "ids must fit in 6 digits";
+  return scene.Validate();
+}
+
+SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatasetOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty()) {
+    throw Error("synthetic scenes: " + problem);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const std::string training = root + "/training";
+  for (const char* dir : {"/image_2", "/label_2", "/calib"}) EnsureDirectory(training + dir);
+  EnsureDirectory(root + "/ImageSets");
+
+  const int n = options.num_frames;
+  std::vector<int> widths(n), heights(n);
+  std::atomic<int> objects{0}, dontcare{0};
+  const int preview_count = options.preview_path.empty() ? 0 : std::min(options.preview_frames, n);
+  std::vector<cv::Mat> previews(preview_count);
+  ParallelFor(n, options.num_threads, [&](int i) {
+    const std::string id = FrameId(options.first_id + i);
+    const SynthScene scene = GenerateScene(options.seed, options.first_id + i, options.scene);
+    cv::Mat image = RenderScene(scene);
+    WritePng(training + "/image_2/" + id + ".png", image);
+    WriteLabelFile(training + "/label_2/" + id + ".txt", scene.labels);
+    WriteCalibrationFile(training + "/calib/" + id + ".txt", scene.calib);
+    widths[i] = scene.width;
+    heights[i] = scene.height;
+    for (const KittiObject& l : scene.labels) (l.type == "DontCare" ? dontcare : objects)++;
+    if (i < preview_count) {
+      DrawLabels(scene.labels, scene.calib.P2(), &image);
+      previews[i] = image;
+    }
+  });
+
+  std::string train, val, trainval, sizes;
+  for (int i = 0; i < n; ++i) {
+    const std::string id = FrameId(options.first_id + i);
+    ((options.first_id + i) % 4 == 3 ? val : train) += id + "\n";
+    trainval += id + "\n";
+    sizes += id + " " + std::to_string(widths[i]) + " " + std::to_string(heights[i]) + "\n";
+  }
+  WriteFileAtomically(root + "/ImageSets/train.txt", train);
+  WriteFileAtomically(root + "/ImageSets/val.txt", val);
+  WriteFileAtomically(root + "/ImageSets/trainval.txt", trainval);
+  WriteFileAtomically(training + "/image_sizes.txt", sizes);
+  if (preview_count > 0) WritePng(options.preview_path, ContactSheet(previews));
+
+  SynthDatasetSummary summary;
+  summary.frames = n;
+  summary.objects = objects;
+  summary.dontcare = dontcare;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace monolss
