@@ -79,6 +79,7 @@ int RunPredictions(const PredictionArgs& args) {
 
 struct FitArgs {
   std::string kitti_root, split, det_dir, type = "Car", plot;
+  std::string label = "predictions", compare_label = "compared predictions";
   std::string compare_root, compare_split, compare_det_dir;
 };
 
@@ -102,8 +103,7 @@ int RunFit(const FitArgs& args) {
     std::printf("\ncompared predictions:\n%s", FormatDepthErrorFit(*other).c_str());
   }
   if (!args.plot.empty()) {
-    PlotDepthErrorFit(fit, args.det_dir, other ? &*other : nullptr, args.compare_det_dir,
-                      args.plot);
+    PlotDepthErrorFit(fit, args.label, other ? &*other : nullptr, args.compare_label, args.plot);
   }
   return 0;
 }
@@ -152,6 +152,8 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
   fit->add_option("--compare-det-dir", fit_args->compare_det_dir,
                   "Second predictions to compare (e.g. synthetic ones)");
   fit->add_option("--compare-root", fit_args->compare_root, "Their KITTI root (default: same)");
+  fit->add_option("--label", fit_args->label, "Legend of the predictions in the plot");
+  fit->add_option("--compare-label", fit_args->compare_label, "Legend of the compared ones");
   fit->add_option("--compare-split", fit_args->compare_split, "Their split (default: same)");
 
   return [=]() -> int {

@@ -8,7 +8,6 @@ add_library(monolss_core
   eval_input.cc
   eval_report.cc
   evaluator.cc
-  example_dataset.cc
   iou.cc
   kitti_cameras.cc
   label_drawing.cc

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <mutex>
 
 #include "core/error.h"
@@ -13,6 +14,9 @@ namespace monolss {
 std::vector<EvalFrame> LoadEvalFrames(const std::string& gt_dir, const std::string& det_dir,
                                       const std::vector<std::string>& ids,
                                       const EvalInputOptions& options, EvalInputStats* stats) {
+  for (const std::string& dir : {gt_dir, det_dir}) {
+    if (!std::filesystem::is_directory(dir)) throw Error(dir + ": not a directory");
+  }
   const int n = static_cast<int>(ids.size());
   std::vector<EvalFrame> frames(n);
   std::vector<char> missing(n, 0);

@@ -60,7 +60,9 @@ class Predictor {
     const DepthErrorModel& model = options_.depth;
     const double z = gt.box3d.z;
     const double sigma = std::max(0.05, model.Sigma(z));
-    const double t = Chance(0.1) ? Normal(3) : Normal();
+    // 10% outliers three times wider; the mixture's robust sigma (1.4826 x MAD) is 1.0815 times
+    // its core's, so the core is scaled down to reproduce the fitted robust sigma.
+    const double t = (Chance(0.1) ? Normal(3) : Normal()) / 1.0815;
     const double error = model.Bias(z) + sigma * t;
     const double z_det = std::max(1.0, z + error);
 

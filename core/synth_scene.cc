@@ -118,8 +118,13 @@ class SceneDrawer {
                                   : Uniform(-hw, hw));
       b.ry = Uniform(-M_PI, M_PI);
     }
-    b.ry = WrapAngle(b.ry);
-    b.y = scene.ground.YAt(b.x, b.z);
+    // Quantised to KITTI's 2 decimals, so that the written labels are exact: the label's 2D box
+    // is then the projection of its own rounded 3D box.
+    const auto round2 = [](double v) { return std::round(v * 100) / 100; };
+    b.h = round2(b.h), b.w = round2(b.w), b.l = round2(b.l), b.x = round2(b.x), b.z = round2(b.z);
+    b.ry = round2(WrapAngle(b.ry));
+    if (b.ry < -M_PI) b.ry += 0.01;  // keep [-pi, pi)
+    b.y = round2(scene.ground.YAt(b.x, b.z));
     // Must be (at least partly) in the view and not overlap anything in bird's-eye view.
     const std::optional<Box2D> box = ProjectedImageBox(b, scene.calib.P2(), scene.width,
                                                        scene.height);

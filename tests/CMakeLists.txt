@@ -9,11 +9,13 @@ set(MONOLSS_SHARED_DIR "${MONOLSS_DEFAULT_SHARED}" CACHE PATH "The shared data d
 add_executable(monolss_core_tests
   core/box3d_test.cc
   core/calibration_test.cc
+  core/detection_test.cc
   core/evaluator_test.cc
   core/evaluator_kitti_test.cc
   core/iou_test.cc
   core/kitti_label_test.cc
   core/split_test.cc
+  core/synth_test.cc
   core/test_support.cc
 )
 target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})

@@ -168,23 +168,46 @@ TEST(Cli, EvalOnRealKittiWithARootAndANamedSplit) {
   EXPECT_NE(r.output.find("1885 frames"), std::string::npos);
 }
 
-TEST(Cli, DemoGeneratesAndEvaluatesTheExample) {
+TEST(Cli, DemoGeneratesPredictsAndEvaluates) {
   ScratchDir dir;
-  const RunResult r = RunMonolss("demo --out " + dir.path() + " --frames 30");
+  const RunResult r = RunMonolss("demo --out " + dir.path() + " --frames 40");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("Car"), std::string::npos);
-  EXPECT_NE(r.output.find("30 frames"), std::string::npos);
+  EXPECT_NE(r.output.find("AP_R40"), std::string::npos);
+  EXPECT_NE(r.output.find("10 frames"), std::string::npos) << r.output;  // the val split
   EXPECT_TRUE(fs::exists(dir.path() + "/eval/results.json"));
-  EXPECT_TRUE(fs::exists(dir.path() + "/kitti/training/calib/000029.txt"));
-  // The example is a valid KITTI root for `monolss eval`.
+  EXPECT_TRUE(fs::exists(dir.path() + "/preview.png"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/kitti/training/image_2/000039.png"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/predictions/000003.json"));
+  // The outputs are a valid KITTI root and result directory for `monolss eval`.
   const RunResult again = RunMonolss("eval --kitti-root " + dir.path() + "/kitti --split val --det-dir " +
-                              dir.path() + "/results/data");
+                                     dir.path() + "/predictions");
   EXPECT_EQ(again.exit_code, 0) << again.output;
   // Same seed, same bytes.
   ScratchDir second;
-  ASSERT_EQ(RunMonolss("demo --out " + second.path() + " --frames 30").exit_code, 0);
-  EXPECT_EQ(testing::ReadFile(dir.path() + "/results/data/000017.txt"),
-            testing::ReadFile(second.path() + "/results/data/000017.txt"));
+  ASSERT_EQ(RunMonolss("demo --out " + second.path() + " --frames 40").exit_code, 0);
+  EXPECT_EQ(testing::ReadFile(dir.path() + "/predictions/000007.txt"),
+            testing::ReadFile(second.path() + "/predictions/000007.txt"));
+}
+
+TEST(Cli, SynthScenesPredictionsAndFit) {
+  ScratchDir dir;
+  RunResult r = RunMonolss("synth scenes --out " + dir.path() + "/k --frames 8 --seed 4 --size 640x200 --classes Car,Pedestrian --preview " + dir.path() + "/p.png");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote 8 frames"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir.path() + "/p.png"));
+  const std::string label = testing::ReadFile(dir.path() + "/k/training/label_2/000001.txt");
+  EXPECT_EQ(label.find("Cyclist"), std::string::npos);
+  r = RunMonolss("synth predictions --kitti-root " + dir.path() + "/k --split trainval --out " + dir.path() + "/d --seed 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() + "/d/000007.json"));
+  r = RunMonolss("synth fit-errors --kitti-root " + dir.path() + "/k --split trainval --det-dir " + dir.path() + "/d --plot " + dir.path() + "/fit.png");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("sigma(z) ="), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir.path() + "/fit.png"));
+  EXPECT_EQ(RunMonolss("synth scenes --out " + dir.path() + "/x --size 640by200").exit_code, 2);
+  EXPECT_EQ(RunMonolss("synth scenes --out " + dir.path() + "/x --classes Tram").exit_code, 2);
+  EXPECT_EQ(RunMonolss("synth predictions --kitti-root " + dir.path() + "/nope --split val --out " + dir.path() + "/y").exit_code, 2);
+  EXPECT_EQ(RunMonolss("synth --help").exit_code, 0);
 }
 
 }  // namespace
