@@ -1,5 +1,11 @@
-# monolss_nn: the MonoLSS network on LibTorch (the network issue).
-# Nothing is built here yet; the target exists so that apps and tests link against the final
-# module layout from the start (apps -> {geometry, nn} -> core).
-add_library(monolss_nn INTERFACE)
-target_link_libraries(monolss_nn INTERFACE monolss_core)
+# monolss_nn: the MonoLSS network (the network issue). So far: reading torch.save files (zip and
+# legacy formats) without Python or LibTorch; the LibTorch parts will join this library.
+# Debian's libzip CMake config references tools that are not installed; pkg-config works.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+add_library(monolss_nn
+  pickle_reader.cc
+  torch_file.cc
+)
+target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)

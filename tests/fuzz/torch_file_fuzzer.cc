@@ -1,0 +1,18 @@
+// Feeds arbitrary bytes to the torch.save reader (zip and legacy formats, the pickle machine).
+// Acceptable outcomes: a parse or a monolss::Error.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "core/error.h"
+#include "nn/torch_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+    const monolss::TorchFile file =
+        monolss::ParseTorchFile(std::string(reinterpret_cast<const char*>(data), size), "fuzz");
+    (void)file;
+  } catch (const monolss::Error&) {
+  }
+  return 0;
+}

@@ -1,0 +1,172 @@
+// Reading torch.save files: the fixture's checkpoint and the pickle-feature files in both
+// formats, compared with the expected tensors; corrupt and truncated files.
+#include "nn/torch_file.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/text_fields.h"
+#include "nn/pickle_reader.h"
+#include "tests/core/test_support.h"
+
+namespace monolss {
+namespace {
+
+using pickle::Value;
+using pickle::ValuePtr;
+
+std::string FixtureDir() { return testing::SharedDir() + "/fixtures/monolss_reference/"; }
+
+std::vector<double> Elements(const TorchFile& file, const pickle::TensorRef& t) {
+  std::vector<double> out;
+  for (int64_t i = 0; i < t.NumElements(); ++i) out.push_back(TensorElement(file, t, i));
+  return out;
+}
+
+const pickle::TensorRef& TensorAt(const ValuePtr& dict, const std::string& key) {
+  const ValuePtr v = dict ? dict->Get(key) : nullptr;
+  if (!v || v->kind != Value::Kind::kTensor) throw std::runtime_error("no tensor " + key);
+  return v->tensor;
+}
+
+void ExpectPickleFeatures(const std::string& name, TorchFile::Format format) {
+  const TorchFile file = ReadTorchFile(FixtureDir() + name);
+  const TorchFile expected = ReadTorchFile(FixtureDir() + "pickle_features_expected.pt");
+  EXPECT_EQ(file.format, format);
+  ASSERT_EQ(file.root->kind, Value::Kind::kDict);
+  EXPECT_EQ(file.root->Get("epoch")->i, 7);
+  const ValuePtr model = file.root->Get("model_state");
+  ASSERT_TRUE(model);
+  // OrderedDict with _metadata = {'': {'version': 1}, 'conv': {'version': 1}, 'bn': {'version': 2}}
+  ASSERT_TRUE(model->attributes.count("_metadata"));
+  const ValuePtr metadata = model->attributes.at("_metadata");
+  ASSERT_EQ(metadata->dict.size(), 3u);
+  EXPECT_EQ(metadata->Get("bn")->Get("version")->i, 2);
+  EXPECT_EQ(metadata->Get("")->Get("version")->i, 1);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : model->dict) keys.push_back(k->s);
+  EXPECT_EQ(keys, (std::vector<std::string>{"conv.weight", "bn.weight", "bn.bias", "bn.running_mean",
+                                            "bn.running_var", "bn.num_batches_tracked",
+                                            "proj.weight_view", "proj.weight_alias"}));
+  for (const std::string& key : keys) {
+    const pickle::TensorRef& got = TensorAt(model, key);
+    const pickle::TensorRef& want = TensorAt(expected.root, key);
+    EXPECT_EQ(got.sizes, want.sizes) << key;
+    EXPECT_EQ(got.dtype, want.dtype) << key;
+    EXPECT_EQ(Elements(file, got), Elements(expected, want)) << key;
+  }
+  // The non-contiguous view and its alias share one 48-element storage.
+  const pickle::TensorRef& view = TensorAt(model, "proj.weight_view");
+  const pickle::TensorRef& alias = TensorAt(model, "proj.weight_alias");
+  EXPECT_EQ(view.storage_offset, 10);
+  EXPECT_EQ(view.strides, (std::vector<int64_t>{8, 2}));
+  EXPECT_EQ(view.storage_key, alias.storage_key);
+  EXPECT_EQ(file.storages.at(view.storage_key).numel, 48);
+  EXPECT_EQ(TensorAt(model, "bn.num_batches_tracked").dtype, pickle::DType::kInt64);
+
+  // Optimizer state: Adam moments per parameter, the param group with a betas tuple and None.
+  const ValuePtr optimizer = file.root->Get("optimizer_state");
+  ASSERT_TRUE(optimizer);
+  const ValuePtr state = optimizer->Get("state");
+  ASSERT_EQ(state->dict.size(), 3u);
+  for (const auto& [index, entry] : state->dict) {
+    for (const char* field : {"step", "exp_avg", "exp_avg_sq"}) {
+      const ValuePtr v = entry->Get(field);
+      ASSERT_TRUE(v) << field;
+      const std::string key = "optimizer_state.state." + std::to_string(index->i) + "." + field;
+      if (v->kind == Value::Kind::kTensor) {
+        EXPECT_EQ(Elements(file, v->tensor), Elements(expected, TensorAt(expected.root, key))) << key;
+      }
+    }
+  }
+  const ValuePtr group = optimizer->Get("param_groups")->items.at(0);
+  EXPECT_DOUBLE_EQ(group->Get("lr")->f, 0.001);
+  EXPECT_DOUBLE_EQ(group->Get("betas")->items.at(1)->f, 0.999);
+  EXPECT_EQ(group->Get("amsgrad")->kind, Value::Kind::kBool);
+  EXPECT_EQ(group->Get("foreach")->kind, Value::Kind::kNone);
+  EXPECT_EQ(group->Get("params")->items.size(), 3u);
+}
+
+TEST(TorchFile, ReadsTheZipFormat) {
+  MONOLSS_REQUIRE_SHARED();
+  ExpectPickleFeatures("pickle_features_zip.pth", TorchFile::Format::kZip);
+}
+
+TEST(TorchFile, ReadsTheLegacyFormatOfTorch13) {
+  MONOLSS_REQUIRE_SHARED();
+  ExpectPickleFeatures("pickle_features_legacy.pth", TorchFile::Format::kLegacy);
+}
+
+TEST(TorchFile, ReadsTheOfficialCheckpoint) {
+  MONOLSS_REQUIRE_SHARED();
+  const TorchFile file = ReadTorchFile(FixtureDir() + "checkpoint_zip.pth");
+  EXPECT_EQ(file.root->Get("epoch")->i, 2);
+  const ValuePtr model = file.root->Get("model_state");
+  ASSERT_TRUE(model);
+  EXPECT_EQ(model->dict.size(), 374u);
+  EXPECT_EQ(model->attributes.at("_metadata")->dict.size(), 252u);
+  for (const auto& [key, value] : model->dict) {
+    EXPECT_EQ(key->s.rfind("module.", 0), std::string::npos);
+    EXPECT_EQ(value->kind, Value::Kind::kTensor) << key->s;
+  }
+  const pickle::TensorRef& conv = TensorAt(model, "backbone.base_layer.0.weight");
+  EXPECT_EQ(conv.sizes, (std::vector<int64_t>{16, 3, 7, 7}));
+  const ValuePtr groups = file.root->Get("optimizer_state")->Get("param_groups");
+  ASSERT_EQ(groups->items.size(), 2u);
+  EXPECT_EQ(groups->items[0]->Get("params")->items.size(), 77u);
+  EXPECT_EQ(groups->items[1]->Get("params")->items.size(), 135u);
+  EXPECT_DOUBLE_EQ(groups->items[1]->Get("weight_decay")->f, 1e-5);
+}
+
+TEST(TorchFile, TruncatedOrCorruptFilesAreErrorsNotCrashes) {
+  MONOLSS_REQUIRE_SHARED();
+  for (const char* name : {"pickle_features_legacy.pth", "pickle_features_zip.pth"}) {
+    const std::string bytes = ReadTextFile(FixtureDir() + name);
+    int errors = 0;
+    for (size_t cut = 0; cut < bytes.size(); cut += 1 + bytes.size() / 300) {
+      try {
+        ParseTorchFile(bytes.substr(0, cut), name);
+      } catch (const Error& e) {
+        ++errors;
+        EXPECT_NE(std::string(e.what()).find(name), std::string::npos);
+      }
+    }
+    EXPECT_GT(errors, 250) << name;
+    std::string flipped = bytes;  // flipped bytes: an error or a parse, never a crash
+    for (size_t k = 7; k < flipped.size(); k += 97) {
+      flipped[k] ^= 0x5a;
+      try {
+        ParseTorchFile(flipped, name);
+      } catch (const Error&) {
+      }
+    }
+  }
+  EXPECT_THROW(ParseTorchFile("", "empty"), Error);
+  EXPECT_THROW(ParseTorchFile("hello world", "text"), Error);
+}
+
+TEST(Unpickle, HandlesTheOpcodesTorchUses) {
+  // pickle.dumps({'a': 1, 'b': (2, None, True, 1.5, 2**40, -3)}, protocol=2): SETITEMS, MARK,
+  // BININT1, NONE, NEWTRUE, BINFLOAT, LONG1, BININT, TUPLE, memo puts.
+  const unsigned char bytes[] = {
+      128, 2, 125, 113, 0, 40, 88, 1, 0, 0, 0, 97, 113, 1, 75, 1, 88, 1, 0, 0, 0, 98, 113, 2,
+      40, 75, 2, 78, 136, 71, 63, 248, 0, 0, 0, 0, 0, 0, 138, 6, 0, 0, 0, 0, 0, 1, 74, 253,
+      255, 255, 255, 116, 113, 3, 117, 46};
+  const std::string data(reinterpret_cast<const char*>(bytes), sizeof(bytes));
+  const pickle::Unpickled u = pickle::Unpickle(data, "inline");
+  ASSERT_EQ(u.value->kind, Value::Kind::kDict);
+  EXPECT_EQ(u.value->Get("a")->i, 1);
+  const ValuePtr b = u.value->Get("b");
+  ASSERT_EQ(b->items.size(), 6u);
+  EXPECT_EQ(b->items[1]->kind, Value::Kind::kNone);
+  EXPECT_TRUE(b->items[2]->b);
+  EXPECT_DOUBLE_EQ(b->items[3]->f, 1.5);
+  EXPECT_EQ(b->items[4]->i, int64_t{1} << 40);
+  EXPECT_EQ(b->items[5]->i, -3);
+  EXPECT_EQ(u.bytes_consumed, data.size());
+  EXPECT_THROW(pickle::Unpickle(data.substr(0, 30), "inline"), Error);  // truncated
+  EXPECT_THROW(pickle::Unpickle("\x80\x02\xff", "inline"), Error);
+}
+
+}  // namespace
+}  // namespace monolss
