@@ -13,6 +13,7 @@ option(MONOLSS_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(MONOLSS_BUILD_BENCH "Build the benchmarks" ON)
 option(MONOLSS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(MONOLSS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(MONOLSS_WITH_TORCH "Build the LibTorch parts of nn (the network)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -38,6 +39,9 @@ find_package(fmt REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
+if(MONOLSS_WITH_TORCH)
+  find_package(Torch REQUIRED)  # here: its imported targets must be visible to every module
+endif()
 
 # Every module includes its headers as "core/label.h", "geometry/...", "nn/...".
 set(MONOLSS_INCLUDE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})

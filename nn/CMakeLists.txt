@@ -9,3 +9,16 @@ add_library(monolss_nn
 )
 target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
+
+# The LibTorch half. Torch headers stay in these .cc files and nn-internal headers.
+if(MONOLSS_WITH_TORCH)
+  add_library(monolss_nn_torch
+    dla34.cc
+    dla_up.cc
+    monolss_net.cc
+    state_dict.cc
+    torch_tensors.cc
+  )
+  target_include_directories(monolss_nn_torch PUBLIC ${MONOLSS_INCLUDE_ROOT})
+  target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch)
+endif()
