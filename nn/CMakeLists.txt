@@ -13,9 +13,11 @@ target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
 # The LibTorch half. Torch headers stay in these .cc files and nn-internal headers.
 if(MONOLSS_WITH_TORCH)
   add_library(monolss_nn_torch
+    decode.cc
     dla34.cc
     dla_up.cc
     monolss_net.cc
+    roi_align.cc
     state_dict.cc
     torch_tensors.cc
   )

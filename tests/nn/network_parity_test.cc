@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "nn/decode.h"
 #include "nn/monolss_net.h"
+#include "nn/roi_align.h"
 #include "nn/state_dict.h"
 #include "nn/torch_tensors.h"
 #include "tests/core/test_support.h"
@@ -75,6 +77,97 @@ TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
     ExpectClose(out.vis_depth_uncer.squeeze(1), prefix + "vis_depth_uncer");
     ExpectClose(out.attention.squeeze(1), prefix + "attention_map");
   }
+}
+
+TEST_F(NetworkParity, PeaksMatchTheOfficialTopK) {
+  MONOLSS_REQUIRE_SHARED();
+  const nn::Peaks p = nn::TopKPeaks(Reference("heatmap_logits"), 50);
+  EXPECT_TRUE(torch::equal(p.inds, Reference("topk_inds")));
+  EXPECT_TRUE(torch::equal(p.cls_ids, Reference("topk_cls_ids")));
+  EXPECT_TRUE(torch::equal(p.xs, Reference("topk_xs")));
+  EXPECT_TRUE(torch::equal(p.ys, Reference("topk_ys")));
+  ExpectClose(p.scores, "topk_scores", 1e-6, 1e-7);
+}
+
+// The RoI stage and decoding from the official dense outputs, for the real 2D maps and for the
+// synthetic-RoI case (realistic box sizes: unclamped RoIs, boxes leaving the map, scale_depth
+// 1.024, varying coordinate maps).
+TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
+  MONOLSS_REQUIRE_SHARED();
+  torch::NoGradGuard no_grad;
+  const nn::Peaks peaks = nn::TopKPeaks(Reference("heatmap_logits"), 50);
+  const torch::Tensor ratio = Reference("bbox_downsample_ratio");
+  for (const std::string prefix : {"", "synth_"}) {
+    SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
+    const torch::Tensor offset = Reference(prefix.empty() ? "offset_2d" : "synth_offset_2d");
+    const torch::Tensor size = Reference(prefix.empty() ? "size_2d" : "synth_size_2d");
+    const nn::RoiOutputs r = nn::RoiStage(**net_, Reference("neck_feature"), offset, size,
+                                          Reference("topk_inds"), Reference("topk_cls_ids"),
+                                          Reference("calib_P2"), Reference("coord_range"));
+    ExpectClose(r.boxes, prefix + "roi_boxes", 1e-6, 1e-6);
+    ExpectClose(r.feature, prefix + "roi_feature");
+    ExpectClose(r.scale_depth, prefix + "scale_depth_recomputed", 1e-6, 1e-6);
+    ExpectClose(r.vis_depth, prefix + "vis_depth");
+    ExpectClose(r.heads.vis_depth_raw, prefix + "vis_depth_raw");
+    if (prefix.empty()) {
+      EXPECT_TRUE(torch::equal(r.heads.attention.view({50, 49}).argmax(1), Reference("attention_argmax")));
+    }
+    const torch::Tensor dets = nn::ExtractDets(peaks, offset, size, r, 50);
+    ExpectClose(dets, prefix + "dets_raw");
+    const std::vector<nn::DecodedBox> boxes = nn::DecodeDetections(
+        dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0);
+    const torch::Tensor want = Reference(prefix + "decoded_thr0");
+    ASSERT_EQ(static_cast<int64_t>(boxes.size()), want.size(0));
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      const nn::DecodedBox& b = boxes[i];
+      const double got[14] = {double(b.cls), b.alpha, b.x1, b.y1, b.x2, b.y2, b.h, b.w, b.l,
+                              b.x, b.y, b.z, b.ry, b.score};
+      for (int c = 0; c < 14; ++c) {
+        EXPECT_NEAR(got[c], want[i][c].item<double>(), 1e-4) << "row " << i << " column " << c;
+      }
+    }
+  }
+}
+
+TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
+  MONOLSS_REQUIRE_SHARED();
+  const TorchFile file = ReadTorchFile(Fixture("roi_align_case.pt"));
+  TorchTensors t(file);
+  const auto get = [&](const char* key) { return t.Get(file.root->Get(key)->tensor); };
+  const torch::Tensor out = nn::RoiAlign(get("feature"), get("boxes"), 7);
+  const torch::Tensor want = get("output");
+  const torch::Tensor kind = get("box_kind");
+  for (int64_t i = 0; i < out.size(0); ++i) {
+    EXPECT_TRUE(torch::allclose(out[i], want[i], 1e-5, 1e-6))
+        << "box " << i << " kind " << kind[i].item<int64_t>() << " max diff "
+        << (out[i] - want[i]).abs().max().item<double>();
+  }
+}
+
+TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
+  torch::manual_seed(3);
+  const torch::Tensor feature = torch::randn({2, 3, 9, 11}, torch::kFloat64).requires_grad_(true);
+  const torch::Tensor boxes = torch::tensor({{0.0, 1.2, 0.7, 8.9, 6.1},    // inside
+                                             {1.0, -2.0, -1.5, 4.0, 3.0},  // partly outside
+                                             {1.0, 3.3, 2.2, 3.5, 2.4},    // tiny
+                                             {0.0, 6.0, 5.0, 2.0, 1.0},    // inverted
+                                             {0.0, 0.5, 0.5, 10.8, 8.9}},  // overlapping the first
+                                            torch::kFloat64);
+  const torch::Tensor weights = torch::randn({5, 3, 7, 7}, torch::kFloat64);
+  (nn::RoiAlign(feature, boxes, 7) * weights).sum().backward();
+  const torch::Tensor grad = feature.grad();
+  torch::NoGradGuard no_grad;
+  // RoIAlign is linear in the feature: central differences are exact up to rounding.
+  for (int k = 0; k < 60; ++k) {
+    const int64_t b = k % 2, c = k % 3, y = (k * 7) % 9, x = (k * 5) % 11;
+    torch::Tensor plus = feature.detach().clone(), minus = feature.detach().clone();
+    plus[b][c][y][x] += 1e-3;
+    minus[b][c][y][x] -= 1e-3;
+    const double numeric = ((nn::RoiAlign(plus, boxes, 7) * weights).sum() -
+                            (nn::RoiAlign(minus, boxes, 7) * weights).sum()).item<double>() / 2e-3;
+    EXPECT_NEAR(grad[b][c][y][x].item<double>(), numeric, 1e-8) << b << c << y << x;
+  }
+  EXPECT_GT(grad.abs().sum().item<double>(), 1.0);
 }
 
 TEST(StateDict, MismatchedCheckpointsAreReportedByName) {

@@ -1,0 +1,180 @@
+#include "nn/decode.h"
+
+#include <cmath>
+
+#include "nn/roi_align.h"
+
+namespace monolss::nn {
+
+const double kClassMeanSize[3][3] = {{1.76255119, 0.66068622, 0.84422524},
+                                     {1.52563191462, 1.62856739989, 3.88311640418},
+                                     {1.73698127, 0.59706367, 1.76282397}};
+
+Peaks TopKPeaks(const torch::Tensor& heatmap_logits, int k) {
+  torch::Tensor heat = torch::clamp(heatmap_logits.sigmoid(), 1e-4, 1 - 1e-4);
+  const torch::Tensor peaks = torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
+  heat = heat * (peaks == heat).to(heat.dtype());
+  const int64_t batch = heat.size(0), classes = heat.size(1), height = heat.size(2),
+                width = heat.size(3);
+  auto [class_scores, class_inds] = torch::topk(heat.view({batch, classes, -1}), k);
+  class_inds = class_inds % (height * width);
+  const torch::Tensor ys = (class_inds / width).to(torch::kInt32).to(torch::kFloat32);
+  const torch::Tensor xs = (class_inds % width).to(torch::kInt32).to(torch::kFloat32);
+  auto [scores, order] = torch::topk(class_scores.view({batch, -1}), k);
+  Peaks p;
+  p.scores = scores;
+  p.cls_ids = (order / k).to(torch::kInt32);
+  p.inds = class_inds.view({batch, -1}).gather(1, order);
+  p.ys = ys.view({batch, -1}).gather(1, order);
+  p.xs = xs.view({batch, -1}).gather(1, order);
+  return p;
+}
+
+namespace {
+
+// Features at flat indices: (B,C,H,W) -> (B,K,C).
+torch::Tensor Gather(const torch::Tensor& map, const torch::Tensor& inds) {
+  const torch::Tensor flat = map.permute({0, 2, 3, 1}).contiguous().view({map.size(0), -1, map.size(1)});
+  return flat.gather(1, inds.unsqueeze(2).expand({inds.size(0), inds.size(1), map.size(1)}));
+}
+
+// project2rect at depth 1 for each RoI's calibration.
+void BackProject(const torch::Tensor& calib, const torch::Tensor& u, const torch::Tensor& v,
+                 torch::Tensor* x, torch::Tensor* y) {
+  const torch::Tensor cu = calib.select(1, 0).select(1, 2), cv = calib.select(1, 1).select(1, 2);
+  const torch::Tensor fu = calib.select(1, 0).select(1, 0), fv = calib.select(1, 1).select(1, 1);
+  const torch::Tensor bx = calib.select(1, 0).select(1, 3) / (-fu);
+  const torch::Tensor by = calib.select(1, 1).select(1, 3) / (-fv);
+  const torch::Tensor one = torch::ones_like(u);
+  *x = (u - cu) * one / fu + bx;
+  *y = (v - cv) * one / fv + by;
+}
+
+}  // namespace
+
+RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
+                    const torch::Tensor& offset_2d, const torch::Tensor& size_2d,
+                    const torch::Tensor& inds, const torch::Tensor& cls_ids,
+                    const torch::Tensor& calibs, const torch::Tensor& coord_ranges) {
+  const int64_t batch = feature.size(0), height = feature.size(2), width = feature.size(3);
+  const auto opts = feature.options();
+  // Per-cell boxes: cell + offset -/+ size / 2, with the batch index as channel 0.
+  const torch::Tensor cols = torch::arange(width, opts).view({1, 1, 1, width}).expand({batch, 1, height, width});
+  const torch::Tensor rows = torch::arange(height, opts).view({1, 1, height, 1}).expand({batch, 1, height, width});
+  const torch::Tensor centre = torch::cat({cols, rows}, 1) + offset_2d;
+  const torch::Tensor batch_map =
+      torch::arange(batch, opts).view({batch, 1, 1, 1}).expand({batch, 1, height, width});
+  const torch::Tensor box_maps =
+      torch::cat({batch_map, centre - size_2d / 2, centre + size_2d / 2}, 1);
+
+  RoiOutputs r;
+  r.boxes = Gather(box_maps, inds).view({-1, 5});
+  const int64_t n = r.boxes.size(0);
+  const torch::Tensor pooled = RoiAlign(feature, r.boxes, 7);
+
+  // Boxes in original-image pixels through the coordinate range of each RoI's image.
+  const torch::Tensor b = r.boxes.select(1, 0).to(torch::kLong);
+  const torch::Tensor range = coord_ranges.index_select(0, b);
+  const torch::Tensor x0 = range.select(1, 0).select(1, 0), y0 = range.select(1, 0).select(1, 1);
+  const torch::Tensor dx = range.select(1, 1).select(1, 0) - x0;
+  const torch::Tensor dy = range.select(1, 1).select(1, 1) - y0;
+  const torch::Tensor u1 = r.boxes.select(1, 1) / width * dx + x0;
+  const torch::Tensor v1 = r.boxes.select(1, 2) / height * dy + y0;
+  const torch::Tensor u2 = r.boxes.select(1, 3) / width * dx + x0;
+  const torch::Tensor v2 = r.boxes.select(1, 4) / height * dy + y0;
+  const torch::Tensor calib = calibs.index_select(0, b);
+  torch::Tensor X1, Y1, X2, Y2;
+  BackProject(calib, u1, v1, &X1, &Y1);
+  BackProject(calib, u2, v2, &X2, &Y2);
+  std::vector<torch::Tensor> xs, ys;
+  for (int i = 0; i < 7; ++i) {
+    xs.push_back((X1 + i * (X2 - X1) / 6).unsqueeze(1));
+    ys.push_back((Y1 + i * (Y2 - Y1) / 6).unsqueeze(1));
+  }
+  const torch::Tensor x_map = torch::cat(xs, 1).unsqueeze(1).repeat({1, 7, 1}).unsqueeze(1);
+  const torch::Tensor y_map = torch::cat(ys, 1).unsqueeze(2).repeat({1, 1, 7}).unsqueeze(1);
+  torch::Tensor one_hot = torch::zeros({n, 3}, opts);
+  one_hot.index_put_({torch::arange(n), cls_ids.reshape({-1}).to(torch::kLong)}, 1.0);
+  r.feature = torch::cat({pooled, x_map, y_map, one_hot.view({n, 3, 1, 1}).repeat({1, 1, 7, 7})}, 1);
+
+  r.heads = net.ForwardRoiHeads(r.feature);
+  r.scale_depth = torch::clamp((r.boxes.select(1, 4) - r.boxes.select(1, 2)) * 4, 1.0) /
+                  torch::clamp(v2 - v1, 1.0);
+  r.vis_depth = (-r.heads.vis_depth_raw.squeeze(1)).exp() * r.scale_depth.view({n, 1, 1});
+  return r;
+}
+
+torch::Tensor ExtractDets(const Peaks& peaks, const torch::Tensor& offset_2d,
+                          const torch::Tensor& size_2d, const RoiOutputs& rois, int k) {
+  const int64_t batch = peaks.scores.size(0);
+  const torch::Tensor depth = rois.vis_depth.view({batch, k, 49});
+  const torch::Tensor uncer = rois.heads.vis_depth_uncer.view({batch, k, 49});
+  const torch::Tensor prob = (-(0.5 * uncer).exp()).exp();
+  const torch::Tensor conf = (prob.pow(2).sum(-1) / prob.sum(-1)).unsqueeze(2);
+  const torch::Tensor att = rois.heads.attention.view({batch, k, 49});
+  const torch::Tensor picked = depth.view({-1, 49})
+                                   .gather(1, att.argmax(-1).view({-1, 1}))
+                                   .view({batch, k, 1});
+  const torch::Tensor off2d = Gather(offset_2d, peaks.inds);
+  const torch::Tensor sz2d = Gather(size_2d, peaks.inds);
+  const torch::Tensor off3d = rois.heads.offset_3d.view({batch, k, 2});
+  const torch::Tensor xs = peaks.xs.view({batch, k, 1}), ys = peaks.ys.view({batch, k, 1});
+  return torch::cat({peaks.cls_ids.view({batch, k, 1}).to(torch::kFloat32),
+                     peaks.scores.view({batch, k, 1}), xs + off2d.slice(2, 0, 1),
+                     ys + off2d.slice(2, 1, 2), sz2d, rois.heads.heading.view({batch, k, 24}),
+                     rois.heads.size_3d.view({batch, k, 3}), xs + off3d.slice(2, 0, 1),
+                     ys + off3d.slice(2, 1, 2), picked, conf},
+                    2);
+}
+
+std::vector<DecodedBox> DecodeDetections(const torch::Tensor& dets_one_image,
+                                         const torch::Tensor& p2, double ratio_x, double ratio_y,
+                                         double threshold) {
+  const torch::Tensor dets = dets_one_image.to(torch::kFloat32).contiguous();
+  const torch::Tensor P = p2.to(torch::kFloat32).contiguous();
+  const float* c = P.data_ptr<float>();
+  // The official Calibration holds P2 as float32; numpy promotes to double with the ratios.
+  const double cu = c[2], cv = c[6], fu = c[0], fv = c[5];
+  const float tx = c[3] / (-c[0]), ty = c[7] / (-c[5]);  // float32 there too
+  std::vector<DecodedBox> out;
+  for (int64_t j = 0; j < dets.size(0); ++j) {
+    const float* d = dets.data_ptr<float>() + j * dets.size(1);
+    if (d[1] < threshold) continue;
+    DecodedBox box;
+    box.cls = static_cast<int>(d[0]);
+    box.roi = static_cast<int>(j);
+    const double x = d[2] * ratio_x, y = d[3] * ratio_y, w = d[4] * ratio_x, h = d[5] * ratio_y;
+    box.x1 = x - w / 2;
+    box.y1 = y - h / 2;
+    box.x2 = x + w / 2;
+    box.y2 = y + h / 2;
+    const float depth = d[35];
+    box.score = static_cast<float>(d[1] * d[36]);
+    // Multibin heading: argmax over 12 bins, its residual; 30-degree bins.
+    int bin = 0;
+    for (int i = 1; i < 12; ++i) {
+      if (d[6 + i] > d[6 + bin]) bin = i;
+    }
+    double alpha = bin * (2 * M_PI / 12) + d[18 + bin];
+    if (alpha > M_PI) alpha -= 2 * M_PI;
+    box.alpha = alpha;
+    double ry = alpha + std::atan2(x - cu, fu);
+    if (ry > M_PI) ry -= 2 * M_PI;
+    if (ry < -M_PI) ry += 2 * M_PI;
+    box.ry = ry;
+    // float32 residual += float64 mean, stored back as float32 (numpy's in-place add).
+    const float hf = static_cast<float>(d[30] + kClassMeanSize[box.cls][0]);
+    const float wf = static_cast<float>(d[31] + kClassMeanSize[box.cls][1]);
+    const float lf = static_cast<float>(d[32] + kClassMeanSize[box.cls][2]);
+    if (hf < 0 || wf < 0 || lf < 0) continue;
+    box.h = hf, box.w = wf, box.l = lf;
+    const double u3 = d[33] * ratio_x, v3 = d[34] * ratio_y;
+    box.x = (u3 - cu) * depth / fu + tx;
+    box.y = (v3 - cv) * depth / fv + ty + box.h / 2;
+    box.z = depth;
+    out.push_back(box);
+  }
+  return out;
+}
+
+}  // namespace monolss::nn

@@ -1,0 +1,57 @@
+// Internal (torch): the official test-time path around the network: heatmap peaks (sigmoid,
+// clamp, 3x3 max-pool NMS, top-K per class then overall), the RoI tensor of each peak, and the
+// decoding of the outputs into KITTI boxes (lib/helpers/decode_helper.py, in the same order).
+#pragma once
+
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "nn/monolss_net.h"
+
+namespace monolss::nn {
+
+struct Peaks {
+  torch::Tensor scores;          // (B,K) sigmoid heatmap after NMS
+  torch::Tensor inds;            // (B,K) int64: y * W + x
+  torch::Tensor cls_ids;         // (B,K) int32: 0 Pedestrian, 1 Car, 2 Cyclist
+  torch::Tensor xs, ys;          // (B,K) float cell coordinates
+};
+Peaks TopKPeaks(const torch::Tensor& heatmap_logits, int k);
+
+struct RoiOutputs {
+  torch::Tensor boxes;        // (N,5) [batch, x1, y1, x2, y2] feature pixels
+  torch::Tensor feature;      // (N,69,7,7)
+  RoiHeadOutputs heads;
+  torch::Tensor scale_depth;  // (N,)
+  torch::Tensor vis_depth;    // (N,7,7) exp(-raw) * scale_depth
+};
+
+// calibs (B,3,4) P2, coord_ranges (B,2,2) [[x0,y0],[x1,y1]] of the input crop in the image.
+RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
+                    const torch::Tensor& offset_2d, const torch::Tensor& size_2d,
+                    const torch::Tensor& inds, const torch::Tensor& cls_ids,
+                    const torch::Tensor& calibs, const torch::Tensor& coord_ranges);
+
+// extract_dets_from_outputs: (B,K,37) [cls, score, x, y, w, h, heading 24, size 3, x3d, y3d,
+// depth at the attention argmax, confidence sum(p^2)/sum(p) with p = exp(-exp(u/2))].
+torch::Tensor ExtractDets(const Peaks& peaks, const torch::Tensor& offset_2d,
+                          const torch::Tensor& size_2d, const RoiOutputs& rois, int k);
+
+struct DecodedBox {
+  int cls = 0;
+  double alpha = 0, x1 = 0, y1 = 0, x2 = 0, y2 = 0, h = 0, w = 0, l = 0, x = 0, y = 0, z = 0,
+         ry = 0, score = 0;
+  int roi = 0;  // the row of the RoI outputs it came from
+};
+
+// decode_detections for one image: threshold on the heatmap score; P2 and the downsample
+// ratio (image size / output size) of that image.
+std::vector<DecodedBox> DecodeDetections(const torch::Tensor& dets_one_image,
+                                         const torch::Tensor& p2, double ratio_x, double ratio_y,
+                                         double threshold);
+
+// Class mean sizes [h, w, l] (Pedestrian, Car, Cyclist), lib/datasets/kitti.py.
+extern const double kClassMeanSize[3][3];
+
+}  // namespace monolss::nn
