@@ -5,6 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 add_library(monolss_nn
   pickle_reader.cc
+  preprocess.cc
   torch_file.cc
 )
 target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})

@@ -1,0 +1,69 @@
+// The preprocessing reproduces the official (PIL) network input byte for byte.
+#include "nn/preprocess.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "nn/torch_file.h"
+#include "tests/core/test_support.h"
+
+namespace monolss {
+namespace {
+
+cv::Mat ReadRgb(const std::string& id) {
+  cv::Mat bgr = cv::imread(testing::SharedDir() + "/kitti/training/image_2/" + id + ".png",
+                           cv::IMREAD_COLOR);
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return rgb;
+}
+
+TEST(Preprocess, MatchesPilByteForByteOnRealImages) {
+  MONOLSS_REQUIRE_SHARED();
+  for (const char* id : {"000001", "000002", "000004"}) {
+    const TorchFile ref = ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_" +
+                                        std::string(id) + ".pt");
+    const pickle::TensorRef& want = ref.root->Get("input_uint8_hwc")->tensor;
+    const nn::Preprocessed p = nn::PreprocessForTest(ReadRgb(id));
+    ASSERT_EQ(want.sizes, (std::vector<int64_t>{384, 1280, 3}));
+    int64_t differing = 0, index = 0;
+    for (int y = 0; y < 384; ++y) {
+      for (int x = 0; x < 1280; ++x) {
+        for (int c = 0; c < 3; ++c, ++index) {
+          differing += p.rgb_u8.at<cv::Vec3b>(y, x)[c] != TensorElement(ref, want, index);
+        }
+      }
+    }
+    EXPECT_EQ(differing, 0) << id;
+    const pickle::TensorRef& range = ref.root->Get("coord_range")->tensor;
+    EXPECT_EQ(p.coord_range[2], TensorElement(ref, range, 2)) << id;
+    EXPECT_DOUBLE_EQ(p.ratio_x, TensorElement(ref, ref.root->Get("bbox_downsample_ratio")->tensor, 0));
+  }
+}
+
+TEST(Preprocess, NormalisedInputIsBitExact) {
+  MONOLSS_REQUIRE_SHARED();
+  const TorchFile ref =
+      ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_000001.pt");
+  const pickle::TensorRef& want = ref.root->Get("input")->tensor;
+  const nn::Preprocessed p = nn::PreprocessForTest(ReadRgb("000001"));
+  ASSERT_EQ(static_cast<int64_t>(p.chw.size()), want.NumElements());
+  int64_t differing = 0;
+  for (int64_t i = 0; i < want.NumElements(); ++i) {
+    differing += p.chw[i] != static_cast<float>(TensorElement(ref, want, i));
+  }
+  EXPECT_EQ(differing, 0);
+}
+
+TEST(Preprocess, OutsideTheSourceIsBlack) {
+  // A 100x20 image scaled to 1280 wide is 256 rows tall, centred: rows above 64 are outside.
+  cv::Mat image(20, 100, CV_8UC3, cv::Scalar(200, 100, 50));
+  const nn::Preprocessed p = nn::PreprocessForTest(image);
+  EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(383, 640), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(10, 640), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(192, 640), cv::Vec3b(200, 100, 50));
+}
+
+}  // namespace
+}  // namespace monolss
