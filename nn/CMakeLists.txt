@@ -15,6 +15,7 @@ target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
 if(MONOLSS_WITH_TORCH)
   add_library(monolss_nn_torch
     decode.cc
+    detector.cc
     dla34.cc
     dla_up.cc
     monolss_net.cc

@@ -1,9 +1,16 @@
 // Parity of the LibTorch network with the official implementation's tensors (the fixture's
 // infer_000001.pt), from the fixture checkpoint.
+#include <map>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/calibration.h"
+#include "core/kitti_label.h"
 #include "nn/decode.h"
+#include "nn/detector.h"
 #include "nn/monolss_net.h"
 #include "nn/roi_align.h"
 #include "nn/state_dict.h"
@@ -168,6 +175,59 @@ TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
     EXPECT_NEAR(grad[b][c][y][x].item<double>(), numeric, 1e-8) << b << c << y << x;
   }
   EXPECT_GT(grad.abs().sum().item<double>(), 1.0);
+}
+
+// From the PNG and calib files to detections: our preprocessing, network and decoding give the
+// official detection files (the %.6f ones) and the official threshold counts.
+TEST(Detector, ReproducesTheOfficialDetectionsFromThePng) {
+  MONOLSS_REQUIRE_SHARED();
+  DetectorOptions options;
+  options.weights_path = Fixture("checkpoint_zip.pth");
+  options.num_threads = 2;
+  options.score_threshold = 0;
+  const Detector detector(options);
+  const std::string kitti = testing::SharedDir() + "/kitti/training/";
+  const std::map<std::string, size_t> counts_at_0065 = {{"000001", 6}, {"000002", 9}, {"000004", 18}};
+  for (const auto& [id, count_0065] : counts_at_0065) {
+    const cv::Mat image = cv::imread(kitti + "image_2/" + id + ".png");
+    const Calibration calib = ReadCalibrationFile(kitti + "calib/" + id + ".txt");
+    const std::vector<Detection> dets = detector.Detect(image, calib);
+    const std::vector<KittiObject> want =
+        ReadLabelFile(Fixture("dets_" + id + "_thr0.txt"), {LabelFormat::kResult, false});
+    ASSERT_EQ(dets.size(), want.size()) << id;
+    for (size_t i = 0; i < want.size(); ++i) {
+      const KittiObject& g = dets[i].object;
+      const KittiObject& w = want[i];
+      EXPECT_EQ(g.type, w.type) << id << " " << i;
+      const double got[14] = {g.alpha, g.box.x1, g.box.y1, g.box.x2, g.box.y2, g.box3d.h, g.box3d.w,
+                              g.box3d.l, g.box3d.x, g.box3d.y, g.box3d.z, g.box3d.ry, *g.score, 0};
+      const double exp[14] = {w.alpha, w.box.x1, w.box.y1, w.box.x2, w.box.y2, w.box3d.h, w.box3d.w,
+                              w.box3d.l, w.box3d.x, w.box3d.y, w.box3d.z, w.box3d.ry, *w.score, 0};
+      for (int c = 0; c < 13; ++c) EXPECT_NEAR(got[c], exp[c], 2e-4) << id << " row " << i << " col " << c;
+      ASSERT_TRUE(dets[i].samples.has_value());
+      EXPECT_NEAR(dets[i].depth, g.box3d.z, 1e-9);
+      EXPECT_GT(dets[i].depth_sigma, 0);
+    }
+    const std::vector<KittiObject> at_0065 =
+        ReadLabelFile(Fixture("dets_" + id + "_thr0.065.txt"), {LabelFormat::kResult, false});
+    EXPECT_EQ(at_0065.size(), count_0065);
+    DetectorOptions strict = options;
+    strict.score_threshold = 0.065;
+    EXPECT_EQ(Detector(strict).Detect(image, calib).size(), count_0065) << id;
+  }
+}
+
+TEST(Detector, RejectsBadOptionsAndWeights) {
+  MONOLSS_REQUIRE_SHARED();
+  DetectorOptions options;
+  EXPECT_THROW(Detector{options}, Error);  // no weights
+  options.weights_path = Fixture("pickle_features_zip.pth");
+  EXPECT_THROW(Detector{options}, Error);  // not MonoLSS weights
+  options.weights_path = Fixture("README.md");
+  EXPECT_THROW(Detector{options}, Error);  // not a checkpoint
+  options.weights_path = Fixture("checkpoint_zip.pth");
+  options.input_width = 640;
+  EXPECT_NE(options.Validate().find("1280x384"), std::string::npos);
 }
 
 TEST(StateDict, MismatchedCheckpointsAreReportedByName) {

@@ -1,0 +1,60 @@
+// monolss::Detector: MonoLSS monocular 3D detection on CPU. An image and its camera in, 3D boxes
+// with depth uncertainties out. No torch types here (the network lives behind a pimpl), so a
+// library user compiles without LibTorch headers.
+//
+// Thread safety: a Detector may be shared between threads; calls to Detect and DetectBatch are
+// serialised internally (each call already uses `num_threads` cores), so for throughput give
+// DetectBatch several images at once.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/calibration.h"
+#include "core/detection.h"
+
+namespace monolss {
+
+struct DetectorOptions {
+  std::string weights_path;  // an official checkpoint (torch.save, zip or legacy format)
+  int num_threads = 0;       // 0: one per core (sets LibTorch's intra-op threads)
+  // Decoding, as the official tester: a detection is kept when its heatmap score (before the
+  // depth confidence is multiplied in) reaches the threshold.
+  double score_threshold = 0.2;
+  int top_k = 50;
+  // The official model's fixed configuration; Validate() rejects anything else.
+  int input_width = 1280, input_height = 384, downsample = 4, roi_size = 7;
+  std::array<std::string, 3> class_names = {"Pedestrian", "Car", "Cyclist"};
+
+  std::string Validate() const;  // empty when valid
+};
+
+class Detector {
+ public:
+  // Loads the weights; throws monolss::Error for invalid options, an unreadable or corrupt file,
+  // or weights that do not fit the network (naming the missing/unexpected/mis-shaped tensors).
+  explicit Detector(const DetectorOptions& options);
+  ~Detector();
+  Detector(const Detector&) = delete;
+  Detector& operator=(const Detector&) = delete;
+
+  // `image`: 8-bit BGR (as cv::imread gives) of any size; `calib`: its camera (P2 is used).
+  // Each detection carries the 49 per-sample depths, sigmas (exp(u/2)) and LSS selection
+  // probabilities (softmax of the attention logits); `depth` is the sample with the largest
+  // attention logit, as the official decoder picks it, and `depth_sigma` its sigma.
+  std::vector<Detection> Detect(const cv::Mat& image, const Calibration& calib) const;
+  std::vector<std::vector<Detection>> DetectBatch(const std::vector<cv::Mat>& images,
+                                                  const std::vector<Calibration>& calibs) const;
+
+  const DetectorOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace monolss
