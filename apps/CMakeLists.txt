@@ -5,6 +5,11 @@ add_library(monolss_apps_lib STATIC
   eval_options_parsing.cc
   synth_command.cc
 )
+if(MONOLSS_WITH_TORCH)
+  target_sources(monolss_apps_lib PRIVATE detect_command.cc)
+  target_link_libraries(monolss_apps_lib PUBLIC monolss_nn_torch)
+  target_compile_definitions(monolss_apps_lib PUBLIC MONOLSS_HAVE_TORCH)
+endif()
 target_include_directories(monolss_apps_lib PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_geometry monolss_nn CLI11::CLI11)
 

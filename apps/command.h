@@ -14,5 +14,8 @@ using CommandRunner = std::function<int()>;
 CommandRunner SetupEvalCommand(CLI::App* command);
 CommandRunner SetupDemoCommand(CLI::App* command);
 CommandRunner SetupSynthCommand(CLI::App* command);
+#ifdef MONOLSS_HAVE_TORCH
+CommandRunner SetupDetectCommand(CLI::App* command);
+#endif
 
 }  // namespace monolss::apps

@@ -1,5 +1,7 @@
 // monolss: monocular 3D detection on KITTI-style data (evaluation, and later detection,
 // refinement, training and submissions), one subcommand per task.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -18,6 +20,10 @@ struct CommandEntry {
 const CommandEntry kCommands[] = {
     {"eval", "Evaluate KITTI-format results exactly like the official devkit",
      monolss::apps::SetupEvalCommand},
+#ifdef MONOLSS_HAVE_TORCH
+    {"detect", "Detect objects in 3D with MonoLSS (official checkpoints)",
+     monolss::apps::SetupDetectCommand},
+#endif
     {"synth", "Synthetic KITTI-format scenes and detector-like predictions",
      monolss::apps::SetupSynthCommand},
     {"demo", "Generate a small KITTI-format example and evaluate it (the embedded default job)",
@@ -27,6 +33,10 @@ const CommandEntry kCommands[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Fresh memory is slow on these machines (page faults): keep large buffers mapped.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
   CLI::App app{"monolss: MonoLSS monocular 3D detection, refinement and KITTI evaluation in C++"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "monolss 0.1.0");

@@ -4,6 +4,7 @@ add_library(monolss_core
   calibration.cc
   depth_error_model.cc
   detection.cc
+  detection_viz.cc
   error.cc
   eval_input.cc
   eval_report.cc
@@ -16,6 +17,7 @@ add_library(monolss_core
   parallel.cc
   png_encoder.cc
   pr_plot.cc
+  progress.cc
   split.cc
   synth_dataset.cc
   synth_predictions.cc

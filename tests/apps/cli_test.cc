@@ -1,12 +1,16 @@
 // End-to-end tests of the `monolss` binary: exit codes, messages and output files.
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/calibration.h"
+#include "core/detection.h"
+#include "core/kitti_label.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {
@@ -209,6 +213,59 @@ TEST(Cli, SynthScenesPredictionsAndFit) {
   EXPECT_EQ(RunMonolss("synth predictions --kitti-root " + dir.path() + "/nope --split val --out " + dir.path() + "/y").exit_code, 2);
   EXPECT_EQ(RunMonolss("synth --help").exit_code, 0);
 }
+
+#ifdef MONOLSS_HAVE_TORCH
+TEST(Cli, DetectOnTheSixRealImages) {
+  MONOLSS_REQUIRE_SHARED();
+  ScratchDir dir;
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  const std::string weights = testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth";
+  const std::string split = dir.Write("six.txt", "000000\n000001\n000002\n000003\n000004\n000005\n");
+  RunResult r = RunMonolss("detect --weights " + weights + " --kitti-root " + kitti + " --split " + split +
+                           " --out " + dir.path() + "/det --threshold 0.06 --viz " + dir.path() + "/viz --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int lines = 0;
+  for (const char* id : {"000000", "000001", "000002", "000003", "000004", "000005"}) {
+    const std::string txt = dir.path() + "/det/" + id + ".txt";
+    ASSERT_TRUE(fs::exists(txt)) << id;  // every image gets a file
+    EXPECT_GT(fs::file_size(dir.path() + "/viz/" + id + ".png"), 10000u);
+    const Calibration calib = ReadCalibrationFile(kitti + "/training/calib/" + id + ".txt");
+    const std::vector<Detection> dets = ReadDetections(txt);  // .txt and its sidecar agree
+    for (const Detection& d : dets) {
+      ++lines;
+      const KittiObject& o = d.object;
+      ASSERT_TRUE(d.samples.has_value());
+      // ry and alpha are tied by the ray through the 2D box centre; the 3D box is in front.
+      const double u = (o.box.x1 + o.box.x2) / 2;
+      const double ray = std::atan2(u - calib.P2()(0, 2), calib.P2()(0, 0));
+      EXPECT_NEAR(std::remainder(o.box3d.ry - o.alpha - ray, 2 * M_PI), 0, 0.011) << id;
+      EXPECT_GT(o.box3d.z, 0);
+      EXPECT_GT(o.box3d.h, 0);
+      // Geometry with 2 decimals, score with 4.
+      const std::string line = FormatLabelLine(o);
+      EXPECT_NE(testing::ReadFile(txt).find(line), std::string::npos) << line;
+    }
+  }
+  EXPECT_GT(lines, 20);
+  // The results evaluate.
+  r = RunMonolss("eval --kitti-root " + kitti + " --split " + split + " --det-dir " + dir.path() + "/det");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Clear errors: no image, a calib without P2, weights of another model.
+  dir.Write("bad_calib.txt", "P0: 1 0 0 0 0 1 0 0 0 0 1 0\n");
+  r = RunMonolss("detect --weights " + weights + " --image " + kitti + "/training/image_2/000001.png --calib " +
+                 dir.path() + "/bad_calib.txt --out " + dir.path() + "/x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no P2"), std::string::npos) << r.output;
+  r = RunMonolss("detect --weights " + weights + " --image " + dir.path() + "/six.txt --calib " + kitti +
+                 "/training/calib/000001.txt --out " + dir.path() + "/x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("cannot read the image"), std::string::npos) << r.output;
+  r = RunMonolss("detect --weights " + testing::SharedDir() + "/fixtures/monolss_reference/pickle_features_zip.pth --image " +
+                 kitti + "/training/image_2/000001.png --calib " + kitti + "/training/calib/000001.txt --out " + dir.path() + "/x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("does not match the MonoLSS network"), std::string::npos) << r.output;
+}
+#endif
 
 }  // namespace
 }  // namespace monolss

@@ -1,0 +1,34 @@
+#include "core/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace monolss {
+
+Progress::Progress(std::string label, int total)
+    : label_(std::move(label)), total_(total), tty_(::isatty(2)), start_(std::chrono::steady_clock::now()) {}
+
+void Progress::Advance(int n) {
+  done_ += n;
+  const int decile = total_ > 0 ? done_ * 10 / total_ : 10;
+  if (tty_ || decile != last_decile_) Print(false);
+  last_decile_ = decile;
+}
+
+void Progress::Finish() {
+  if (tty_ || last_printed_ != done_) Print(true);
+}
+
+void Progress::Print(bool final_line) {
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = seconds > 0 ? done_ / seconds : 0;
+  const double eta = rate > 0 ? (total_ - done_) / rate : 0;
+  last_printed_ = done_;
+  std::fprintf(stderr, "%s%s %d/%d  %.2f/s  ETA %.0f s%s", tty_ ? "\r" : "", label_.c_str(), done_,
+               total_, rate, eta, (final_line || !tty_) ? "\n" : "   ");
+  std::fflush(stderr);
+}
+
+}  // namespace monolss
