@@ -14,6 +14,7 @@ target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
 # The LibTorch half. Torch headers stay in these .cc files and nn-internal headers.
 if(MONOLSS_WITH_TORCH)
   add_library(monolss_nn_torch
+    bn_folding.cc
     decode.cc
     detector.cc
     dla34.cc

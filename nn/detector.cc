@@ -40,6 +40,7 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
   const TorchFile file = ReadTorchFile(options.weights_path);
   nn::LoadStateDict(*impl_->net, file, options.weights_path);
   impl_->net->eval();
+  if (options.optimize) impl_->net->FuseForInference();
 }
 
 Detector::~Detector() = default;

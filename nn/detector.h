@@ -26,6 +26,9 @@ struct DetectorOptions {
   // depth confidence is multiplied in) reaches the threshold.
   double score_threshold = 0.2;
   int top_k = 50;
+  // Fold BatchNorm into the convolutions and merge the 2D heads (same results up to float
+  // rounding, faster); false runs the plain eager network.
+  bool optimize = true;
   // The official model's fixed configuration; Validate() rejects anything else.
   int input_width = 1280, input_height = 384, downsample = 4, roi_size = 7;
   std::array<std::string, 3> class_names = {"Pedestrian", "Car", "Cyclist"};

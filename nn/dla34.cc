@@ -1,5 +1,7 @@
 #include "nn/dla34.h"
 
+#include "nn/bn_folding.h"
+
 namespace monolss::nn {
 namespace {
 
@@ -17,6 +19,16 @@ tnn::Sequential ConvLevel(int in, int out, int stride) {
 
 }  // namespace
 
+torch::Tensor RunConvBn(torch::nn::Sequential& seq, const torch::Tensor& x, bool fused, bool relu) {
+  torch::Tensor y = seq[0]->as<tnn::Conv2d>()->forward(x);
+  if (!fused) y = seq[1]->as<tnn::BatchNorm2d>()->forward(y);
+  return relu ? torch::relu_(y) : y;
+}
+
+void FuseConvBn(torch::nn::Sequential& seq) {
+  FoldBatchNorm(*seq[0]->as<tnn::Conv2d>(), *seq[1]->as<tnn::BatchNorm2d>());
+}
+
 BasicBlockImpl::BasicBlockImpl(int in_channels, int out_channels, int stride) {
   conv1 = register_module("conv1", Conv(in_channels, out_channels, 3, stride));
   bn1 = register_module("bn1", tnn::BatchNorm2d(out_channels));
@@ -25,9 +37,17 @@ BasicBlockImpl::BasicBlockImpl(int in_channels, int out_channels, int stride) {
 }
 
 torch::Tensor BasicBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& residual) {
-  torch::Tensor out = torch::relu(bn1(conv1(x)));
-  out = bn2(conv2(out));
-  return torch::relu(out + (residual.defined() ? residual : x));
+  torch::Tensor out = conv1(x);
+  if (!fused_) out = bn1(out);
+  out = conv2(torch::relu_(out));
+  if (!fused_) out = bn2(out);
+  return torch::relu_(out.add_(residual.defined() ? residual : x));
+}
+
+void BasicBlockImpl::Fuse() {
+  FoldBatchNorm(*conv1, *bn1);
+  FoldBatchNorm(*conv2, *bn2);
+  fused_ = true;
 }
 
 RootImpl::RootImpl(int in_channels, int out_channels) {
@@ -36,7 +56,14 @@ RootImpl::RootImpl(int in_channels, int out_channels) {
 }
 
 torch::Tensor RootImpl::forward(const std::vector<torch::Tensor>& inputs) {
-  return torch::relu(bn(conv(torch::cat(inputs, 1))));
+  torch::Tensor out = conv(torch::cat(inputs, 1));
+  if (!fused_) out = bn(out);
+  return torch::relu_(out);
+}
+
+void RootImpl::Fuse() {
+  FoldBatchNorm(*conv, *bn);
+  fused_ = true;
 }
 
 TreeImpl::TreeImpl(int levels, int in_channels, int out_channels, int stride, bool level_root,
@@ -68,7 +95,7 @@ torch::Tensor TreeImpl::forward(const torch::Tensor& x, const torch::Tensor& res
   if (levels_ == 1) {
     // The residual of the first block is the projected input (the official code computes it
     // in every tree; a two-level tree's own projection is unused, as there).
-    const torch::Tensor res = project_ ? project_->forward(bottom) : bottom;
+    const torch::Tensor res = project_ ? RunConvBn(project_, bottom, fused_, false) : bottom;
     const torch::Tensor x1 = block1_(x, res);
     const torch::Tensor x2 = block2_(x1, torch::Tensor());
     std::vector<torch::Tensor> inputs = {x2, x1};
@@ -78,6 +105,19 @@ torch::Tensor TreeImpl::forward(const torch::Tensor& x, const torch::Tensor& res
   const torch::Tensor x1 = tree1_->forward(x);
   children.push_back(x1);
   return tree2_->forward(x1, torch::Tensor(), children);
+}
+
+void TreeImpl::Fuse() {
+  if (levels_ == 1) {
+    block1_->Fuse();
+    block2_->Fuse();
+    root_->Fuse();
+  } else {
+    tree1_->Fuse();
+    tree2_->Fuse();
+  }
+  if (project_ && levels_ == 1) FuseConvBn(project_);  // a two-level tree's own is unused
+  fused_ = true;
 }
 
 Dla34Impl::Dla34Impl() {
@@ -95,14 +135,22 @@ Dla34Impl::Dla34Impl() {
 
 std::vector<torch::Tensor> Dla34Impl::forward(const torch::Tensor& image) {
   std::vector<torch::Tensor> levels;
-  torch::Tensor x = base_layer->forward(image);
-  levels.push_back(x = level0->forward(x));
-  levels.push_back(x = level1->forward(x));
+  torch::Tensor x = RunConvBn(base_layer, image, fused_, true);
+  levels.push_back(x = RunConvBn(level0, x, fused_, true));
+  levels.push_back(x = RunConvBn(level1, x, fused_, true));
   levels.push_back(x = level2(x));
   levels.push_back(x = level3(x));
   levels.push_back(x = level4(x));
   levels.push_back(level5(x));
   return levels;
+}
+
+void Dla34Impl::Fuse() {
+  FuseConvBn(base_layer);
+  FuseConvBn(level0);
+  FuseConvBn(level1);
+  for (Tree* t : {&level2, &level3, &level4, &level5}) (*t)->Fuse();
+  fused_ = true;
 }
 
 }  // namespace monolss::nn

@@ -7,14 +7,22 @@
 
 #include <torch/torch.h>
 
+// Sequential(conv, BN[, ReLU]) run with its BN folded in after Fuse().
+namespace monolss::nn {
+torch::Tensor RunConvBn(torch::nn::Sequential& seq, const torch::Tensor& x, bool fused, bool relu);
+void FuseConvBn(torch::nn::Sequential& seq);
+}  // namespace monolss::nn
+
 namespace monolss::nn {
 
 class BasicBlockImpl : public torch::nn::Module {
  public:
   BasicBlockImpl(int in_channels, int out_channels, int stride);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& residual);
+  void Fuse();  // fold the BatchNorms into the convolutions (eval only)
 
  private:
+  bool fused_ = false;
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
   torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr};
 };
@@ -24,8 +32,10 @@ class RootImpl : public torch::nn::Module {
  public:
   RootImpl(int in_channels, int out_channels);
   torch::Tensor forward(const std::vector<torch::Tensor>& inputs);
+  void Fuse();
 
  private:
+  bool fused_ = false;
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d bn{nullptr};
 };
@@ -38,8 +48,10 @@ class TreeImpl : public torch::nn::Module {
            int root_dim = 0);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& residual = {},
                         std::vector<torch::Tensor> children = {});
+  void Fuse();
 
  private:
+  bool fused_ = false;
   int levels_, stride_;
   bool level_root_;
   BasicBlock block1_{nullptr}, block2_{nullptr};
@@ -54,8 +66,10 @@ class Dla34Impl : public torch::nn::Module {
   Dla34Impl();
   // The outputs of levels 0..5 (16@1, 32@1/2, 64@1/4, 128@1/8, 256@1/16, 512@1/32).
   std::vector<torch::Tensor> forward(const torch::Tensor& image);
+  void Fuse();
 
  private:
+  bool fused_ = false;
   torch::nn::Sequential base_layer{nullptr}, level0{nullptr}, level1{nullptr};
   Tree level2{nullptr}, level3{nullptr}, level4{nullptr}, level5{nullptr};
   torch::nn::Conv2d fc{nullptr};  // ImageNet classifier: loaded with the weights, never run

@@ -1,5 +1,7 @@
 #include "nn/dla_up.h"
 
+#include "nn/bn_folding.h"
+
 namespace monolss::nn {
 
 namespace tnn = torch::nn;
@@ -10,7 +12,25 @@ ConvBnReluImpl::ConvBnReluImpl(int in_channels, int out_channels) {
   bn = register_module("bn", tnn::BatchNorm2d(out_channels));
 }
 
-torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) { return torch::relu(bn(conv(x))); }
+torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) {
+  torch::Tensor y = conv(x);
+  if (!fused_) y = bn(y);
+  return torch::relu_(y);
+}
+
+void ConvBnReluImpl::Fuse() {
+  FoldBatchNorm(*conv, *bn);
+  fused_ = true;
+}
+
+void IdaUpImpl::Fuse() {
+  for (auto& m : proj_) m->Fuse();
+  for (auto& m : node_) m->Fuse();
+}
+
+void DlaUpImpl::Fuse() {
+  for (auto& ida : ida_) ida->Fuse();
+}
 
 IdaUpImpl::IdaUpImpl(const std::vector<int>& in_channels, const std::vector<int>& up_factors,
                      int out_channels) {

@@ -14,8 +14,10 @@ class ConvBnReluImpl : public torch::nn::Module {
  public:
   ConvBnReluImpl(int in_channels, int out_channels);
   torch::Tensor forward(const torch::Tensor& x);
+  void Fuse();
 
  private:
+  bool fused_ = false;
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d bn{nullptr};
 };
@@ -27,6 +29,7 @@ class IdaUpImpl : public torch::nn::Module {
             int out_channels);
   // Fuses layers[i] into layers[i-1]'s resolution, left to right; returns the new layers.
   std::vector<torch::Tensor> forward(std::vector<torch::Tensor> layers);
+  void Fuse();
 
  private:
   std::vector<ConvBnRelu> proj_, node_;
@@ -38,6 +41,7 @@ class DlaUpImpl : public torch::nn::Module {
  public:
   DlaUpImpl();  // channels [64, 128, 256, 512], scales [1, 2, 4, 8]
   torch::Tensor forward(std::vector<torch::Tensor> levels2to5);
+  void Fuse();
 
  private:
   std::vector<IdaUp> ida_;

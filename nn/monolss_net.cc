@@ -54,14 +54,32 @@ MonoLssNetImpl::MonoLssNetImpl() {
 }
 
 DenseOutputs MonoLssNetImpl::ForwardDense(const torch::Tensor& input) {
-  const std::vector<torch::Tensor> levels = backbone(input);
+  const std::vector<torch::Tensor> levels =
+      backbone(fused_ ? input.contiguous(torch::MemoryFormat::ChannelsLast) : input);
   DenseOutputs out;
   out.backbone_level5 = levels[5];
   out.feature = feat_up(std::vector<torch::Tensor>(levels.begin() + 2, levels.end()));
   out.heatmap_logits = heatmap->forward(out.feature);
   out.offset_2d = offset_2d->forward(out.feature);
   out.size_2d = size_2d->forward(out.feature);
+  if (fused_) {  // the rest of the pipeline indexes NCHW maps
+    for (torch::Tensor* t : {&out.feature, &out.heatmap_logits, &out.offset_2d, &out.size_2d}) {
+      *t = t->contiguous();
+    }
+  }
   return out;
+}
+
+void MonoLssNetImpl::FuseForInference() {
+  torch::NoGradGuard no_grad;
+  eval();
+  backbone->Fuse();
+  feat_up->Fuse();
+  // Channels-last weights let oneDNN skip its layout reorders.
+  for (auto& p : parameters()) {
+    if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+  }
+  fused_ = true;
 }
 
 RoiHeadOutputs MonoLssNetImpl::ForwardRoiHeads(const torch::Tensor& roi) {

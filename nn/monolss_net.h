@@ -28,8 +28,14 @@ class MonoLssNetImpl : public torch::nn::Module {
   MonoLssNetImpl();
   DenseOutputs ForwardDense(const torch::Tensor& input);
   RoiHeadOutputs ForwardRoiHeads(const torch::Tensor& roi_feature);
+  // For inference: folds every BatchNorm of the backbone and neck into its convolution and
+  // runs the dense part channels-last. Results change only by float rounding. (Merging the
+  // three 64->256 2D-head convolutions into one 64->768 was measured slower here: its 94 MB
+  // output exceeds glibc's largest mmap threshold and page-faults afresh on every call.)
+  void FuseForInference();
 
  private:
+  bool fused_ = false;
   Dla34 backbone{nullptr};
   DlaUp feat_up{nullptr};
   torch::nn::Sequential heatmap{nullptr}, offset_2d{nullptr}, size_2d{nullptr};

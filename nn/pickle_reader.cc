@@ -1,5 +1,6 @@
 #include "nn/pickle_reader.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "core/error.h"
@@ -79,12 +80,15 @@ class Machine {
         }
         case 'a': {  // APPEND
           ValuePtr item = Pop();
-          Top(Value::Kind::kList)->items.push_back(item);
+          ValuePtr list = Top(Value::Kind::kList);
+          RejectCycle(item, list);
+          list->items.push_back(item);
           break;
         }
         case 'e': {  // APPENDS
           std::vector<ValuePtr> items = PopToMark();
           ValuePtr list = Top(Value::Kind::kList);
+          for (const ValuePtr& item : items) RejectCycle(item, list);
           list->items.insert(list->items.end(), items.begin(), items.end());
           break;
         }
@@ -247,8 +251,33 @@ class Machine {
     if (index >= memo_.size() || !memo_[index]) Fail("memo entry missing");
     stack_.push_back(memo_[index]);
   }
+  // Values are shared pointers: a container that (through memo references) ended up inside
+  // itself would never be freed. Checkpoints hold no cycles, so they are rejected.
+  static bool Reaches(const Value* from, const Value* target, std::vector<const Value*>* seen) {
+    if (from == target) return true;
+    if (std::find(seen->begin(), seen->end(), from) != seen->end()) return false;
+    seen->push_back(from);
+    for (const ValuePtr& item : from->items)
+      if (Reaches(item.get(), target, seen)) return true;
+    for (const auto& [k, v] : from->dict)
+      if (Reaches(k.get(), target, seen) || Reaches(v.get(), target, seen)) return true;
+    for (const auto& [k, v] : from->attributes)
+      if (Reaches(v.get(), target, seen)) return true;
+    for (const ValuePtr& v : {from->callable, from->args})
+      if (v && Reaches(v.get(), target, seen)) return true;
+    return false;
+  }
+  void RejectCycle(const ValuePtr& inserted, const ValuePtr& container) {
+    const bool leaf = inserted->items.empty() && inserted->dict.empty() &&
+                      inserted->attributes.empty() && !inserted->callable && !inserted->args;
+    if (leaf && inserted != container) return;
+    std::vector<const Value*> seen;
+    if (Reaches(inserted.get(), container.get(), &seen)) Fail("cyclic structure");
+  }
+
   void AddPairs(const ValuePtr& dict, const std::vector<ValuePtr>& items) {
     if (items.size() % 2) Fail("odd number of dict items");
+    for (const ValuePtr& item : items) RejectCycle(item, dict);
     for (size_t k = 0; k < items.size(); k += 2) dict->dict.emplace_back(items[k], items[k + 1]);
   }
 
@@ -291,6 +320,7 @@ class Machine {
       v->tensor.sizes = IntTuple(a[2]);
       v->tensor.strides = IntTuple(a[3]);
       if (v->tensor.sizes.size() != v->tensor.strides.size()) Fail("sizes and strides differ");
+      if (v->tensor.sizes.size() > 16) Fail("too many tensor dimensions");
       v->tensor.requires_grad = a.size() > 4 && a[4]->kind == Value::Kind::kBool && a[4]->b;
       CheckBounds(v->tensor, a[0]->i);
       return v;
@@ -308,21 +338,22 @@ class Machine {
 
   // A tensor must stay inside its storage, whatever the file says.
   void CheckBounds(const TensorRef& t, int64_t storage_numel) {
-    if (t.storage_offset < 0) Fail("negative storage offset");
-    int64_t last = t.storage_offset;
+    if (t.storage_offset < 0 || t.storage_offset > (int64_t{1} << 40)) Fail("invalid storage offset");
+    __int128 last = t.storage_offset;  // sizes and strides are each below 2^40: no overflow
     for (size_t d = 0; d < t.sizes.size(); ++d) {
       if (t.sizes[d] < 0 || t.strides[d] < 0 || t.sizes[d] > (int64_t{1} << 40) ||
           t.strides[d] > (int64_t{1} << 40)) {
         Fail("invalid tensor size or stride");
       }
       if (t.sizes[d] == 0) return;  // empty tensor
-      last += (t.sizes[d] - 1) * t.strides[d];
+      last += static_cast<__int128>(t.sizes[d] - 1) * t.strides[d];
     }
     if (last >= storage_numel) Fail("tensor extends past its storage");
   }
 
   void Build(const ValuePtr& target, const ValuePtr& state) {
     if (target->kind == Value::Kind::kDict && state->kind == Value::Kind::kDict) {
+      RejectCycle(state, target);
       for (const auto& [key, value] : state->dict) {
         if (key->kind == Value::Kind::kString) target->attributes[key->s] = value;
       }

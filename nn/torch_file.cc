@@ -40,7 +40,8 @@ ValuePtr StorageFromPid(const ValuePtr& pid, const std::string& source, pickle::
   if (type->kind != Value::Kind::kGlobal || !pickle::StorageDTypeFromName(type->s, dtype)) {
     Fail(source, "unknown storage type " + (type->kind == Value::Kind::kGlobal ? type->s : "?"));
   }
-  if (pid->items[4]->kind != Value::Kind::kInt || pid->items[4]->i < 0) {
+  if (pid->items[4]->kind != Value::Kind::kInt || pid->items[4]->i < 0 ||
+      pid->items[4]->i > (int64_t{1} << 40)) {
     Fail(source, "malformed storage size");
   }
   *numel = pid->items[4]->i;
@@ -56,10 +57,15 @@ struct ZipCloser {
   void operator()(zip_t* z) const { zip_discard(z); }
 };
 
-std::string ReadEntry(zip_t* archive, zip_int64_t index, const std::string& source) {
+std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size,
+                      const std::string& source) {
   zip_stat_t st;
   if (zip_stat_index(archive, index, 0, &st) != 0) Fail(source, "cannot stat a zip entry");
-  if (st.size > (uint64_t{1} << 34)) Fail(source, "zip entry too large");
+  // torch.save stores entries uncompressed; allow recompressed archives, but not a header
+  // that claims far more data than the file could hold.
+  if (st.size > 16 * static_cast<uint64_t>(archive_size) + (1u << 20)) {
+    Fail(source, "zip entry larger than the archive could hold");
+  }
   std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> file(zip_fopen_index(archive, index, 0),
                                                           zip_fclose);
   if (!file) Fail(source, std::string("cannot open zip entry ") + st.name);
@@ -78,7 +84,9 @@ TorchFile ParseZip(const std::string& bytes, const std::string& source) {
   std::unique_ptr<zip_t, ZipCloser> archive(zip_open_from_source(src, ZIP_RDONLY, &error));
   if (!archive) {
     zip_source_free(src);
-    Fail(source, std::string("corrupt zip (") + zip_error_strerror(&error) + ")");
+    const std::string reason = zip_error_strerror(&error);
+    zip_error_fini(&error);  // frees the message
+    Fail(source, "corrupt zip (" + reason + ")");
   }
   zip_error_fini(&error);
   std::string prefix;
@@ -94,7 +102,7 @@ TorchFile ParseZip(const std::string& bytes, const std::string& source) {
     }
   }
   if (pickle_index < 0) Fail(source, "no data.pkl in the zip");
-  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, source);
+  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, bytes.size(), source);
 
   TorchFile file;
   file.format = TorchFile::Format::kZip;
@@ -109,7 +117,7 @@ TorchFile ParseZip(const std::string& bytes, const std::string& source) {
       TorchStorage& st = file.storages[storage->s];
       st.dtype = dtype;
       st.numel = numel;
-      st.bytes = ReadEntry(archive.get(), index, source);
+      st.bytes = ReadEntry(archive.get(), index, bytes.size(), source);
       if (static_cast<int64_t>(st.bytes.size()) < numel * pickle::ElementSize(dtype)) {
         Fail(source, "storage " + entry + " is shorter than its " + std::to_string(numel) + " elements");
       }
@@ -167,8 +175,11 @@ TorchFile ParseLegacy(const std::string& bytes, const std::string& source) {
     int64_t numel = 0;
     std::memcpy(&numel, rest.data(), 8);
     rest.remove_prefix(8);
+    if (numel != st.numel || numel < 0 || numel > static_cast<int64_t>(rest.size())) {
+      Fail(source, "truncated or inconsistent storage " + key->s);
+    }
     const int64_t size = numel * pickle::ElementSize(st.dtype);
-    if (numel != st.numel || numel < 0 || static_cast<int64_t>(rest.size()) < size) {
+    if (static_cast<int64_t>(rest.size()) < size) {
       Fail(source, "truncated or inconsistent storage " + key->s);
     }
     st.bytes.assign(rest.data(), size);

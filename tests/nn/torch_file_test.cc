@@ -165,6 +165,9 @@ TEST(Unpickle, HandlesTheOpcodesTorchUses) {
   EXPECT_EQ(b->items[5]->i, -3);
   EXPECT_EQ(u.bytes_consumed, data.size());
   EXPECT_THROW(pickle::Unpickle(data.substr(0, 30), "inline"), Error);  // truncated
+  // A list appended to itself through the memo (EMPTY_LIST BINPUT 0 BINGET 0 APPEND STOP)
+  // would leak; cyclic structures are rejected.
+  EXPECT_THROW(pickle::Unpickle(std::string("]q\x00h\x00a.", 7), "inline"), Error);
   EXPECT_THROW(pickle::Unpickle("\x80\x02\xff", "inline"), Error);
 }
 
