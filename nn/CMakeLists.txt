@@ -7,6 +7,7 @@ add_library(monolss_nn
   pickle_reader.cc
   preprocess.cc
   torch_file.cc
+  torch_file_writer.cc
 )
 target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)

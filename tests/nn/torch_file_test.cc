@@ -2,11 +2,14 @@
 // formats, compared with the expected tensors; corrupt and truncated files.
 #include "nn/torch_file.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "core/text_fields.h"
 #include "nn/pickle_reader.h"
+#include "nn/torch_file_writer.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {
@@ -143,6 +146,60 @@ TEST(TorchFile, TruncatedOrCorruptFilesAreErrorsNotCrashes) {
   }
   EXPECT_THROW(ParseTorchFile("", "empty"), Error);
   EXPECT_THROW(ParseTorchFile("hello world", "text"), Error);
+}
+
+// Two files describe the same objects: same tree, same tensor values, same sharing.
+void ExpectSameTree(const TorchFile& a, const ValuePtr& x, const TorchFile& b, const ValuePtr& y,
+                    const std::string& where) {
+  ASSERT_EQ(x->kind, y->kind) << where;
+  switch (x->kind) {
+    case Value::Kind::kTensor:
+      EXPECT_EQ(x->tensor.sizes, y->tensor.sizes) << where;
+      EXPECT_EQ(x->tensor.strides, y->tensor.strides) << where;
+      EXPECT_EQ(x->tensor.storage_offset, y->tensor.storage_offset) << where;
+      EXPECT_EQ(Elements(a, x->tensor), Elements(b, y->tensor)) << where;
+      break;
+    case Value::Kind::kDict:
+      ASSERT_EQ(x->dict.size(), y->dict.size()) << where;
+      ASSERT_EQ(x->attributes.size(), y->attributes.size()) << where;
+      for (size_t i = 0; i < x->dict.size(); ++i) {
+        ExpectSameTree(a, x->dict[i].first, b, y->dict[i].first, where + "/key");
+        ExpectSameTree(a, x->dict[i].second, b, y->dict[i].second,
+                       where + "/" + (x->dict[i].first->kind == Value::Kind::kString ? x->dict[i].first->s : "?"));
+      }
+      for (const auto& [name, value] : x->attributes) {
+        ExpectSameTree(a, value, b, y->attributes.at(name), where + "." + name);
+      }
+      break;
+    case Value::Kind::kTuple:
+    case Value::Kind::kList:
+      ASSERT_EQ(x->items.size(), y->items.size()) << where;
+      for (size_t i = 0; i < x->items.size(); ++i) ExpectSameTree(a, x->items[i], b, y->items[i], where + "[]");
+      break;
+    default:
+      EXPECT_EQ(x->i, y->i) << where;
+      EXPECT_EQ(x->b, y->b) << where;
+      EXPECT_EQ(x->s, y->s) << where;
+      if (!(std::isnan(x->f) && std::isnan(y->f))) EXPECT_EQ(x->f, y->f) << where;
+  }
+}
+
+TEST(TorchFileWriter, RoundTripsBothFormatsAndTheOfficialCheckpoint) {
+  MONOLSS_REQUIRE_SHARED();
+  testing::ScratchDir dir;
+  for (const char* name : {"pickle_features_zip.pth", "pickle_features_legacy.pth", "checkpoint_zip.pth"}) {
+    const TorchFile original = ReadTorchFile(FixtureDir() + name);
+    const std::string path = dir.path() + "/" + name;
+    WriteTorchFile(path, original.root, original.storages);
+    const TorchFile back = ReadTorchFile(path);
+    EXPECT_EQ(back.format, TorchFile::Format::kZip);
+    ExpectSameTree(original, original.root, back, back.root, name);
+    EXPECT_EQ(back.storages.size(), original.storages.size()) << name;
+  }
+  // Shared storages stay shared.
+  const TorchFile back = ReadTorchFile(dir.path() + "/pickle_features_legacy.pth");
+  const ValuePtr model = back.root->Get("model_state");
+  EXPECT_EQ(TensorAt(model, "proj.weight_view").storage_key, TensorAt(model, "proj.weight_alias").storage_key);
 }
 
 TEST(Unpickle, HandlesTheOpcodesTorchUses) {
