@@ -38,11 +38,12 @@ MonoLssNetImpl::MonoLssNetImpl() {
   offset_3d = register_module("offset_3d", PooledHead(2));
   size_3d = register_module("size_3d", PooledHead(3));
   heading = register_module("heading", PooledHead(24));
+  // Registration order = the official one, so that saved state_dicts list keys in its order.
   vis_depth = register_module("vis_depth", MapHead());
-  vis_depth_uncer = register_module("vis_depth_uncer", MapHead());
-  attention = register_module("attention", MapHead());
   att_depth = register_module("att_depth", MapHead());
+  vis_depth_uncer = register_module("vis_depth_uncer", MapHead());
   att_depth_uncer = register_module("att_depth_uncer", MapHead());
+  attention = register_module("attention", MapHead());
   // Class mean sizes [h, w, l] (Pedestrian, Car, Cyclist); the official forward never reads them.
   mean_size = register_parameter(
       "mean_size",

@@ -24,4 +24,9 @@ struct StateDictMismatch {
 // unexpected or mis-shaped tensor throws monolss::Error listing them all.
 void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::string& source);
 
+// Writes {'epoch': epoch, 'model_state': OrderedDict} as the official save_checkpoint does (zip
+// format; the state_dict in PyTorch's order, with _metadata: version 2 for BatchNorm, else 1),
+// so that torch.load and the official code read it. Atomic.
+void SaveCheckpoint(torch::nn::Module& module, int64_t epoch, const std::string& path);
+
 }  // namespace monolss::nn

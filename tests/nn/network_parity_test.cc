@@ -230,6 +230,31 @@ TEST(Detector, RejectsBadOptionsAndWeights) {
   EXPECT_NE(options.Validate().find("1280x384"), std::string::npos);
 }
 
+TEST_F(NetworkParity, SavedCheckpointsLoadBackIdentically) {
+  MONOLSS_REQUIRE_SHARED();
+  testing::ScratchDir dir;
+  const std::string path = dir.path() + "/checkpoint_epoch_3.pth";
+  nn::SaveCheckpoint(**net_, 3, path);
+  const TorchFile saved = ReadTorchFile(path);
+  EXPECT_EQ(saved.root->Get("epoch")->i, 3);
+  const pickle::ValuePtr state = saved.root->Get("model_state");
+  EXPECT_EQ(state->dict.size(), 374u);  // the official entry count, in the official order
+  const TorchFile official = ReadTorchFile(Fixture("checkpoint_zip.pth"));
+  const pickle::ValuePtr official_state = official.root->Get("model_state");
+  ASSERT_EQ(official_state->dict.size(), state->dict.size());
+  for (size_t i = 0; i < state->dict.size(); ++i) {
+    EXPECT_EQ(state->dict[i].first->s, official_state->dict[i].first->s) << i;
+  }
+  EXPECT_EQ(state->attributes.at("_metadata")->Get("backbone.base_layer.1")->Get("version")->i, 2);
+  nn::MonoLssNet fresh;
+  nn::LoadStateDict(*fresh, saved, path);
+  const auto a = (*net_)->named_parameters(), b = fresh->named_parameters();
+  for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), b[p.key()])) << p.key();
+  for (const auto& buf : (*net_)->named_buffers()) {
+    EXPECT_TRUE(torch::equal(buf.value(), fresh->named_buffers()[buf.key()])) << buf.key();
+  }
+}
+
 TEST(StateDict, MismatchedCheckpointsAreReportedByName) {
   MONOLSS_REQUIRE_SHARED();
   nn::MonoLssNet net;
