@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/split.h"
+#include "core/text_fields.h"
 
 namespace fs = std::filesystem;
 
@@ -46,6 +47,22 @@ std::string ResolveSplitPath(const std::string& name_or_path, const std::string&
     throw Error("split '" + name_or_path + "': neither a file nor " + named);
   }
   throw Error("split '" + name_or_path + "': no such file");
+}
+
+std::map<std::string, std::pair<int, int>> ReadImageSizes(const std::string& path) {
+  std::map<std::string, std::pair<int, int>> sizes;
+  const std::string text = ReadTextFile(path);
+  const std::vector<std::string_view> lines = SplitLines(text);
+  for (size_t n = 0; n < lines.size(); ++n) {
+    if (IsBlank(lines[n])) continue;
+    const TextLocation where{path, static_cast<int>(n + 1)};
+    const std::vector<std::string_view> f = SplitFields(lines[n]);
+    if (f.size() != 3) ThrowLineError(where, "expected 'id width height'");
+    const int width = ParseIntegral(f[1], where, "width"), height = ParseIntegral(f[2], where, "height");
+    if (width <= 0 || height <= 0) ThrowLineError(where, "image size must be positive");
+    sizes[std::string(f[0])] = {width, height};
+  }
+  return sizes;
 }
 
 std::vector<std::string> ListLabelIds(const std::string& dir) {

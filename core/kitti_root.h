@@ -1,7 +1,9 @@
 // A KITTI object root: training|testing/{image_2,label_2,calib}, ImageSets/*.txt.
 #pragma once
 
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace monolss {
@@ -32,6 +34,10 @@ class KittiRoot {
 
 // A split given as a path to a file, or (with a root) as a name in ROOT/ImageSets.
 std::string ResolveSplitPath(const std::string& name_or_path, const std::string& kitti_root = "");
+
+// `id width height` lines (ROOT/training/image_sizes.txt: image sizes when the images are
+// absent); throws Error naming file, line and field.
+std::map<std::string, std::pair<int, int>> ReadImageSizes(const std::string& path);
 
 // The ids of the "*.txt" files in a directory, sorted; throws Error when it is not a directory.
 std::vector<std::string> ListLabelIds(const std::string& dir);

@@ -14,7 +14,6 @@
 #include "core/kitti_root.h"
 #include "core/parallel.h"
 #include "core/synth_scene.h"
-#include "core/text_fields.h"
 
 namespace monolss {
 namespace {
@@ -154,23 +153,6 @@ class Predictor {
   const SynthPredictionOptions& options_;
 };
 
-// `id width height` lines of ROOT/training/image_sizes.txt, when present.
-std::map<std::string, std::pair<int, int>> ReadImageSizes(const std::string& path) {
-  std::map<std::string, std::pair<int, int>> sizes;
-  if (!std::filesystem::exists(path)) return sizes;
-  const std::string text = ReadTextFile(path);
-  const std::vector<std::string_view> lines = SplitLines(text);
-  for (size_t n = 0; n < lines.size(); ++n) {
-    if (IsBlank(lines[n])) continue;
-    const TextLocation where{path, static_cast<int>(n + 1)};
-    const std::vector<std::string_view> f = SplitFields(lines[n]);
-    if (f.size() != 3) ThrowLineError(where, "expected 'id width height'");
-    sizes[std::string(f[0])] = {ParseIntegral(f[1], where, "width"),
-                                ParseIntegral(f[2], where, "height")};
-  }
-  return sizes;
-}
-
 }  // namespace
 
 std::vector<Detection> SynthesizeDetections(const std::vector<KittiObject>& ground_truth,
@@ -188,7 +170,9 @@ SynthPredictionSummary WriteSynthPredictions(const std::string& kitti_root,
                                              const SynthPredictionOptions& options) {
   const KittiRoot root(kitti_root);
   const std::vector<std::string> ids = root.ReadSplit(split);
-  const auto sizes = ReadImageSizes(root.PartDir(KittiPart::kTraining) + "/image_sizes.txt");
+  const std::string sizes_path = root.PartDir(KittiPart::kTraining) + "/image_sizes.txt";
+  const auto sizes = std::filesystem::exists(sizes_path) ? ReadImageSizes(sizes_path)
+                                                         : std::map<std::string, std::pair<int, int>>{};
   EnsureDirectory(out_dir);
   std::atomic<int> detections{0};
   ParallelFor(static_cast<int>(ids.size()), options.num_threads, [&](int i) {

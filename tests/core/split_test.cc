@@ -37,6 +37,19 @@ TEST(Split, ResolvesNamesInTheRootAndPaths) {
   EXPECT_THROW(KittiRoot(dir.path() + "/nope"), Error);
 }
 
+TEST(ImageSizes, ParsesAndRejectsBadLines) {
+  testing::ScratchDir dir;
+  const auto sizes = ReadImageSizes(dir.Write("s.txt", "000001 1242 375\r\n000002 1224 370"));
+  EXPECT_EQ(sizes.at("000002"), std::make_pair(1224, 370));
+  EXPECT_THROW(ReadImageSizes(dir.Write("b.txt", "000001 1242\n")), Error);
+  try {
+    ReadImageSizes(dir.Write("c.txt", "000001 1242 375\n000002 x 370\n"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("c.txt:2: field width: 'x'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Split, RealKittiSplits) {
   MONOLSS_REQUIRE_SHARED();
   const KittiRoot root(testing::SharedDir() + "/kitti");
@@ -45,6 +58,7 @@ TEST(Split, RealKittiSplits) {
   EXPECT_EQ(root.ReadSplit("trainval").size(), 7481u);
   EXPECT_EQ(root.ReadSplit("test").size(), 7518u);
   EXPECT_EQ(root.ReadSplit("val_dev").size(), 1885u);
+  EXPECT_EQ(ReadImageSizes(root.PartDir(KittiPart::kTraining) + "/image_sizes.txt").size(), 7481u);
 }
 
 }  // namespace
