@@ -23,6 +23,11 @@ class ConvBnReluImpl : public torch::nn::Module {
 };
 TORCH_MODULE(ConvBnRelu);
 
+// The neck's depthwise ConvTranspose2d (kernel 4, stride 2, padding 1, groups = channels,
+// no bias) computed directly on channels-last tensors: each output pixel takes 2x2 input
+// taps. LibTorch's generic path takes ~13 ms for one 64-channel 96x320 output, this ~1 ms.
+torch::Tensor DepthwiseUpsample2x(const torch::Tensor& input_channels_last, const torch::Tensor& weight);
+
 class IdaUpImpl : public torch::nn::Module {
  public:
   IdaUpImpl(const std::vector<int>& in_channels, const std::vector<int>& up_factors,
@@ -32,6 +37,7 @@ class IdaUpImpl : public torch::nn::Module {
   void Fuse();
 
  private:
+  bool fused_ = false;
   std::vector<ConvBnRelu> proj_, node_;
   std::vector<torch::nn::ConvTranspose2d> up_;
 };

@@ -151,6 +151,20 @@ TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
   }
 }
 
+TEST(DepthwiseUpsample, MatchesConvTranspose) {
+  torch::manual_seed(5);
+  torch::NoGradGuard no_grad;
+  for (int channels : {3, 64}) {
+    auto up = torch::nn::ConvTranspose2d(
+        torch::nn::ConvTranspose2dOptions(channels, channels, 4).stride(2).padding(1).groups(channels).bias(false));
+    const torch::Tensor x = torch::randn({2, channels, 7, 11});
+    const torch::Tensor want = up(x);
+    const torch::Tensor got = nn::DepthwiseUpsample2x(x.contiguous(torch::MemoryFormat::ChannelsLast), up->weight);
+    ASSERT_EQ(got.sizes(), want.sizes());
+    EXPECT_TRUE(torch::allclose(got, want, 1e-5, 1e-6)) << (got - want).abs().max().item<double>();
+  }
+}
+
 TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
   torch::manual_seed(3);
   const torch::Tensor feature = torch::randn({2, 3, 9, 11}, torch::kFloat64).requires_grad_(true);
