@@ -6,10 +6,6 @@
 
 namespace monolss::nn {
 
-const double kClassMeanSize[3][3] = {{1.76255119, 0.66068622, 0.84422524},
-                                     {1.52563191462, 1.62856739989, 3.88311640418},
-                                     {1.73698127, 0.59706367, 1.76282397}};
-
 Peaks TopKPeaks(const torch::Tensor& heatmap_logits, int k) {
   torch::Tensor heat = torch::clamp(heatmap_logits.sigmoid(), 1e-4, 1 - 1e-4);
   const torch::Tensor peaks = torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
@@ -129,7 +125,8 @@ torch::Tensor ExtractDets(const Peaks& peaks, const torch::Tensor& offset_2d,
 
 std::vector<DecodedBox> DecodeDetections(const torch::Tensor& dets_one_image,
                                          const torch::Tensor& p2, double ratio_x, double ratio_y,
-                                         double threshold) {
+                                         double threshold,
+                                         const std::array<std::array<double, 3>, 3>& mean_sizes) {
   const torch::Tensor dets = dets_one_image.to(torch::kFloat32).contiguous();
   const torch::Tensor P = p2.to(torch::kFloat32).contiguous();
   const float* c = P.data_ptr<float>();
@@ -142,6 +139,7 @@ std::vector<DecodedBox> DecodeDetections(const torch::Tensor& dets_one_image,
     if (d[1] < threshold) continue;
     DecodedBox box;
     box.cls = static_cast<int>(d[0]);
+    if (box.cls < 0 || box.cls > 2) continue;
     box.roi = static_cast<int>(j);
     const double x = d[2] * ratio_x, y = d[3] * ratio_y, w = d[4] * ratio_x, h = d[5] * ratio_y;
     box.x1 = x - w / 2;
@@ -163,9 +161,9 @@ std::vector<DecodedBox> DecodeDetections(const torch::Tensor& dets_one_image,
     if (ry < -M_PI) ry += 2 * M_PI;
     box.ry = ry;
     // float32 residual += float64 mean, stored back as float32 (numpy's in-place add).
-    const float hf = static_cast<float>(d[30] + kClassMeanSize[box.cls][0]);
-    const float wf = static_cast<float>(d[31] + kClassMeanSize[box.cls][1]);
-    const float lf = static_cast<float>(d[32] + kClassMeanSize[box.cls][2]);
+    const float hf = static_cast<float>(d[30] + mean_sizes[box.cls][0]);
+    const float wf = static_cast<float>(d[31] + mean_sizes[box.cls][1]);
+    const float lf = static_cast<float>(d[32] + mean_sizes[box.cls][2]);
     if (hf < 0 || wf < 0 || lf < 0) continue;
     box.h = hf, box.w = wf, box.l = lf;
     const double u3 = d[33] * ratio_x, v3 = d[34] * ratio_y;

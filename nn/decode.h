@@ -3,6 +3,7 @@
 // decoding of the outputs into KITTI boxes (lib/helpers/decode_helper.py, in the same order).
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <torch/torch.h>
@@ -47,11 +48,10 @@ struct DecodedBox {
 
 // decode_detections for one image: threshold on the heatmap score; P2 and the downsample
 // ratio (image size / output size) of that image.
+// mean_sizes: [h, w, l] per class (Pedestrian, Car, Cyclist), added to the size residuals.
 std::vector<DecodedBox> DecodeDetections(const torch::Tensor& dets_one_image,
                                          const torch::Tensor& p2, double ratio_x, double ratio_y,
-                                         double threshold);
-
-// Class mean sizes [h, w, l] (Pedestrian, Car, Cyclist), lib/datasets/kitti.py.
-extern const double kClassMeanSize[3][3];
+                                         double threshold,
+                                         const std::array<std::array<double, 3>, 3>& mean_sizes);
 
 }  // namespace monolss::nn

@@ -19,6 +19,14 @@ std::string DetectorOptions::Validate() const {
   if (num_threads < 0) return "num_threads must be >= 0";
   if (!(score_threshold >= 0 && score_threshold <= 1)) return "score_threshold must be in [0, 1]";
   if (top_k < 1 || top_k > 1000) return "top_k must be in 1..1000";
+  for (const auto& size : class_mean_sizes) {
+    for (double v : size) {
+      if (!(v > 0 && v < 100)) return "class mean sizes must be positive metres";
+    }
+  }
+  for (const std::string& name : class_names) {
+    if (name.empty() || name.find_first_of(" \t\n") != std::string::npos) return "invalid class name";
+  }
   if (input_width != 1280 || input_height != 384 || downsample != 4 || roi_size != 7) {
     return "the official MonoLSS model needs a 1280x384 input, downsample 4 and 7x7 RoIs";
   }
@@ -97,7 +105,8 @@ std::vector<std::vector<Detection>> Detector::DetectBatch(
   std::vector<std::vector<Detection>> results(batch);
   for (int64_t b = 0; b < batch; ++b) {
     for (const nn::DecodedBox& box : nn::DecodeDetections(
-             dets[b], calib_t[b], pre[b].ratio_x, pre[b].ratio_y, o.score_threshold)) {
+             dets[b], calib_t[b], pre[b].ratio_x, pre[b].ratio_y, o.score_threshold,
+             o.class_mean_sizes)) {
       Detection d;
       KittiObject& obj = d.object;
       obj.type = o.class_names[box.cls];

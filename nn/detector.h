@@ -32,6 +32,10 @@ struct DetectorOptions {
   // The official model's fixed configuration; Validate() rejects anything else.
   int input_width = 1280, input_height = 384, downsample = 4, roi_size = 7;
   std::array<std::string, 3> class_names = {"Pedestrian", "Car", "Cyclist"};
+  // Mean [h, w, l] per class, added to the predicted size residuals (lib/datasets/kitti.py).
+  std::array<std::array<double, 3>, 3> class_mean_sizes = {{{1.76255119, 0.66068622, 0.84422524},
+                                                            {1.52563191462, 1.62856739989, 3.88311640418},
+                                                            {1.73698127, 0.59706367, 1.76282397}}};
 
   std::string Validate() const;  // empty when valid
 };

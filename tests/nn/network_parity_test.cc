@@ -122,7 +122,8 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
     const torch::Tensor dets = nn::ExtractDets(peaks, offset, size, r, 50);
     ExpectClose(dets, prefix + "dets_raw");
     const std::vector<nn::DecodedBox> boxes = nn::DecodeDetections(
-        dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0);
+        dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0,
+        DetectorOptions().class_mean_sizes);
     const torch::Tensor want = Reference(prefix + "decoded_thr0");
     ASSERT_EQ(static_cast<int64_t>(boxes.size()), want.size(0));
     for (size_t i = 0; i < boxes.size(); ++i) {
@@ -242,6 +243,9 @@ TEST(Detector, RejectsBadOptionsAndWeights) {
   options.weights_path = Fixture("checkpoint_zip.pth");
   options.input_width = 640;
   EXPECT_NE(options.Validate().find("1280x384"), std::string::npos);
+  options.input_width = 1280;
+  options.class_mean_sizes[1][2] = -3.9;
+  EXPECT_NE(options.Validate().find("mean sizes"), std::string::npos);
 }
 
 TEST_F(NetworkParity, SavedCheckpointsLoadBackIdentically) {
