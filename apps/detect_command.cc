@@ -117,7 +117,7 @@ int RunDetect(const DetectArgs& args) {
 
 CommandRunner SetupDetectCommand(CLI::App* command) {
   auto args = std::make_shared<DetectArgs>();
-  command->description(
+  command->footer(
       "Run MonoLSS on one image (--image, --calib) or on a KITTI split (--kitti-root, --split). "
       "Writes OUT/<id>.txt (KITTI results: 2-decimal geometry, 4-decimal score; every image "
       "gets a file) and OUT/<id>.json (sidecar: depth sigma, the 49 per-sample depths, sigmas "

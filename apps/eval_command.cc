@@ -75,7 +75,7 @@ int RunEval(const EvalArgs& args) {
 
 CommandRunner SetupEvalCommand(CLI::App* command) {
   auto args = std::make_shared<EvalArgs>();
-  command->description(
+  command->footer(
       "Evaluate KITTI-format results (one <id>.txt per frame, 16 fields, score last) against "
       "ground truth with the official devkit's rules: 2D, AOS, BEV and 3D average precision, "
       "R40 and R11, Easy/Moderate/Hard. The frames are those of --split, or every label file "

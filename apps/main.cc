@@ -26,7 +26,7 @@ const CommandEntry kCommands[] = {
 #endif
     {"synth", "Synthetic KITTI-format scenes and detector-like predictions",
      monolss::apps::SetupSynthCommand},
-    {"demo", "Generate a small KITTI-format example and evaluate it (the embedded default job)",
+    {"demo", "Render synthetic KITTI scenes, predict and evaluate them (the embedded default job)",
      monolss::apps::SetupDemoCommand},
 };
 
