@@ -6,7 +6,6 @@
 #include <string>
 
 #include "apps/command.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/eval_input.h"
 #include "core/eval_report.h"
@@ -57,8 +56,7 @@ int RunDemo(const DemoArgs& args) {
               summary.frames, summary.objects, summary.seconds);
   std::fputs(FormatEvalTable(result).c_str(), stdout);
   const std::string eval_dir = out + "/eval";
-  EnsureDirectory(eval_dir);
-  WriteFileAtomically(eval_dir + "/results.json", EvalResultToJson(result));
+  WriteEvalJson(result, eval_dir + "/results.json");
   WriteDevkitStats(result, eval_dir + "/stats");
   WritePrecisionPlots(result, eval_dir + "/plots");
   std::printf(

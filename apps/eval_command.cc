@@ -1,11 +1,9 @@
 // monolss eval: the KITTI object evaluation over a ground-truth and a result directory.
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "apps/command.h"
 #include "apps/eval_options_parsing.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/eval_input.h"
 #include "core/eval_report.h"
@@ -61,11 +59,7 @@ int RunEval(const EvalArgs& args) {
 
   const EvalResult result = Evaluate(frames, options);
   if (!args.quiet) std::fputs(FormatEvalTable(result).c_str(), stdout);
-  if (!args.json_path.empty()) {
-    const std::string parent = std::filesystem::path(args.json_path).parent_path().string();
-    if (!parent.empty()) EnsureDirectory(parent);
-    WriteFileAtomically(args.json_path, EvalResultToJson(result));
-  }
+  if (!args.json_path.empty()) WriteEvalJson(result, args.json_path);
   if (!args.stats_dir.empty()) WriteDevkitStats(result, args.stats_dir);
   if (!args.plots_dir.empty()) WritePrecisionPlots(result, args.plots_dir);
   return 0;

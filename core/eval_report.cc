@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -87,6 +88,12 @@ std::string EvalResultToJson(const EvalResult& result) {
               {"recall_points", kNumRecallPoints},
               {"results", std::move(classes)}};
   return doc.dump(2) + "\n";
+}
+
+void WriteEvalJson(const EvalResult& result, const std::string& path) {
+  const std::string parent = std::filesystem::path(path).parent_path().string();
+  if (!parent.empty()) EnsureDirectory(parent);
+  WriteFileAtomically(path, EvalResultToJson(result));
 }
 
 std::string DevkitStatsName(const std::string& class_name, EvalCurve curve) {

@@ -16,6 +16,9 @@ std::string FormatEvalTable(const EvalResult& result);
 //     "<2d|aos|bev|3d>": {"R40": [e,m,h], "R11": [e,m,h], "precision": [[41],[41],[41]]} | null}}}
 std::string EvalResultToJson(const EvalResult& result);
 
+// Writes the JSON document to `path` atomically, creating its directory.
+void WriteEvalJson(const EvalResult& result, const std::string& path);
+
 // The devkit's own output files in `dir`: stats_<class>_detection.txt (2D),
 // _orientation.txt (AOS), _detection_ground.txt (BEV), _detection_3d.txt (3D); three lines
 // (easy, moderate, hard) of 41 "%f " values, only for the curves that were evaluated.

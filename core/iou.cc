@@ -42,13 +42,6 @@ void ClipByEdge(const SmallPolygon& subject, const Eigen::Vector2d& a, const Eig
   }
 }
 
-// The footprint's area as the devkit's boost::geometry::area computes it (from the corners), so
-// that a box intersected with itself gives an IoU of exactly 1.
-double BevArea(const Box3D& box) {
-  const std::array<Eigen::Vector2d, 4> corners = BevCorners(box);
-  return std::fabs(SignedArea(corners.data(), 4));
-}
-
 }  // namespace
 
 double Overlap2D(const Box2D& a, const Box2D& b, OverlapNormalizer normalizer) {
@@ -73,31 +66,49 @@ std::array<Eigen::Vector2d, 4> BevCorners(const Box3D& box) {
   return corners;
 }
 
-double BevIntersectionArea(const Box3D& a, const Box3D& b) {
-  if (!(a.l > 0 && a.w > 0 && b.l > 0 && b.w > 0)) return 0;
+namespace {
+
+// The intersection of two footprints and, when it is not empty, the footprints' own areas as
+// the devkit's boost::geometry::area computes them (from the corners, so that a box
+// intersected with itself gives an IoU of exactly 1). Corners are computed once per pair.
+struct BevParts {
+  double inter = 0, area_a = 0, area_b = 0;
+};
+
+BevParts IntersectFootprints(const Box3D& a, const Box3D& b) {
+  BevParts parts;
+  if (!(a.l > 0 && a.w > 0 && b.l > 0 && b.w > 0)) return parts;
   // Boxes whose circumscribed circles are apart cannot meet; most pairs stop here.
   const double dx = a.x - b.x, dz = a.z - b.z;
   const double reach = 0.5 * (std::hypot(a.l, a.w) + std::hypot(b.l, b.w));
-  if (dx * dx + dz * dz > reach * reach * (1 + 1e-9)) return 0;
+  if (dx * dx + dz * dz > reach * reach * (1 + 1e-9)) return parts;
 
   const std::array<Eigen::Vector2d, 4> ca = BevCorners(a), cb = BevCorners(b);
   SmallPolygon poly, next;
   for (int i = 0; i < 4; ++i) poly.v[i] = ca[i];
   poly.n = 4;
-  const double orientation = SignedArea(cb.data(), 4) > 0 ? 1.0 : -1.0;
+  const double signed_b = SignedArea(cb.data(), 4);
+  const double orientation = signed_b > 0 ? 1.0 : -1.0;
   for (int i = 0; i < 4 && poly.n > 0; ++i) {
     ClipByEdge(poly, cb[i], cb[(i + 1) % 4], orientation, &next);
     poly = next;
   }
-  if (poly.n < 3) return 0;
-  return std::fabs(SignedArea(poly.v, poly.n));
+  if (poly.n < 3) return parts;
+  parts.inter = std::fabs(SignedArea(poly.v, poly.n));
+  parts.area_a = std::fabs(SignedArea(ca.data(), 4));
+  parts.area_b = std::fabs(signed_b);
+  return parts;
 }
 
+}  // namespace
+
+double BevIntersectionArea(const Box3D& a, const Box3D& b) { return IntersectFootprints(a, b).inter; }
+
 double OverlapBev(const Box3D& a, const Box3D& b, OverlapNormalizer normalizer) {
-  const double inter = BevIntersectionArea(a, b);
-  if (inter <= 0) return 0;
-  if (normalizer == OverlapNormalizer::kFirst) return inter / BevArea(a);
-  return inter / (BevArea(a) + BevArea(b) - inter);
+  const BevParts p = IntersectFootprints(a, b);
+  if (p.inter <= 0) return 0;
+  if (normalizer == OverlapNormalizer::kFirst) return p.inter / p.area_a;
+  return p.inter / (p.area_a + p.area_b - p.inter);
 }
 
 double Overlap3D(const Box3D& a, const Box3D& b, OverlapNormalizer normalizer) {

@@ -41,9 +41,9 @@ void BackProject(const torch::Tensor& calib, const torch::Tensor& u, const torch
   const torch::Tensor fu = calib.select(1, 0).select(1, 0), fv = calib.select(1, 1).select(1, 1);
   const torch::Tensor bx = calib.select(1, 0).select(1, 3) / (-fu);
   const torch::Tensor by = calib.select(1, 1).select(1, 3) / (-fv);
-  const torch::Tensor one = torch::ones_like(u);
-  *x = (u - cu) * one / fu + bx;
-  *y = (v - cv) * one / fv + by;
+  // The official code multiplies by the depth, 1 here: exact, so left out.
+  *x = (u - cu) / fu + bx;
+  *y = (v - cv) / fv + by;
 }
 
 }  // namespace

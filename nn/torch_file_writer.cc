@@ -30,6 +30,9 @@ const char* StorageClass(pickle::DType dtype) {
 
 class Pickler {
  public:
+  // Storage sizes go into the persistent ids of the tensors.
+  explicit Pickler(const std::map<std::string, TorchStorage>& storages) : storages_(storages) {}
+
   std::string Run(const pickle::ValuePtr& v) {
     out_ = "\x80\x02";
     Save(*v);
@@ -145,7 +148,8 @@ class Pickler {
     Global("torch", StorageClass(t.dtype));
     String(t.storage_key);
     String("cpu");
-    Int(numel_.count(t.storage_key) ? numel_.at(t.storage_key) : 0);
+    const auto it = storages_.find(t.storage_key);
+    Int(it != storages_.end() ? it->second.numel : 0);
     Byte('t');
     Byte('Q');
     Int(t.storage_offset);
@@ -163,22 +167,20 @@ class Pickler {
     Byte('R');
   }
 
- public:
-  std::map<std::string, int64_t> numel_;
-
- private:
+  const std::map<std::string, TorchStorage>& storages_;
   std::string out_;
 };
 
 }  // namespace
 
-std::string PickleValue(const pickle::ValuePtr& value) { return Pickler().Run(value); }
+std::string PickleValue(const pickle::ValuePtr& value) {
+  static const std::map<std::string, TorchStorage> kNoStorages;
+  return Pickler(kNoStorages).Run(value);
+}
 
 void WriteTorchFile(const std::string& path, const pickle::ValuePtr& root,
                     const std::map<std::string, TorchStorage>& storages) {
-  Pickler pickler;
-  for (const auto& [key, st] : storages) pickler.numel_[key] = st.numel;
-  const std::string data_pkl = pickler.Run(root);
+  const std::string data_pkl = Pickler(storages).Run(root);
   const std::string temporary = path + ".tmp";
   int error = 0;
   zip_t* archive = zip_open(temporary.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
