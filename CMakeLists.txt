@@ -39,6 +39,7 @@ find_package(fmt REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres REQUIRED)  # here: tests link it too
 if(MONOLSS_WITH_TORCH)
   find_package(Torch REQUIRED)  # here: its imported targets must be visible to every module
 endif()

@@ -3,6 +3,9 @@ add_library(monolss_apps_lib STATIC
   demo_command.cc
   eval_command.cc
   eval_options_parsing.cc
+  refine_command.cc
+  refine_eval_command.cc
+  refine_inputs.cc
   synth_command.cc
 )
 if(MONOLSS_WITH_TORCH)

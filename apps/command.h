@@ -14,6 +14,8 @@ using CommandRunner = std::function<int()>;
 CommandRunner SetupEvalCommand(CLI::App* command);
 CommandRunner SetupDemoCommand(CLI::App* command);
 CommandRunner SetupSynthCommand(CLI::App* command);
+CommandRunner SetupRefineCommand(CLI::App* command);
+CommandRunner SetupRefineEvalCommand(CLI::App* command);
 #ifdef MONOLSS_HAVE_TORCH
 CommandRunner SetupDetectCommand(CLI::App* command);
 #endif

@@ -24,6 +24,10 @@ const CommandEntry kCommands[] = {
     {"detect", "Detect objects in 3D with MonoLSS (official checkpoints)",
      monolss::apps::SetupDetectCommand},
 #endif
+    {"refine", "Refine 3D boxes jointly with Ceres (2D boxes, depth uncertainty, ground, overlap)",
+     monolss::apps::SetupRefineCommand},
+    {"refine-eval", "Refine, then evaluate before and after side by side",
+     monolss::apps::SetupRefineEvalCommand},
     {"synth", "Synthetic KITTI-format scenes and detector-like predictions",
      monolss::apps::SetupSynthCommand},
     {"demo", "Render synthetic KITTI scenes, predict and evaluate them (the embedded default job)",

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -22,11 +23,10 @@ double Median(std::vector<double> v) {
 
 }  // namespace
 
-DepthErrorFit FitDepthErrors(const std::vector<EvalFrame>& frames, const std::string& type,
-                             double bin_width, int min_count) {
-  DepthErrorFit fit;
-  fit.model = DepthErrorModel{0, 0, 0};
-  std::vector<std::pair<double, double>> samples;  // (z_gt, error)
+std::vector<MatchedDepth> MatchDepths(const std::vector<EvalFrame>& frames, const std::string& type,
+                                      int* num_ground_truth) {
+  std::vector<MatchedDepth> matches;
+  int ground_truth = 0;
   for (const EvalFrame& frame : frames) {
     std::vector<const KittiObject*> dets;
     for (const KittiObject& d : frame.det)
@@ -37,7 +37,7 @@ DepthErrorFit FitDepthErrors(const std::vector<EvalFrame>& frames, const std::st
     std::vector<char> used(dets.size(), 0);
     for (const KittiObject& g : frame.gt) {
       if (g.type != type) continue;
-      ++fit.ground_truth;
+      ++ground_truth;
       int best = -1;
       double best_iou = 0.5;
       for (size_t j = 0; j < dets.size(); ++j) {
@@ -46,10 +46,42 @@ DepthErrorFit FitDepthErrors(const std::vector<EvalFrame>& frames, const std::st
       }
       if (best < 0) continue;
       used[best] = 1;
-      ++fit.matched;
-      samples.emplace_back(g.box3d.z, dets[best]->box3d.z - g.box3d.z);
+      matches.push_back({g.box3d.z, dets[best]->box3d.z});
     }
   }
+  if (num_ground_truth) *num_ground_truth = ground_truth;
+  return matches;
+}
+
+std::vector<DepthMaeBin> DepthMaeByDistance(const std::vector<EvalFrame>& frames,
+                                            const std::string& type,
+                                            const std::vector<double>& edges) {
+  std::vector<DepthMaeBin> bins;
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const double hi = i + 1 < edges.size() ? edges[i + 1] : std::numeric_limits<double>::infinity();
+    bins.push_back({edges[i], hi, 0, 0});
+  }
+  for (const MatchedDepth& m : MatchDepths(frames, type)) {
+    for (DepthMaeBin& bin : bins) {
+      if (m.z_gt >= bin.z_lo && m.z_gt < bin.z_hi) {
+        ++bin.count;
+        bin.mae += std::fabs(m.z_det - m.z_gt);
+      }
+    }
+  }
+  for (DepthMaeBin& bin : bins) bin.mae = bin.count ? bin.mae / bin.count : 0;
+  return bins;
+}
+
+DepthErrorFit FitDepthErrors(const std::vector<EvalFrame>& frames, const std::string& type,
+                             double bin_width, int min_count) {
+  DepthErrorFit fit;
+  fit.model = DepthErrorModel{0, 0, 0};
+  std::vector<std::pair<double, double>> samples;  // (z_gt, error)
+  for (const MatchedDepth& m : MatchDepths(frames, type, &fit.ground_truth)) {
+    samples.emplace_back(m.z_gt, m.z_det - m.z_gt);
+  }
+  fit.matched = static_cast<int>(samples.size());
   double z_max = 0;
   for (const auto& s : samples) z_max = std::max(z_max, s.first);
   for (double lo = 0; lo < z_max; lo += bin_width) {

@@ -36,6 +36,25 @@ struct DepthErrorFit {
   int ground_truth = 0;  // ground-truth objects of the class
 };
 
+// Each ground-truth object of `type` with the highest-scoring unused detection of that type at
+// 2D IoU > 0.5 (the 2D box, so the match does not depend on the 3D estimate being judged).
+struct MatchedDepth {
+  double z_gt = 0, z_det = 0;
+};
+std::vector<MatchedDepth> MatchDepths(const std::vector<EvalFrame>& frames, const std::string& type,
+                                      int* num_ground_truth = nullptr);
+
+// Mean absolute depth error of the matched objects by ground-truth distance; bin i covers
+// [edges[i], edges[i+1]) and the last one [edges.back(), inf).
+struct DepthMaeBin {
+  double z_lo = 0, z_hi = 0;
+  int count = 0;
+  double mae = 0;
+};
+std::vector<DepthMaeBin> DepthMaeByDistance(const std::vector<EvalFrame>& frames,
+                                            const std::string& type,
+                                            const std::vector<double>& edges = {0, 20, 40});
+
 // frames: ground truth and detections. Bins with fewer than min_count matches are not fitted.
 DepthErrorFit FitDepthErrors(const std::vector<EvalFrame>& frames, const std::string& type = "Car",
                              double bin_width = 5, int min_count = 15);

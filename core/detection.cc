@@ -1,5 +1,6 @@
 #include "core/detection.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -44,6 +45,10 @@ void WriteDetections(const std::string& dir, const std::string& frame_id,
 }
 
 std::vector<Detection> ReadDetections(const std::string& result_path) {
+  return ReadDetections(result_path, SidecarPath(result_path));
+}
+
+std::vector<Detection> ReadDetections(const std::string& result_path, const std::string& sidecar) {
   const std::vector<KittiObject> objects =
       ReadLabelFile(result_path, {LabelFormat::kResult, false});
   std::vector<Detection> detections(objects.size());
@@ -51,7 +56,6 @@ std::vector<Detection> ReadDetections(const std::string& result_path) {
     detections[i].object = objects[i];
     detections[i].depth = objects[i].box3d.z;
   }
-  const std::string sidecar = SidecarPath(result_path);
   if (!std::filesystem::exists(sidecar)) return detections;
 
   nlohmann::json doc;
@@ -79,6 +83,11 @@ std::vector<Detection> ReadDetections(const std::string& result_path) {
       Detection& d = detections[i];
       d.depth = o.at("depth").get<double>();
       d.depth_sigma = o.at("depth_sigma").get<double>();
+      if (!std::isfinite(d.depth) || !(d.depth > 0)) throw Error(where + ": depth must be > 0");
+      if (!std::isfinite(d.depth_sigma) || d.depth_sigma == 0 ||
+          (d.depth_sigma < 0 && d.depth_sigma != -1)) {
+        throw Error(where + ": depth_sigma must be > 0 (or -1: unknown)");
+      }
       if (o.contains("samples")) {
         DepthSamples s;
         const nlohmann::json& j = o.at("samples");
@@ -91,6 +100,17 @@ std::vector<Detection> ReadDetections(const std::string& result_path) {
         s.depth = j.at("depth").get<std::array<double, kNumDepthSamples>>();
         s.sigma = j.at("sigma").get<std::array<double, kNumDepthSamples>>();
         s.selection = j.at("selection").get<std::array<double, kNumDepthSamples>>();
+        double selection_sum = 0;
+        for (int k = 0; k < kNumDepthSamples; ++k) {
+          const std::string at = where + ": sample " + std::to_string(k + 1);
+          if (!std::isfinite(s.depth[k])) throw Error(at + ": depth is not finite");
+          if (!std::isfinite(s.sigma[k]) || !(s.sigma[k] > 0)) throw Error(at + ": sigma must be > 0");
+          if (!std::isfinite(s.selection[k]) || s.selection[k] < 0) {
+            throw Error(at + ": selection must be >= 0");
+          }
+          selection_sum += s.selection[k];
+        }
+        if (!(selection_sum > 0)) throw Error(where + ": the selection probabilities are all 0");
         d.samples = s;
       }
     }

@@ -42,6 +42,10 @@ void WriteDetections(const std::string& dir, const std::string& frame_id,
 
 // Reads DIR/<id>.txt and, when present, its sidecar; the sidecar must describe exactly the
 // objects of the .txt (same count and types), else Error names the file and object.
+// Sidecar values are checked: depth > 0, depth_sigma > 0 or -1, finite samples with sigma > 0
+// and selection >= 0 (not all 0); a null, missing or non-numeric field is an Error too.
 std::vector<Detection> ReadDetections(const std::string& result_path);
+// The same with the sidecar at another path (used when it exists).
+std::vector<Detection> ReadDetections(const std::string& result_path, const std::string& sidecar_path);
 
 }  // namespace monolss

@@ -46,3 +46,12 @@ if(MONOLSS_WITH_TORCH)
   target_compile_definitions(monolss_nn_torch_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
   gtest_discover_tests(monolss_nn_torch_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 endif()
+
+add_executable(monolss_geometry_tests
+  geometry/object_priors_test.cc
+  core/test_support.cc
+)
+target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry Ceres::ceres GTest::gtest_main)
+target_compile_definitions(monolss_geometry_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

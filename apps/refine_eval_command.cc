@@ -1,0 +1,228 @@
+// monolss refine-eval: refine, then evaluate before and after with eval's engine; the
+// side-by-side table, an optional per-term ablation and the depth error by distance.
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "apps/command.h"
+#include "apps/eval_options_parsing.h"
+#include "apps/refine_inputs.h"
+#include "core/atomic_file.h"
+#include "core/depth_error_model.h"
+#include "core/eval_report.h"
+#include "core/evaluation.h"
+#include "core/kitti_root.h"
+#include "core/parallel.h"
+#include "core/pr_plot.h"
+
+namespace monolss::apps {
+namespace {
+
+struct RefineEvalArgs {
+  RefineArgs refine;
+  std::string classes = "Car,Pedestrian,Cyclist";
+  std::string overlaps = "official";
+  std::string out_dir, json_path, plots_dir;
+  bool ablation = false, quiet = false;
+};
+
+std::vector<EvalFrame> MakeFrames(const std::vector<geometry::RefineInput>& inputs,
+                                  const std::vector<std::vector<KittiObject>>& gt,
+                                  const std::vector<std::vector<Detection>>& detections) {
+  std::vector<EvalFrame> frames(inputs.size());
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    frames[i].id = inputs[i].id;
+    frames[i].gt = gt[i];
+    for (const Detection& d : detections[i]) frames[i].det.push_back(d.object);
+  }
+  return frames;
+}
+
+std::vector<std::vector<Detection>> InputDetections(const std::vector<geometry::RefineInput>& inputs) {
+  std::vector<std::vector<Detection>> out;
+  for (const auto& in : inputs) out.push_back(in.detections);
+  return out;
+}
+
+const char* const kDifficulties[3] = {"Easy", "Mod", "Hard"};
+
+// Classes with detections, side by side: before, after, change (R40).
+std::string FormatSideBySide(const EvalResult& before, const EvalResult& after) {
+  std::string out;
+  for (size_t c = 0; c < before.classes.size(); ++c) {
+    const ClassEvaluation& b = before.classes[c];
+    const ClassEvaluation& a = after.classes[c];
+    if (b.num_det == 0) continue;
+    out += fmt::format("{} (AP R40, min overlap {:.2f} / {:.2f} / {:.2f})\n", b.spec.name,
+                       b.spec.min_overlap[0], b.spec.min_overlap[1], b.spec.min_overlap[2]);
+    out += fmt::format("{:<6}{:>24}{:>24}{:>24}\n", "", "before", "refined", "change");
+    out += fmt::format("{:<6}", "");
+    for (int k = 0; k < 3; ++k) {
+      for (const char* d : kDifficulties) out += fmt::format("{:>8}", d);
+    }
+    out += "\n";
+    for (EvalCurve curve : {EvalCurve::kImage, EvalCurve::kAos, EvalCurve::kBev, EvalCurve::k3D}) {
+      const MetricCurves& mb = b.curves[static_cast<int>(curve)];
+      const MetricCurves& ma = a.curves[static_cast<int>(curve)];
+      if (!mb.evaluated || !ma.evaluated) continue;
+      out += fmt::format("{:<6}", CurveName(curve));
+      for (int d = 0; d < 3; ++d) out += fmt::format("{:>8.2f}", mb.ap_r40[d]);
+      for (int d = 0; d < 3; ++d) out += fmt::format("{:>8.2f}", ma.ap_r40[d]);
+      for (int d = 0; d < 3; ++d) out += fmt::format("{:>+8.2f}", ma.ap_r40[d] - mb.ap_r40[d]);
+      out += "\n";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+nlohmann::json DepthMaeJson(const std::vector<DepthMaeBin>& before, const std::vector<DepthMaeBin>& after) {
+  nlohmann::json bins = nlohmann::json::array();
+  for (size_t i = 0; i < before.size(); ++i) {
+    bins.push_back({{"z_lo", before[i].z_lo},
+                    {"z_hi", std::isfinite(before[i].z_hi) ? nlohmann::json(before[i].z_hi) : nullptr},
+                    {"count", before[i].count},
+                    {"mae_before", before[i].mae},
+                    {"mae_after", after[i].mae}});
+  }
+  return bins;
+}
+
+std::string FormatDepthMae(const std::string& type, const std::vector<DepthMaeBin>& before,
+                           const std::vector<DepthMaeBin>& after) {
+  std::string out = fmt::format("{} depth MAE (m) of detections matched at 2D IoU > 0.5\n", type);
+  out += fmt::format("{:<10}{:>8}{:>10}{:>10}{:>10}\n", "range", "matched", "before", "refined",
+                     "change");
+  for (size_t i = 0; i < before.size(); ++i) {
+    const std::string range = std::isfinite(before[i].z_hi)
+                                  ? fmt::format("{:g}-{:g} m", before[i].z_lo, before[i].z_hi)
+                                  : fmt::format("{:g}+ m", before[i].z_lo);
+    out += fmt::format("{:<10}{:>8}{:>10.3f}{:>10.3f}{:>+10.3f}\n", range, before[i].count,
+                       before[i].mae, after[i].mae, after[i].mae - before[i].mae);
+  }
+  return out + "\n";
+}
+
+struct AblationRow {
+  std::string name;
+  std::array<double, 3> bev{}, ap3d{};
+};
+
+AblationRow MakeRow(const std::string& name, const EvalResult& r, size_t cls) {
+  AblationRow row{name};
+  row.bev = r.classes[cls].curves[static_cast<int>(EvalCurve::kBev)].ap_r40;
+  row.ap3d = r.classes[cls].curves[static_cast<int>(EvalCurve::k3D)].ap_r40;
+  return row;
+}
+
+int RunRefineEval(const RefineEvalArgs& args) {
+  const geometry::RefineOptions options = MakeRefineOptions(args.refine);
+  EvalOptions eval_options;
+  eval_options.classes = ParseEvalClasses(args.classes, args.overlaps);
+  eval_options.num_threads = args.refine.threads;
+
+  const std::vector<geometry::RefineInput> inputs = LoadRefineInputs(args.refine);
+  const KittiRoot root(args.refine.kitti_root);
+  std::vector<std::vector<KittiObject>> gt(inputs.size());
+  ParallelFor(static_cast<int>(inputs.size()), args.refine.threads,
+              [&](int i) { gt[i] = ReadLabelFile(root.LabelPath(inputs[i].id)); });
+
+  const geometry::Refiner refiner(options);
+  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence);
+  if (!args.out_dir.empty()) WriteRefined(args.out_dir, inputs, run);
+
+  const std::vector<EvalFrame> before_frames = MakeFrames(inputs, gt, InputDetections(inputs));
+  const std::vector<EvalFrame> after_frames = MakeFrames(inputs, gt, run.refined);
+  const EvalResult before = Evaluate(before_frames, eval_options);
+  const EvalResult after = Evaluate(after_frames, eval_options);
+
+  std::string report = FormatSideBySide(before, after);
+  nlohmann::json depth_json = nlohmann::json::object();
+  for (const ClassEvaluation& c : before.classes) {
+    if (c.num_det == 0) continue;
+    const auto mae_before = DepthMaeByDistance(before_frames, c.spec.name);
+    const auto mae_after = DepthMaeByDistance(after_frames, c.spec.name);
+    report += FormatDepthMae(c.spec.name, mae_before, mae_after);
+    depth_json[c.spec.name] = DepthMaeJson(mae_before, mae_after);
+  }
+  report += "refinement: " + FormatRefineCounts(run, inputs.size()) + "\n";
+
+  // Ablation on the first class with detections: every term switched off in turn.
+  std::vector<AblationRow> ablation;
+  size_t cls = 0;
+  while (cls < before.classes.size() && before.classes[cls].num_det == 0) ++cls;
+  if (args.ablation && cls < before.classes.size()) {
+    ablation.push_back(MakeRow("no refinement", before, cls));
+    ablation.push_back(MakeRow("all terms", after, cls));
+    for (int t = 0; t < geometry::kNumRefineTerms; ++t) {
+      const auto term = static_cast<geometry::RefineTerm>(t);
+      if (!options.enabled(term)) continue;
+      geometry::RefineOptions without = options;
+      without.term(term).enabled = false;
+      const RefineRun r = RunRefiner(geometry::Refiner(without), inputs, args.refine.sequence);
+      ablation.push_back(MakeRow(std::string("without ") + geometry::RefineTermName(term),
+                                 Evaluate(MakeFrames(inputs, gt, r.refined), eval_options), cls));
+    }
+    report += fmt::format("\nablation, {} AP R40{:>14}{:>24}\n", before.classes[cls].spec.name,
+                          "BEV", "3D");
+    report += fmt::format("{:<22}", "");
+    for (int k = 0; k < 2; ++k) {
+      for (const char* d : kDifficulties) report += fmt::format("{:>8}", d);
+    }
+    report += "\n";
+    for (const AblationRow& row : ablation) {
+      report += fmt::format("{:<22}", row.name);
+      for (double v : row.bev) report += fmt::format("{:>8.2f}", v);
+      for (double v : row.ap3d) report += fmt::format("{:>8.2f}", v);
+      report += "\n";
+    }
+  }
+  if (!args.quiet) std::fputs(report.c_str(), stdout);
+
+  if (!args.json_path.empty()) {
+    nlohmann::json doc = {{"schema", "monolss.refine_eval/1"},
+                          {"num_frames", inputs.size()},
+                          {"before", nlohmann::json::parse(EvalResultToJson(before))},
+                          {"after", nlohmann::json::parse(EvalResultToJson(after))},
+                          {"depth_mae", depth_json},
+                          {"seconds", run.seconds}};
+    nlohmann::json rows = nlohmann::json::array();
+    for (const AblationRow& row : ablation) {
+      rows.push_back({{"name", row.name}, {"bev_R40", row.bev}, {"3d_R40", row.ap3d}});
+    }
+    if (!ablation.empty()) doc["ablation"] = rows;
+    WriteFileAtomically(args.json_path, doc.dump(1) + "\n");
+  }
+  if (!args.plots_dir.empty()) {
+    WritePrecisionPlots(before, args.plots_dir + "/before");
+    WritePrecisionPlots(after, args.plots_dir + "/refined");
+  }
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner SetupRefineEvalCommand(CLI::App* command) {
+  auto args = std::make_shared<RefineEvalArgs>();
+  command->footer(
+      "Refines the detections of the split (as `monolss refine`), evaluates them before and "
+      "after against ROOT/training/label_2 with eval's engine, and prints the side-by-side AP "
+      "table (R40), the depth error by distance, and with --ablation the effect of switching "
+      "off each term in turn.");
+  AddRefineOptions(command, &args->refine);
+  command->add_option("--classes", args->classes, "Comma-separated classes to evaluate")
+      ->capture_default_str();
+  command->add_option("--overlaps", args->overlaps, "Minimum overlaps, as for eval")
+      ->capture_default_str();
+  command->add_option("--out", args->out_dir, "Also write the refined files here");
+  command->add_option("--json", args->json_path, "Write both evaluations and the ablation as JSON");
+  command->add_option("--plots", args->plots_dir,
+                      "Write precision/recall curves into DIR/before and DIR/refined");
+  command->add_flag("--ablation", args->ablation, "Also run with each term switched off in turn");
+  command->add_flag("--quiet", args->quiet, "Do not print the tables");
+  return [args] { return RunRefineEval(*args); };
+}
+
+}  // namespace monolss::apps
