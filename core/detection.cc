@@ -44,6 +44,18 @@ void WriteDetections(const std::string& dir, const std::string& frame_id,
   WriteFileAtomically(dir + "/" + frame_id + ".txt", text);
 }
 
+namespace {
+
+// A numeric field of a sidecar object, or an Error naming it.
+double Number(const nlohmann::json& object, const char* key, const std::string& where) {
+  const auto it = object.find(key);
+  if (it == object.end()) throw Error(where + ": missing field " + key);
+  if (!it->is_number()) throw Error(where + ": " + key + " must be a number");
+  return it->get<double>();
+}
+
+}  // namespace
+
 std::vector<Detection> ReadDetections(const std::string& result_path) {
   return ReadDetections(result_path, SidecarPath(result_path));
 }
@@ -81,8 +93,8 @@ std::vector<Detection> ReadDetections(const std::string& result_path, const std:
                     result_path);
       }
       Detection& d = detections[i];
-      d.depth = o.at("depth").get<double>();
-      d.depth_sigma = o.at("depth_sigma").get<double>();
+      d.depth = Number(o, "depth", where);
+      d.depth_sigma = Number(o, "depth_sigma", where);
       if (!std::isfinite(d.depth) || !(d.depth > 0)) throw Error(where + ": depth must be > 0");
       if (!std::isfinite(d.depth_sigma) || d.depth_sigma == 0 ||
           (d.depth_sigma < 0 && d.depth_sigma != -1)) {

@@ -67,7 +67,7 @@ double DepthMixtureCost::NegLogLikelihood(double z, double* first, double* secon
 
 bool DepthMixtureCost::Evaluate(double const* const* parameters, double* residuals,
                                 double** jacobians) const {
-  const double z = parameters[0][2];
+  const double z = parameters[0][kZ];
   double d1 = 0, d2 = 0;
   const double excess = std::max(0.0, NegLogLikelihood(z, &d1, &d2) - min_nll_);
   const double r = std::sqrt(2 * excess);
@@ -77,9 +77,8 @@ bool DepthMixtureCost::Evaluate(double const* const* parameters, double* residua
   if (jacobians && jacobians[0]) {
     // dr/dz = nll' / r; at the mode the limit is sqrt(nll'').
     const double slope = r > 1e-8 ? d1 / residuals[0] : std::sqrt(std::max(d2, 0.0));
-    jacobians[0][0] = 0;
-    jacobians[0][1] = 0;
-    jacobians[0][2] = slope;
+    std::fill(jacobians[0], jacobians[0] + kObjectParameters, 0.0);
+    jacobians[0][kZ] = slope;
   }
   return true;
 }

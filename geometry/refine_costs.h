@@ -1,8 +1,7 @@
-// The refiner's residuals as Ceres cost functors. Parameter blocks of an object:
-//   location[3]  bottom centre x, y, z (camera frame, y down)
-//   yaw[1]       ry
-//   log_dims[3]  log h, log w, log l
-// and of a frame (or a recording): plane[3] = (a, b, c) of the ground y = a + b x + c z.
+// The refiner's residuals as Ceres cost functors. One parameter block per object, so that a
+// recording's problem has the Schur structure (objects eliminated, the plane left):
+//   object[7] = bottom centre x, y, z (camera frame, y down), yaw ry, log h, log w, log l
+// and one per frame (or recording): plane[3] = (a, b, c) of the ground y = a + b x + c z.
 // Every residual is (value - expected) / sigma.
 #pragma once
 
@@ -15,18 +14,20 @@
 
 namespace monolss::geometry {
 
+// Indices into an object's parameter block.
+enum ObjectParameter { kX = 0, kY, kZ, kYaw, kLogH, kLogW, kLogL, kObjectParameters };
+
 // The 8 corners of a box from its parameters, as in core's BoxCorners.
 template <typename T>
-void BoxCornersFromParameters(const T* location, const T* yaw, const T* log_dims,
-                              T corners[8][3]) {
-  const T h = exp(log_dims[0]), w = exp(log_dims[1]), l = exp(log_dims[2]);
-  const T c = cos(yaw[0]), s = sin(yaw[0]);
+void BoxCornersFromParameters(const T* object, T corners[8][3]) {
+  const T h = exp(object[kLogH]), w = exp(object[kLogW]), l = exp(object[kLogL]);
+  const T c = cos(object[kYaw]), s = sin(object[kYaw]);
   const double xs[4] = {0.5, 0.5, -0.5, -0.5}, zs[4] = {0.5, -0.5, -0.5, 0.5};
   for (int k = 0; k < 8; ++k) {
     const T ox = l * xs[k % 4], oz = w * zs[k % 4];
-    corners[k][0] = location[0] + c * ox + s * oz;
-    corners[k][1] = k < 4 ? location[1] : location[1] - h;
-    corners[k][2] = location[2] - s * ox + c * oz;
+    corners[k][0] = object[kX] + c * ox + s * oz;
+    corners[k][1] = k < 4 ? object[kY] : object[kY] - h;
+    corners[k][2] = object[kZ] - s * ox + c * oz;
   }
 }
 
@@ -47,9 +48,9 @@ struct Box2DResidual {
   std::array<double, 4> sigma;
 
   template <typename T>
-  bool operator()(const T* location, const T* yaw, const T* log_dims, T* residual) const {
+  bool operator()(const T* object, T* residual) const {
     T corners[8][3];
-    BoxCornersFromParameters(location, yaw, log_dims, corners);
+    BoxCornersFromParameters(object, corners);
     T uv[2];
     Project(P, corners[0], uv);
     T u_min = uv[0], u_max = uv[0], v_min = uv[1], v_max = uv[1];
@@ -74,8 +75,8 @@ struct CentreResidual {
   double u = 0, v = 0, sigma = 1;
 
   template <typename T>
-  bool operator()(const T* location, const T* log_dims, T* residual) const {
-    const T centre[3] = {location[0], location[1] - 0.5 * exp(log_dims[0]), location[2]};
+  bool operator()(const T* object, T* residual) const {
+    const T centre[3] = {object[kX], object[kY] - 0.5 * exp(object[kLogH]), object[kZ]};
     T uv[2];
     Project(P, centre, uv);
     residual[0] = (uv[0] - u) / sigma;
@@ -89,8 +90,8 @@ struct DepthResidual {
   double depth = 0, sigma = 1;
 
   template <typename T>
-  bool operator()(const T* location, T* residual) const {
-    residual[0] = (location[2] - depth) / sigma;
+  bool operator()(const T* object, T* residual) const {
+    residual[0] = (object[kZ] - depth) / sigma;
     return true;
   }
 };
@@ -98,7 +99,7 @@ struct DepthResidual {
 // z against a mixture of Gaussians (MonoLSS's 49 samples weighted by their selection
 // probabilities): r = sqrt(2 (nll(z) - min nll)), so that r^2 / 2 is the negative
 // log-likelihood up to a constant, as Ceres' cost expects. Analytic derivative.
-class DepthMixtureCost : public ceres::SizedCostFunction<1, 3> {
+class DepthMixtureCost : public ceres::SizedCostFunction<1, kObjectParameters> {
  public:
   struct Component {
     double mean, sigma, weight;
@@ -126,10 +127,10 @@ struct DimensionResidual {
   std::array<double, 3> class_std_log;
 
   template <typename T>
-  bool operator()(const T* log_dims, T* residual) const {
+  bool operator()(const T* object, T* residual) const {
     for (int j = 0; j < 3; ++j) {
-      residual[j] = (log_dims[j] - detection_log[j]) / detection_sigma;
-      residual[3 + j] = (log_dims[j] - class_mean_log[j]) / class_std_log[j];
+      residual[j] = (object[kLogH + j] - detection_log[j]) / detection_sigma;
+      residual[3 + j] = (object[kLogH + j] - class_mean_log[j]) / class_std_log[j];
     }
     return true;
   }
@@ -140,8 +141,8 @@ struct YawResidual {
   double yaw = 0, sigma = 0.1;
 
   template <typename T>
-  bool operator()(const T* value, T* residual) const {
-    residual[0] = (value[0] - yaw) / sigma;
+  bool operator()(const T* object, T* residual) const {
+    residual[0] = (object[kYaw] - yaw) / sigma;
     return true;
   }
 };
@@ -151,8 +152,8 @@ struct GroundContactResidual {
   double sigma = 0.25;
 
   template <typename T>
-  bool operator()(const T* location, const T* plane, T* residual) const {
-    residual[0] = (location[1] - (plane[0] + plane[1] * location[0] + plane[2] * location[2])) / sigma;
+  bool operator()(const T* object, const T* plane, T* residual) const {
+    residual[0] = (object[kY] - (plane[0] + plane[1] * object[kX] + plane[2] * object[kZ])) / sigma;
     return true;
   }
 };
@@ -175,11 +176,10 @@ struct OverlapResidual {
   double sigma = 0.1;
 
   template <typename T>
-  bool operator()(const T* location_a, const T* log_dims_a, const T* location_b,
-                  const T* log_dims_b, T* residual) const {
-    const T dx = location_a[0] - location_b[0], dz = location_a[2] - location_b[2];
+  bool operator()(const T* a, const T* b, T* residual) const {
+    const T dx = a[kX] - b[kX], dz = a[kZ] - b[kZ];
     const T distance = sqrt(dx * dx + dz * dz + 1e-12);
-    const T min_distance = 0.5 * (exp(log_dims_a[1]) + exp(log_dims_b[1]));
+    const T min_distance = 0.5 * (exp(a[kLogW]) + exp(b[kLogW]));
     residual[0] = distance < min_distance ? (min_distance - distance) / sigma : T(0);
     return true;
   }

@@ -23,9 +23,7 @@ constexpr double kMinCornerDepth = 0.5;
 struct ObjectState {
   int frame = 0, index = 0;
   bool refinable = false;
-  double location[3] = {0, 0, 0};
-  double yaw = 0;
-  double log_dims[3] = {0, 0, 0};
+  double p[kObjectParameters] = {0, 0, 0, 0, 0, 0, 0};
   std::vector<ceres::ResidualBlockId> own_blocks;  // the terms of this object alone
 };
 
@@ -45,9 +43,9 @@ bool Finite(const Box3D& b) {
 
 Box3D BoxFromState(const ObjectState& s) {
   Box3D b;
-  b.h = std::exp(s.log_dims[0]), b.w = std::exp(s.log_dims[1]), b.l = std::exp(s.log_dims[2]);
-  b.x = s.location[0], b.y = s.location[1], b.z = s.location[2];
-  b.ry = s.yaw;
+  b.h = std::exp(s.p[kLogH]), b.w = std::exp(s.p[kLogW]), b.l = std::exp(s.p[kLogL]);
+  b.x = s.p[kX], b.y = s.p[kY], b.z = s.p[kZ];
+  b.ry = s.p[kYaw];
   return b;
 }
 
@@ -82,7 +80,7 @@ class ProblemBuilder {
         ObjectState &sa = (*states)[a], &sb = (*states)[b];
         if (!sa.refinable || !sb.refinable) continue;
         // Only pairs that could touch within the bounds get a term.
-        const double dx = sa.location[0] - sb.location[0], dz = sa.location[2] - sb.location[2];
+        const double dx = sa.p[kX] - sb.p[kX], dz = sa.p[kZ] - sb.p[kZ];
         if (std::hypot(dx, dz) > 8) continue;
         // Boxes that cover the same image region are hypotheses of one object, not two
         // objects that must not overlap.
@@ -91,9 +89,9 @@ class ProblemBuilder {
           continue;
         }
         problem_->AddResidualBlock(
-            new ceres::AutoDiffCostFunction<OverlapResidual, 1, 3, 3, 3, 3>(
+            new ceres::AutoDiffCostFunction<OverlapResidual, 1, 7, 7>(
                 new OverlapResidual{o_.term(RefineTerm::kOverlap).sigma}),
-            nullptr, sa.location, sa.log_dims, sb.location, sb.log_dims);
+            nullptr, sa.p, sb.p);
       }
     }
   }
@@ -103,12 +101,12 @@ class ProblemBuilder {
     ObjectState s;
     s.frame = frame, s.index = index;
     const Box3D& b = d.object.box3d;
-    s.location[0] = b.x, s.location[1] = b.y, s.location[2] = b.z;
-    s.yaw = b.ry;
+    s.p[kX] = b.x, s.p[kY] = b.y, s.p[kZ] = b.z;
+    s.p[kYaw] = b.ry;
     s.refinable = Finite(b) && b.h > 0 && b.w > 0 && b.l > 0 && b.z >= kMinDepth &&
                   priors_.Dimensions(d.object.type) != nullptr;
     if (s.refinable) {
-      s.log_dims[0] = std::log(b.h), s.log_dims[1] = std::log(b.w), s.log_dims[2] = std::log(b.l);
+      s.p[kLogH] = std::log(b.h), s.p[kLogW] = std::log(b.w), s.p[kLogL] = std::log(b.l);
     }
     return s;
   }
@@ -121,9 +119,9 @@ class ProblemBuilder {
       const auto uv = ProjectPoint(input.P2, Eigen::Vector3d(b.x, b.y - b.h / 2, b.z));
       if (uv) {
         Own(s, problem_->AddResidualBlock(
-                   new ceres::AutoDiffCostFunction<CentreResidual, 2, 3, 3>(new CentreResidual{
+                   new ceres::AutoDiffCostFunction<CentreResidual, 2, 7>(new CentreResidual{
                        input.P2, (*uv)(0), (*uv)(1), o_.term(RefineTerm::kCentre).sigma}),
-                   MakeLoss(o_), s->location, s->log_dims));
+                   MakeLoss(o_), s->p));
       }
     }
     if (o_.enabled(RefineTerm::kDepth)) AddDepth(d, s);
@@ -131,25 +129,25 @@ class ProblemBuilder {
       const DimensionPrior& prior = *priors_.Dimensions(d.object.type);
       auto* r = new DimensionResidual;
       for (int j = 0; j < 3; ++j) {
-        r->detection_log[j] = s->log_dims[j];
+        r->detection_log[j] = s->p[kLogH + j];
         r->class_mean_log[j] = prior.mean_log[j];
         r->class_std_log[j] = std::max(prior.std_log[j], 1e-3);
       }
       r->detection_sigma = o_.term(RefineTerm::kDims).sigma;
-      Own(s, problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<DimensionResidual, 6, 3>(r),
-                                        nullptr, s->log_dims));
+      Own(s, problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<DimensionResidual, 6, 7>(r),
+                                        nullptr, s->p));
     }
     if (o_.enabled(RefineTerm::kYaw)) {
       Own(s, problem_->AddResidualBlock(
-                 new ceres::AutoDiffCostFunction<YawResidual, 1, 1>(
+                 new ceres::AutoDiffCostFunction<YawResidual, 1, 7>(
                      new YawResidual{b.ry, o_.term(RefineTerm::kYaw).sigma}),
-                 nullptr, &s->yaw));
+                 nullptr, s->p));
     }
     if (o_.enabled(RefineTerm::kGround)) {
       Own(s, problem_->AddResidualBlock(
-                 new ceres::AutoDiffCostFunction<GroundContactResidual, 1, 3, 3>(
+                 new ceres::AutoDiffCostFunction<GroundContactResidual, 1, 7, 3>(
                      new GroundContactResidual{o_.term(RefineTerm::kGround).sigma}),
-                 MakeLoss(o_), s->location, plane));
+                 MakeLoss(o_), s->p, plane));
     }
     SetBounds(b, s);
   }
@@ -178,8 +176,7 @@ class ProblemBuilder {
       return;
     }
     Own(s, problem_->AddResidualBlock(
-               new ceres::AutoDiffCostFunction<Box2DResidual, 4, 3, 1, 3>(r), MakeLoss(o_),
-               s->location, &s->yaw, s->log_dims));
+               new ceres::AutoDiffCostFunction<Box2DResidual, 4, 7>(r), MakeLoss(o_), s->p));
   }
 
   void AddDepth(const Detection& d, ObjectState* s) {
@@ -192,35 +189,31 @@ class ProblemBuilder {
                               d.samples->selection[k]});
       }
       Own(s, problem_->AddResidualBlock(new DepthMixtureCost(std::move(components)), MakeLoss(o_),
-                                        s->location));
+                                        s->p));
       return;
     }
     const double z = d.object.box3d.z;
     const double sigma =
         d.depth_sigma > 0 ? d.depth_sigma : o_.depth_sigma_scale * o_.depth_model.Sigma(z);
     Own(s, problem_->AddResidualBlock(
-               new ceres::AutoDiffCostFunction<DepthResidual, 1, 3>(
+               new ceres::AutoDiffCostFunction<DepthResidual, 1, 7>(
                    new DepthResidual{z, std::max(o_.min_depth_sigma, scale * sigma)}),
-               MakeLoss(o_), s->location));
+               MakeLoss(o_), s->p));
   }
 
   void SetBounds(const Box3D& b, ObjectState* s) {
+    if (!problem_->HasParameterBlock(s->p)) return;
+    auto bound = [&](int i, double lo, double hi) {
+      problem_->SetParameterLowerBound(s->p, i, lo);
+      problem_->SetParameterUpperBound(s->p, i, hi);
+    };
     const double dz = o_.max_depth_change_relative * b.z;
-    problem_->SetParameterLowerBound(s->location, 0, b.x - o_.max_lateral_change);
-    problem_->SetParameterUpperBound(s->location, 0, b.x + o_.max_lateral_change);
-    problem_->SetParameterLowerBound(s->location, 1, b.y - o_.max_lateral_change);
-    problem_->SetParameterUpperBound(s->location, 1, b.y + o_.max_lateral_change);
-    problem_->SetParameterLowerBound(s->location, 2, std::max(kMinDepth, b.z - dz));
-    problem_->SetParameterUpperBound(s->location, 2, b.z + dz);
-    if (problem_->HasParameterBlock(&s->yaw)) {
-      problem_->SetParameterLowerBound(&s->yaw, 0, b.ry - o_.max_yaw_change);
-      problem_->SetParameterUpperBound(&s->yaw, 0, b.ry + o_.max_yaw_change);
-    }
-    if (problem_->HasParameterBlock(s->log_dims)) {
-      for (int j = 0; j < 3; ++j) {
-        problem_->SetParameterLowerBound(s->log_dims, j, s->log_dims[j] - o_.max_log_dim_change);
-        problem_->SetParameterUpperBound(s->log_dims, j, s->log_dims[j] + o_.max_log_dim_change);
-      }
+    bound(kX, b.x - o_.max_lateral_change, b.x + o_.max_lateral_change);
+    bound(kY, b.y - o_.max_lateral_change, b.y + o_.max_lateral_change);
+    bound(kZ, std::max(kMinDepth, b.z - dz), b.z + dz);
+    bound(kYaw, b.ry - o_.max_yaw_change, b.ry + o_.max_yaw_change);
+    for (int j = kLogH; j <= kLogL; ++j) {
+      bound(j, s->p[j] - o_.max_log_dim_change, s->p[j] + o_.max_log_dim_change);
     }
   }
 

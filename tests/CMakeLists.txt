@@ -49,6 +49,8 @@ endif()
 
 add_executable(monolss_geometry_tests
   geometry/object_priors_test.cc
+  geometry/refine_costs_test.cc
+  geometry/refiner_test.cc
   core/test_support.cc
 )
 target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})

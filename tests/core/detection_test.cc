@@ -70,3 +70,45 @@ TEST(Detection, AMismatchedSidecarIsAnError) {
 
 }  // namespace
 }  // namespace monolss
+
+namespace monolss {
+namespace {
+
+// Writes a good detection with its sidecar, then replaces `from` by `to` in the sidecar text.
+std::string SidecarWith(const testing::ScratchDir& dir, const std::string& from,
+                        const std::string& to) {
+  WriteDetections(dir.path(), "000007", {MakeDetection(0.9, true)});
+  const std::string path = dir.path() + "/000007.json";
+  std::string text = testing::ReadFile(path);
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  dir.Write("000007.json", text);
+  return dir.path() + "/000007.txt";
+}
+
+void ExpectSidecarError(const std::string& txt, const std::string& message) {
+  try {
+    ReadDetections(txt);
+    ADD_FAILURE() << "no error for a sidecar that should give: " << message;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("000007.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
+TEST(Detection, BadSidecarValuesAreErrorsNamingFileAndField) {
+  testing::ScratchDir dir;
+  ExpectSidecarError(SidecarWith(dir, "\"depth_sigma\":0.9", "\"depth_sigma\":null"), "depth_sigma");
+  ExpectSidecarError(SidecarWith(dir, "\"depth_sigma\":0.9", "\"depth_sigma\":-3"),
+                     "depth_sigma must be > 0");
+  ExpectSidecarError(SidecarWith(dir, "\"depth_sigma\":0.9,", ""), "depth_sigma");
+  ExpectSidecarError(SidecarWith(dir, "\"depth\":21.3", "\"depth\":0"), "depth must be > 0");
+  ExpectSidecarError(SidecarWith(dir, "\"sigma\":[1.0,", "\"sigma\":[0.0,"),
+                     "sample 1: sigma must be > 0");
+  ExpectSidecarError(SidecarWith(dir, "\"depth\":[20.0,", "\"depth\":[NaN,"), "not valid JSON");
+  ExpectSidecarError(SidecarWith(dir, "\"depth\":[20.0,", "\"depth\":[null,"), "000007.json");
+}
+
+}  // namespace
+}  // namespace monolss
