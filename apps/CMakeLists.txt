@@ -6,6 +6,7 @@ add_library(monolss_apps_lib STATIC
   refine_command.cc
   refine_eval_command.cc
   refine_inputs.cc
+  refine_report.cc
   synth_command.cc
 )
 if(MONOLSS_WITH_TORCH)

@@ -1,16 +1,23 @@
 // monolss demo: the embedded default job. Renders a small synthetic KITTI-format scene set,
-// writes detector-like predictions for its val split, and evaluates them like `monolss eval`.
+// writes detector-like predictions (with depth sidecars) for its val split, refines them with
+// the Ceres refiner and evaluates before and after like `monolss refine-eval`, with a picture.
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "apps/command.h"
+#include "apps/refine_inputs.h"
+#include "apps/refine_report.h"
+#include "core/label_drawing.h"
 #include "core/error.h"
 #include "core/eval_input.h"
 #include "core/eval_report.h"
 #include "core/evaluation.h"
 #include "core/kitti_root.h"
+#include "core/depth_error_model.h"
 #include "core/pr_plot.h"
 #include "core/synth_dataset.h"
 #include "core/synth_predictions.h"
@@ -44,27 +51,58 @@ int RunDemo(const DemoArgs& args) {
   detector.num_threads = args.threads;
   WriteSynthPredictions(root, "val", predictions, detector);
 
+  RefineArgs refine_args;
+  refine_args.kitti_root = root;
+  refine_args.split = "val";
+  refine_args.det_dir = predictions;
+  refine_args.threads = args.threads;
+  const std::vector<geometry::RefineInput> inputs = LoadRefineInputs(refine_args);
+  const geometry::Refiner refiner(MakeRefineOptions(refine_args));
+  const RefineRun run = RunRefiner(refiner, inputs, false);
+  const std::string refined_dir = out + "/refined";
+  WriteRefined(refined_dir, inputs, run);
+
   const KittiRoot kitti(root);
   EvalInputOptions input;
   input.num_threads = args.threads;
-  const std::vector<EvalFrame> frames =
-      LoadEvalFrames(kitti.LabelDir(), predictions, kitti.ReadSplit("val"), input);
+  const std::vector<std::string> ids = kitti.ReadSplit("val");
+  const std::vector<EvalFrame> before = LoadEvalFrames(kitti.LabelDir(), predictions, ids, input);
+  const std::vector<EvalFrame> after = LoadEvalFrames(kitti.LabelDir(), refined_dir, ids, input);
   EvalOptions options;
   options.num_threads = args.threads;
-  const EvalResult result = Evaluate(frames, options);
-  std::printf("Synthetic KITTI scenes: %d frames (%d objects) in %.1f s; evaluating the val split\n\n",
-              summary.frames, summary.objects, summary.seconds);
-  std::fputs(FormatEvalTable(result).c_str(), stdout);
+  const EvalResult before_result = Evaluate(before, options);
+  const EvalResult after_result = Evaluate(after, options);
+  std::printf("Synthetic KITTI scenes: %d frames (%d objects) in %.1f s; val split: %zu frames\n\n",
+              summary.frames, summary.objects, summary.seconds, ids.size());
+  std::fputs(FormatSideBySide(before_result, after_result).c_str(), stdout);
+  std::fputs(FormatDepthMae("Car", DepthMaeByDistance(before, "Car"), DepthMaeByDistance(after, "Car"))
+                 .c_str(),
+             stdout);
+  std::printf("refinement: %s\n", FormatRefineCounts(run, inputs.size()).c_str());
   const std::string eval_dir = out + "/eval";
-  WriteEvalJson(result, eval_dir + "/results.json");
-  WriteDevkitStats(result, eval_dir + "/stats");
-  WritePrecisionPlots(result, eval_dir + "/plots");
+  WriteEvalJson(before_result, eval_dir + "/before.json");
+  WriteEvalJson(after_result, eval_dir + "/refined.json");
+  WritePrecisionPlots(after_result, eval_dir + "/plots");
+
+  // Before/after on the first val frames with cars.
+  std::vector<cv::Mat> panels;
+  for (size_t i = 0; i < inputs.size() && panels.size() < 4; ++i) {
+    if (inputs[i].detections.size() < 2) continue;
+    const cv::Mat image = cv::imread(kitti.ImagePath(inputs[i].id), cv::IMREAD_COLOR);
+    if (image.empty()) continue;
+    std::vector<KittiObject> in_boxes, out_boxes;
+    for (const Detection& d : inputs[i].detections) in_boxes.push_back(d.object);
+    for (const Detection& d : run.refined[i]) out_boxes.push_back(d.object);
+    panels.push_back(DrawRefinementComparison(image, inputs[i].P2, after[i].gt, in_boxes, out_boxes));
+  }
+  const std::string picture = out + "/refinement.jpg";
+  if (!panels.empty()) cv::imwrite(picture, ContactSheet(panels, 900), {cv::IMWRITE_JPEG_QUALITY, 88});
   std::printf(
-      "\nKITTI root: %s (preview: %s/preview.png)\nPredictions: %s\n"
-      "JSON, devkit stats and plots: %s\n"
-      "The same evaluation by hand:\n  monolss eval --kitti-root %s --split val --det-dir %s\n",
-      root.c_str(), out.c_str(), predictions.c_str(), eval_dir.c_str(), root.c_str(),
-      predictions.c_str());
+      "\nKITTI root: %s (preview: %s/preview.png)\nPredictions: %s, refined: %s\n"
+      "Before/after picture: %s\nJSON and plots: %s\n"
+      "The same by hand:\n  monolss refine-eval --kitti-root %s --split val --det-dir %s --ablation\n",
+      root.c_str(), out.c_str(), predictions.c_str(), refined_dir.c_str(), picture.c_str(),
+      eval_dir.c_str(), root.c_str(), predictions.c_str());
   return 0;
 }
 

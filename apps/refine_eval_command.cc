@@ -9,6 +9,7 @@
 #include "apps/command.h"
 #include "apps/eval_options_parsing.h"
 #include "apps/refine_inputs.h"
+#include "apps/refine_report.h"
 #include "core/atomic_file.h"
 #include "core/depth_error_model.h"
 #include "core/eval_report.h"
@@ -44,65 +45,6 @@ std::vector<std::vector<Detection>> InputDetections(const std::vector<geometry::
   std::vector<std::vector<Detection>> out;
   for (const auto& in : inputs) out.push_back(in.detections);
   return out;
-}
-
-const char* const kDifficulties[3] = {"Easy", "Mod", "Hard"};
-
-// Classes with detections, side by side: before, after, change (R40).
-std::string FormatSideBySide(const EvalResult& before, const EvalResult& after) {
-  std::string out;
-  for (size_t c = 0; c < before.classes.size(); ++c) {
-    const ClassEvaluation& b = before.classes[c];
-    const ClassEvaluation& a = after.classes[c];
-    if (b.num_det == 0) continue;
-    out += fmt::format("{} (AP R40, min overlap {:.2f} / {:.2f} / {:.2f})\n", b.spec.name,
-                       b.spec.min_overlap[0], b.spec.min_overlap[1], b.spec.min_overlap[2]);
-    out += fmt::format("{:<6}{:>24}{:>24}{:>24}\n", "", "before", "refined", "change");
-    out += fmt::format("{:<6}", "");
-    for (int k = 0; k < 3; ++k) {
-      for (const char* d : kDifficulties) out += fmt::format("{:>8}", d);
-    }
-    out += "\n";
-    for (EvalCurve curve : {EvalCurve::kImage, EvalCurve::kAos, EvalCurve::kBev, EvalCurve::k3D}) {
-      const MetricCurves& mb = b.curves[static_cast<int>(curve)];
-      const MetricCurves& ma = a.curves[static_cast<int>(curve)];
-      if (!mb.evaluated || !ma.evaluated) continue;
-      out += fmt::format("{:<6}", CurveName(curve));
-      for (int d = 0; d < 3; ++d) out += fmt::format("{:>8.2f}", mb.ap_r40[d]);
-      for (int d = 0; d < 3; ++d) out += fmt::format("{:>8.2f}", ma.ap_r40[d]);
-      for (int d = 0; d < 3; ++d) out += fmt::format("{:>+8.2f}", ma.ap_r40[d] - mb.ap_r40[d]);
-      out += "\n";
-    }
-    out += "\n";
-  }
-  return out;
-}
-
-nlohmann::json DepthMaeJson(const std::vector<DepthMaeBin>& before, const std::vector<DepthMaeBin>& after) {
-  nlohmann::json bins = nlohmann::json::array();
-  for (size_t i = 0; i < before.size(); ++i) {
-    bins.push_back({{"z_lo", before[i].z_lo},
-                    {"z_hi", std::isfinite(before[i].z_hi) ? nlohmann::json(before[i].z_hi) : nullptr},
-                    {"count", before[i].count},
-                    {"mae_before", before[i].mae},
-                    {"mae_after", after[i].mae}});
-  }
-  return bins;
-}
-
-std::string FormatDepthMae(const std::string& type, const std::vector<DepthMaeBin>& before,
-                           const std::vector<DepthMaeBin>& after) {
-  std::string out = fmt::format("{} depth MAE (m) of detections matched at 2D IoU > 0.5\n", type);
-  out += fmt::format("{:<10}{:>8}{:>10}{:>10}{:>10}\n", "range", "matched", "before", "refined",
-                     "change");
-  for (size_t i = 0; i < before.size(); ++i) {
-    const std::string range = std::isfinite(before[i].z_hi)
-                                  ? fmt::format("{:g}-{:g} m", before[i].z_lo, before[i].z_hi)
-                                  : fmt::format("{:g}+ m", before[i].z_lo);
-    out += fmt::format("{:<10}{:>8}{:>10.3f}{:>10.3f}{:>+10.3f}\n", range, before[i].count,
-                       before[i].mae, after[i].mae, after[i].mae - before[i].mae);
-  }
-  return out + "\n";
 }
 
 struct AblationRow {

@@ -11,3 +11,7 @@ if(MONOLSS_WITH_TORCH)
   target_include_directories(monolss_detect_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_detect_bench PRIVATE monolss_nn_torch)
 endif()
+
+add_executable(monolss_refine_bench refine_bench.cc)
+target_include_directories(monolss_refine_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_refine_bench PRIVATE monolss_apps_lib)

@@ -17,7 +17,7 @@ cv::Scalar ClassColour(const std::string& type) {
 }  // namespace
 
 void DrawLabels(const std::vector<KittiObject>& objects, const ProjectionMatrix& P,
-                cv::Mat* image) {
+                cv::Mat* image, const cv::Scalar* fixed_colour, int thickness) {
   static constexpr int kEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
                                         {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
   for (const KittiObject& o : objects) {
@@ -27,8 +27,8 @@ void DrawLabels(const std::vector<KittiObject>& objects, const ProjectionMatrix&
       cv::rectangle(*image, top_left, bottom_right, cv::Scalar(160, 160, 160), 1);
       continue;
     }
-    const cv::Scalar colour = ClassColour(o.type);
-    cv::rectangle(*image, top_left, bottom_right, colour * 0.6, 1);
+    const cv::Scalar colour = fixed_colour ? *fixed_colour : ClassColour(o.type);
+    if (!fixed_colour) cv::rectangle(*image, top_left, bottom_right, colour * 0.6, 1);
     if (!(o.box3d.z > 0.1 && o.box3d.h > 0)) continue;
     const Eigen::Matrix<double, 3, 8> corners = BoxCorners(o.box3d);
     std::vector<cv::Point> uv(8);
@@ -39,11 +39,55 @@ void DrawLabels(const std::vector<KittiObject>& objects, const ProjectionMatrix&
       if (p) uv[i] = cv::Point(cvRound(p->x()), cvRound(p->y()));
     }
     if (!ok) continue;
-    for (const auto& e : kEdges) cv::line(*image, uv[e[0]], uv[e[1]], colour, 1, cv::LINE_AA);
+    for (const auto& e : kEdges) {
+      cv::line(*image, uv[e[0]], uv[e[1]], colour, thickness, cv::LINE_AA);
+    }
     // The front face (+l/2: corners 0, 1, 5, 4) gets a cross.
-    cv::line(*image, uv[0], uv[5], colour, 1, cv::LINE_AA);
-    cv::line(*image, uv[1], uv[4], colour, 1, cv::LINE_AA);
+    cv::line(*image, uv[0], uv[5], colour, thickness, cv::LINE_AA);
+    cv::line(*image, uv[1], uv[4], colour, thickness, cv::LINE_AA);
   }
+}
+
+cv::Mat DrawRefinementComparison(const cv::Mat& bgr_image, const ProjectionMatrix& P,
+                                 const std::vector<KittiObject>& ground_truth,
+                                 const std::vector<KittiObject>& before,
+                                 const std::vector<KittiObject>& after) {
+  const cv::Scalar white(255, 255, 255), red(40, 40, 255), green(0, 220, 0);
+  cv::Mat view = bgr_image.clone();
+  std::vector<KittiObject> gt;
+  for (const KittiObject& o : ground_truth) {
+    if (o.type != "DontCare") gt.push_back(o);
+  }
+  DrawLabels(gt, P, &view, &white, 1);
+  DrawLabels(before, P, &view, &red, 1);
+  DrawLabels(after, P, &view, &green, 2);
+  // Bird's-eye view, x -20..20 m, z 0..60 m, as tall as the image.
+  const double x_max = 20, z_max = 60, scale = view.rows / z_max;
+  cv::Mat bev(view.rows, static_cast<int>(2 * x_max * scale), CV_8UC3, cv::Scalar(30, 30, 30));
+  auto to_px = [&](double x, double z) {
+    return cv::Point(cvRound((x + x_max) * scale), cvRound(view.rows - z * scale));
+  };
+  for (int z = 10; z < z_max; z += 10) {
+    cv::line(bev, to_px(-x_max, z), to_px(x_max, z), cv::Scalar(60, 60, 60));
+  }
+  auto footprints = [&](const std::vector<KittiObject>& objects, const cv::Scalar& colour, int t) {
+    for (const KittiObject& o : objects) {
+      if (!(o.box3d.l > 0 && o.box3d.w > 0)) continue;
+      const Eigen::Matrix<double, 3, 8> c = BoxCorners(o.box3d);
+      std::vector<cv::Point> poly;
+      for (int i = 0; i < 4; ++i) poly.push_back(to_px(c(0, i), c(2, i)));
+      cv::polylines(bev, poly, true, colour, t, cv::LINE_AA);
+    }
+  };
+  footprints(gt, white, 1);
+  footprints(before, red, 1);
+  footprints(after, green, 1);
+  cv::Mat panel;
+  cv::hconcat(view, bev, panel);
+  cv::putText(panel, "ground truth", cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, white, 1);
+  cv::putText(panel, "input", cv::Point(118, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, red, 1);
+  cv::putText(panel, "refined", cv::Point(172, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, green, 1);
+  return panel;
 }
 
 cv::Mat ContactSheet(const std::vector<cv::Mat>& images, int cell_width) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -176,9 +177,12 @@ TEST(Cli, DemoGeneratesPredictsAndEvaluates) {
   ScratchDir dir;
   const RunResult r = RunMonolss("demo --out " + dir.path() + " --frames 40");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("AP_R40"), std::string::npos);
-  EXPECT_NE(r.output.find("10 frames"), std::string::npos) << r.output;  // the val split
-  EXPECT_TRUE(fs::exists(dir.path() + "/eval/results.json"));
+  EXPECT_NE(r.output.find("refined"), std::string::npos);
+  EXPECT_NE(r.output.find("val split: 10 frames"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() + "/eval/before.json"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/eval/refined.json"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/refinement.jpg"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/refined/000003.json"));
   EXPECT_TRUE(fs::exists(dir.path() + "/preview.png"));
   EXPECT_TRUE(fs::exists(dir.path() + "/kitti/training/image_2/000039.png"));
   EXPECT_TRUE(fs::exists(dir.path() + "/predictions/000003.json"));
@@ -191,6 +195,105 @@ TEST(Cli, DemoGeneratesPredictsAndEvaluates) {
   ASSERT_EQ(RunMonolss("demo --out " + second.path() + " --frames 40").exit_code, 0);
   EXPECT_EQ(testing::ReadFile(dir.path() + "/predictions/000007.txt"),
             testing::ReadFile(second.path() + "/predictions/000007.txt"));
+}
+
+// The AP R40 row `metric` of `table`'s first class block as {before E, M, H, after E, M, H}.
+std::vector<double> SideBySideRow(const std::string& table, const std::string& metric) {
+  const size_t at = table.find("\n" + metric + " ");
+  EXPECT_NE(at, std::string::npos) << table;
+  std::vector<double> values;
+  std::istringstream line(table.substr(at + metric.size() + 2, 200));
+  double v;
+  while (values.size() < 6 && line >> v) values.push_back(v);
+  return values;
+}
+
+TEST(Cli, RefineEvalOnRealMonoDLEPredictionsRaisesCar3DAndNeverLowersBevOr3D) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  ScratchDir dir;
+  const RunResult r = RunMonolss("refine-eval --kitti-root " + kitti + " --split val_dev --det-dir " +
+                                 kitti + "/predictions/monodle_val_dev/data --classes Car --threads 2 --json " +
+                                 dir.path() + "/r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* metric : {"bev", "3d"}) {
+    const std::vector<double> row = SideBySideRow(r.output, metric);
+    ASSERT_EQ(row.size(), 6u) << r.output;
+    for (int d = 0; d < 3; ++d) EXPECT_GE(row[3 + d], row[d]) << metric << " difficulty " << d;
+  }
+  const std::vector<double> ap3d = SideBySideRow(r.output, "3d");
+  EXPECT_NEAR(ap3d[1], 14.85, 0.005);  // the official number for these predictions
+  EXPECT_GE(ap3d[4] - ap3d[1], 1.0) << r.output;
+  EXPECT_NE(r.output.find("20-40 m"), std::string::npos);
+  const nlohmann::json doc = nlohmann::json::parse(testing::ReadFile(dir.path() + "/r.json"));
+  EXPECT_EQ(doc["schema"], "monolss.refine_eval/1");
+  EXPECT_NEAR(doc["before"]["results"]["Car"]["3d"]["R40"][1].get<double>(), 14.8489, 1e-4);
+  EXPECT_EQ(doc["depth_mae"]["Car"].size(), 3u);
+}
+
+TEST(Cli, RefineWritesEveryFrameKeepingBoxesAndScores) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  const std::string det = kitti + "/predictions/monodle_val_dev/data";
+  ScratchDir dir;
+  std::string ids;
+  const std::vector<std::string> some = {"000001", "000004", "000006", "000015", "000020"};
+  for (const std::string& id : some) ids += id + "\n";
+  const std::string split = dir.Write("ids.txt", ids);
+  const RunResult r = RunMonolss("refine --kitti-root " + kitti + " --split " + split +
+                                 " --det-dir " + det + " --out " + dir.path() + "/out");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("refined"), std::string::npos);
+  for (const std::string& id : some) {
+    const auto before = ReadLabelFile(det + "/" + id + ".txt", {LabelFormat::kResult});
+    const auto after = ReadDetections(dir.path() + "/out/" + id + ".txt");
+    ASSERT_EQ(before.size(), after.size()) << id;
+    for (size_t i = 0; i < before.size(); ++i) {
+      EXPECT_EQ(after[i].object.box.x1, before[i].box.x1);
+      EXPECT_EQ(after[i].object.box.y2, before[i].box.y2);
+      EXPECT_EQ(after[i].object.score, before[i].score);
+      EXPECT_GT(after[i].object.box3d.z, 0);
+      EXPECT_LE(std::abs(after[i].object.box3d.z - before[i].box3d.z), 0.15 * before[i].box3d.z + 0.01);
+    }
+  }
+  // The same run with --sequence also writes every frame.
+  ASSERT_EQ(RunMonolss("refine --kitti-root " + kitti + " --split " + split + " --det-dir " + det +
+                       " --sequence --out " + dir.path() + "/seq").exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() + "/seq/000015.txt"));
+}
+
+TEST(Cli, RefineBadInputIsNamed) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  const std::string det = kitti + "/predictions/monodle_val_dev/data";
+  ScratchDir dir;
+  const std::string split = dir.Write("ids.txt", "000001\n");
+  const std::string common = " --kitti-root " + kitti + " --split " + split + " --out " + dir.path() + "/o";
+  RunResult r = RunMonolss("refine --det-dir " + det + common + " --sigma ground=abc");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("'abc' is not a number"), std::string::npos) << r.output;
+  r = RunMonolss("refine --det-dir " + det + common + " --disable gravity");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown refinement term 'gravity'"), std::string::npos) << r.output;
+  // A missing result file, and a broken sidecar, name the file.
+  dir.Write("det/placeholder.txt", "");
+  r = RunMonolss("refine --det-dir " + dir.path() + "/det" + common);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("000001.txt: missing result file"), std::string::npos) << r.output;
+  dir.Write("det/000001.txt", testing::ReadFile(det + "/000001.txt"));
+  dir.Write("det/000001.json", "{\"schema\": \"monolss.detections/1\", \"objects\": [");
+  r = RunMonolss("refine --det-dir " + dir.path() + "/det" + common);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("000001.json: not valid JSON"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() + "/o/000001.txt"));
+  // A frame without image and without a size.
+  const std::string root = dir.path() + "/root";
+  dir.Write("root/training/calib/000001.txt", testing::ReadFile(kitti + "/training/calib/000001.txt"));
+  fs::remove(dir.path() + "/det/000001.json");
+  r = RunMonolss("refine --det-dir " + dir.path() + "/det --kitti-root " + root + " --split " + split +
+                 " --out " + dir.path() + "/o");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("frame 000001: no image"), std::string::npos) << r.output;
 }
 
 TEST(Cli, SynthScenesPredictionsAndFit) {

@@ -1,0 +1,24 @@
+// The reports of refinement runs: before/after AP side by side, and depth error by distance.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/depth_error_model.h"
+#include "core/evaluation.h"
+
+namespace monolss::apps {
+
+inline const char* const kDifficulties[3] = {"Easy", "Mod", "Hard"};
+
+// Classes with detections, side by side: before, after, change (R40).
+std::string FormatSideBySide(const EvalResult& before, const EvalResult& after);
+
+std::string FormatDepthMae(const std::string& type, const std::vector<DepthMaeBin>& before,
+                           const std::vector<DepthMaeBin>& after);
+nlohmann::json DepthMaeJson(const std::vector<DepthMaeBin>& before,
+                            const std::vector<DepthMaeBin>& after);
+
+}  // namespace monolss::apps
