@@ -40,6 +40,9 @@ find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)  # here: tests link it too
+# Debian's libzip CMake config references tools that are not installed; pkg-config works.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)
 if(MONOLSS_WITH_TORCH)
   find_package(Torch REQUIRED)  # here: its imported targets must be visible to every module
 endif()

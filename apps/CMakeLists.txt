@@ -1,5 +1,6 @@
 # The `monolss` command: a table of subcommands (main.cc), one file per subcommand.
 add_library(monolss_apps_lib STATIC
+  check_submission_command.cc
   demo_command.cc
   eval_command.cc
   eval_options_parsing.cc
@@ -10,7 +11,7 @@ add_library(monolss_apps_lib STATIC
   synth_command.cc
 )
 if(MONOLSS_WITH_TORCH)
-  target_sources(monolss_apps_lib PRIVATE detect_command.cc)
+  target_sources(monolss_apps_lib PRIVATE detect_command.cc submit_command.cc)
   target_link_libraries(monolss_apps_lib PUBLIC monolss_nn_torch)
   target_compile_definitions(monolss_apps_lib PUBLIC MONOLSS_HAVE_TORCH)
 endif()

@@ -16,8 +16,10 @@ CommandRunner SetupDemoCommand(CLI::App* command);
 CommandRunner SetupSynthCommand(CLI::App* command);
 CommandRunner SetupRefineCommand(CLI::App* command);
 CommandRunner SetupRefineEvalCommand(CLI::App* command);
+CommandRunner SetupCheckSubmissionCommand(CLI::App* command);
 #ifdef MONOLSS_HAVE_TORCH
 CommandRunner SetupDetectCommand(CLI::App* command);
+CommandRunner SetupSubmitCommand(CLI::App* command);
 #endif
 
 }  // namespace monolss::apps

@@ -23,11 +23,15 @@ const CommandEntry kCommands[] = {
 #ifdef MONOLSS_HAVE_TORCH
     {"detect", "Detect objects in 3D with MonoLSS (official checkpoints)",
      monolss::apps::SetupDetectCommand},
+    {"submit", "Write a KITTI test-server submission zip (resumable, shardable)",
+     monolss::apps::SetupSubmitCommand},
 #endif
     {"refine", "Refine 3D boxes jointly with Ceres (2D boxes, depth uncertainty, ground, overlap)",
      monolss::apps::SetupRefineCommand},
     {"refine-eval", "Refine, then evaluate before and after side by side",
      monolss::apps::SetupRefineEvalCommand},
+    {"check-submission", "Check that a submission zip is what the KITTI server accepts",
+     monolss::apps::SetupCheckSubmissionCommand},
     {"synth", "Synthetic KITTI-format scenes and detector-like predictions",
      monolss::apps::SetupSynthCommand},
     {"demo", "Render synthetic KITTI scenes, predict and evaluate them (the embedded default job)",

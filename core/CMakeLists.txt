@@ -19,6 +19,7 @@ add_library(monolss_core
   pr_plot.cc
   progress.cc
   split.cc
+  submission.cc
   synth_dataset.cc
   synth_predictions.cc
   synth_render.cc
@@ -28,4 +29,4 @@ add_library(monolss_core
 target_include_directories(monolss_core PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_core
   PUBLIC Eigen3::Eigen Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB PkgConfig::LIBZIP fmt::fmt)

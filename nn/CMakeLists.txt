@@ -1,8 +1,5 @@
 # monolss_nn: the MonoLSS network (the network issue). So far: reading torch.save files (zip and
 # legacy formats) without Python or LibTorch; the LibTorch parts will join this library.
-# Debian's libzip CMake config references tools that are not installed; pkg-config works.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 add_library(monolss_nn
   pickle_reader.cc
   preprocess.cc

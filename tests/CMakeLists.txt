@@ -15,11 +15,12 @@ add_executable(monolss_core_tests
   core/iou_test.cc
   core/kitti_label_test.cc
   core/split_test.cc
+  core/submission_test.cc
   core/synth_test.cc
   core/test_support.cc
 )
 target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_core_tests PRIVATE monolss_core GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(monolss_core_tests PRIVATE monolss_core GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP)
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -1,0 +1,267 @@
+// monolss submit: a KITTI test-server submission from a testing set — detection (and refinement),
+// validated lines written atomically per id into a work directory (resumable, shardable), then
+// one deterministic zip. `monolss submit merge` joins the work directories of shards.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <future>
+#include <map>
+#include <memory>
+#include <set>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "apps/command.h"
+#include "core/atomic_file.h"
+#include "core/calibration.h"
+#include "core/error.h"
+#include "core/kitti_root.h"
+#include "core/progress.h"
+#include "core/split.h"
+#include "core/submission.h"
+#include "geometry/refiner.h"
+#include "nn/detector.h"
+
+namespace monolss::apps {
+namespace fs = std::filesystem;
+namespace {
+
+struct SubmitArgs {
+  std::string weights, kitti_root, split = "test", out, work_dir, shard;
+  int threads = 0, shard_count = 0;
+  bool refine = false, resume = false, skip_missing = false;
+  double threshold = 0.2;
+  // merge
+  std::vector<std::string> parts;
+  std::string merge_out;
+};
+
+struct Shard {
+  int index = 0, count = 1;
+};
+
+int EnvInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (*end || n < 0) throw Error(std::string("environment variable ") + name + "='" + v + "' is not a number");
+  return static_cast<int>(n);
+}
+
+// --shard I/N (0-based I), else a Slurm job array, else a Kubernetes indexed Job.
+Shard SelectShard(const SubmitArgs& args) {
+  Shard s;
+  if (!args.shard.empty()) {
+    int used = 0;
+    if (std::sscanf(args.shard.c_str(), "%d/%d%n", &s.index, &s.count, &used) != 2 ||
+        used != static_cast<int>(args.shard.size())) {
+      throw Error("--shard: expected I/N, got '" + args.shard + "'");
+    }
+  } else if (std::getenv("SLURM_ARRAY_TASK_ID") && std::getenv("SLURM_ARRAY_TASK_COUNT")) {
+    s.index = EnvInt("SLURM_ARRAY_TASK_ID", 0) - EnvInt("SLURM_ARRAY_TASK_MIN", 0);
+    s.count = EnvInt("SLURM_ARRAY_TASK_COUNT", 1);
+  } else if (std::getenv("JOB_COMPLETION_INDEX")) {
+    if (args.shard_count < 1) throw Error("JOB_COMPLETION_INDEX is set: give --shard-count N");
+    s.index = EnvInt("JOB_COMPLETION_INDEX", 0);
+    s.count = args.shard_count;
+  }
+  if (s.count < 1 || s.index < 0 || s.index >= s.count) {
+    throw Error(fmt::format("shard {}/{}: need 0 <= I < N", s.index, s.count));
+  }
+  return s;
+}
+
+std::vector<std::string> SplitIds(const KittiRoot& root, const std::string& split) {
+  const std::vector<std::string> ids = root.ReadSplit(split);
+  std::set<std::string> seen;
+  for (const std::string& id : ids) {
+    if (!seen.insert(id).second) throw Error(root.SplitPath(split) + ": id " + id + " appears twice");
+  }
+  if (ids.empty()) throw Error(root.SplitPath(split) + ": no ids");
+  return ids;
+}
+
+struct Loaded {
+  std::string id;
+  cv::Mat image;
+  Calibration calib;
+  std::string problem;  // why it could not be loaded
+};
+
+int RunSubmit(const SubmitArgs& args) {
+  if (args.weights.empty() || args.kitti_root.empty()) {
+    throw Error("submit needs --weights and --kitti-root (or the merge subcommand)");
+  }
+  const KittiRoot root(args.kitti_root);
+  const std::vector<std::string> ids = SplitIds(root, args.split);
+  const Shard shard = SelectShard(args);
+  if (shard.count > 1 && args.work_dir.empty()) throw Error("a shard needs --work-dir (its part)");
+  if (shard.count == 1 && args.out.empty()) throw Error("give --out submission.zip");
+  const std::string work = args.work_dir.empty() ? args.out + ".work" : args.work_dir;
+  EnsureDirectory(work);
+
+  std::vector<std::string> mine, todo;
+  for (size_t i = shard.index; i < ids.size(); i += shard.count) mine.push_back(ids[i]);
+  for (const std::string& id : mine) {
+    if (!fs::exists(work + "/" + id + ".txt")) todo.push_back(id);
+  }
+  if (!args.resume && todo.size() != mine.size()) {
+    throw Error(fmt::format("{}: already holds {} of this run's files; pass --resume to continue, or "
+                            "use an empty work directory",
+                            work, mine.size() - todo.size()));
+  }
+
+  DetectorOptions options;
+  options.weights_path = args.weights;
+  options.num_threads = args.threads;
+  options.score_threshold = args.threshold;
+  const Detector detector(options);
+  geometry::RefineOptions refine_options;
+  refine_options.num_threads = 1;
+  const geometry::Refiner refiner(refine_options);
+
+  const auto load = [&](const std::string& id) {
+    Loaded l{id, {}, {}, ""};
+    const std::string image = root.ImagePath(id, KittiPart::kTesting);
+    const std::string calib = root.CalibPath(id, KittiPart::kTesting);
+    try {
+      if (!fs::exists(calib)) throw Error("id " + id + ": missing calibration " + calib);
+      l.calib = ReadCalibrationFile(calib);
+      l.image = cv::imread(image, cv::IMREAD_COLOR);
+      if (l.image.empty()) throw Error("id " + id + ": cannot read the image " + image);
+    } catch (const Error& e) {
+      l.problem = e.what();
+    }
+    return l;
+  };
+
+  Progress progress(fmt::format("submit {}/{}", shard.index, shard.count), static_cast<int>(todo.size()));
+  const auto start = std::chrono::steady_clock::now();
+  double detect_seconds = 0;
+  int written = 0, objects = 0;
+  std::map<std::string, int> dropped;
+  std::vector<std::string> skipped;
+  // Decoding the next image overlaps with the network on this one.
+  std::future<Loaded> next;
+  if (!todo.empty()) next = std::async(std::launch::async, load, todo[0]);
+  for (size_t i = 0; i < todo.size(); ++i) {
+    Loaded frame = next.get();
+    if (i + 1 < todo.size()) next = std::async(std::launch::async, load, todo[i + 1]);
+    std::string text;
+    if (!frame.problem.empty()) {
+      if (!args.skip_missing) throw Error(frame.problem + " (--skip-missing writes an empty file)");
+      skipped.push_back(frame.problem);
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      std::vector<Detection> detections = detector.Detect(frame.image, frame.calib);
+      if (args.refine) {
+        detections = refiner.RefineImage(
+            {frame.id, frame.calib.P2(), frame.image.cols, frame.image.rows, detections});
+      }
+      detect_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (const Detection& d : detections) {
+        std::string reason;
+        const auto line = SubmissionLine(d.object, frame.image.cols, frame.image.rows, &reason);
+        if (!line) {
+          ++dropped[reason];
+          continue;
+        }
+        text += *line + "\n";
+        ++objects;
+      }
+    }
+    WriteFileAtomically(work + "/" + frame.id + ".txt", text);
+    ++written;
+    progress.Advance();
+  }
+  progress.Finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("%d images (%zu already done), %d objects written in %.1f s (%.2f images/s); "
+              "detection%s %.1f s, everything else %.1f%%\n",
+              written, mine.size() - todo.size(), objects, seconds, seconds > 0 ? written / seconds : 0,
+              args.refine ? " and refinement" : "", detect_seconds,
+              seconds > 0 ? 100 * (seconds - detect_seconds) / seconds : 0.0);
+  for (const auto& [reason, n] : dropped) std::printf("dropped %d detection(s): %s\n", n, reason.c_str());
+  for (const std::string& s : skipped) std::printf("skipped (empty file written): %s\n", s.c_str());
+
+  if (shard.count > 1) {
+    std::printf("shard %d/%d done in %s; join the shards with `monolss submit merge`\n", shard.index,
+                shard.count, work.c_str());
+    return 0;
+  }
+  WriteSubmissionZip(args.out, ids, work);
+  const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.out, ids);
+  if (!problems.empty()) throw Error(args.out + ": " + FormatProblem(problems.front()));
+  std::printf("wrote %s: %zu files, checked\n", args.out.c_str(), ids.size());
+  return 0;
+}
+
+int RunMerge(const SubmitArgs& args) {
+  // The split by name in ROOT/ImageSets, or a file of ids.
+  const std::vector<std::string> ids = args.kitti_root.empty()
+                                           ? ReadSplitFile(args.split)
+                                           : SplitIds(KittiRoot(args.kitti_root), args.split);
+  std::vector<std::string> files;
+  std::vector<std::string> missing, doubled;
+  for (const std::string& id : ids) {
+    std::vector<std::string> found;
+    for (const std::string& part : args.parts) {
+      if (fs::exists(part + "/" + id + ".txt")) found.push_back(part + "/" + id + ".txt");
+    }
+    if (found.empty()) missing.push_back(id);
+    if (found.size() > 1) doubled.push_back(id + " (" + found[0] + ", " + found[1] + ")");
+    files.push_back(found.empty() ? "" : found[0]);
+  }
+  if (!missing.empty() || !doubled.empty()) {
+    std::string message = fmt::format("the parts do not cover every id exactly once: {} missing, {} in "
+                                      "more than one part",
+                                      missing.size(), doubled.size());
+    if (!missing.empty()) message += "; first missing: " + missing[0];
+    if (!doubled.empty()) message += "; first doubled: " + doubled[0];
+    throw Error(message);
+  }
+  WriteSubmissionZip(args.merge_out, ids, files);
+  const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.merge_out, ids);
+  if (!problems.empty()) throw Error(args.merge_out + ": " + FormatProblem(problems.front()));
+  std::printf("wrote %s: %zu files from %zu parts, checked\n", args.merge_out.c_str(), ids.size(),
+              args.parts.size());
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner SetupSubmitCommand(CLI::App* command) {
+  auto args = std::make_shared<SubmitArgs>();
+  command->footer(
+      "Detects (and with --refine refines) every id of the split (default: ImageSets/test.txt, "
+      "images and calibrations from ROOT/testing), writes each id's validated lines atomically "
+      "into the work directory (default: OUT.work), then the zip. A killed run continues with "
+      "--resume. Shards: --shard I/N (0-based), or SLURM_ARRAY_TASK_ID/COUNT, or "
+      "JOB_COMPLETION_INDEX with --shard-count N; each shard fills its --work-dir, and `monolss "
+      "submit merge` writes the archive. See docs/submission.md.");
+  command->add_option("--weights", args->weights, "An official MonoLSS checkpoint");
+  command->add_option("--kitti-root", args->kitti_root, "KITTI root with testing/image_2, testing/calib");
+  command->add_option("--split", args->split, "Split name in ROOT/ImageSets or a file of ids")->capture_default_str();
+  command->add_option("--out", args->out, "The submission zip");
+  command->add_option("--work-dir", args->work_dir, "Where each id's result file goes (default OUT.work)");
+  command->add_flag("--refine", args->refine, "Refine the boxes with the Ceres refiner first");
+  command->add_flag("--resume", args->resume, "Continue a run: ids with a file in the work directory are done");
+  command->add_option("--shard", args->shard, "This run's part I/N (0-based I): every N-th id from the I-th");
+  command->add_option("--shard-count", args->shard_count, "N for JOB_COMPLETION_INDEX (Kubernetes indexed Jobs)");
+  command->add_flag("--skip-missing", args->skip_missing,
+                    "An id without calibration or readable image gets an empty file (listed) instead of stopping");
+  command->add_option("--threshold", args->threshold, "Heatmap score threshold")->capture_default_str();
+  command->add_option("--threads", args->threads, "Threads (0: one per core)");
+
+  CLI::App* merge = command->add_subcommand("merge", "Join the work directories of shards into one archive");
+  merge->add_option("--parts", args->parts, "The shards' work directories")->required()->expected(1, -1);
+  merge->add_option("--out", args->merge_out, "The submission zip")->required();
+  merge->add_option("--kitti-root", args->kitti_root, "KITTI root (for the split by name)");
+  merge->add_option("--split", args->split, "Split name (with --kitti-root) or a file of ids")->capture_default_str();
+  command->require_subcommand(0, 1);
+  return [args, merge] { return merge->parsed() ? RunMerge(*args) : RunSubmit(*args); };
+}
+
+}  // namespace monolss::apps
