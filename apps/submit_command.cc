@@ -7,7 +7,6 @@
 #include <future>
 #include <map>
 #include <memory>
-#include <set>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -74,11 +73,7 @@ Shard SelectShard(const SubmitArgs& args) {
 }
 
 std::vector<std::string> SplitIds(const KittiRoot& root, const std::string& split) {
-  const std::vector<std::string> ids = root.ReadSplit(split);
-  std::set<std::string> seen;
-  for (const std::string& id : ids) {
-    if (!seen.insert(id).second) throw Error(root.SplitPath(split) + ": id " + id + " appears twice");
-  }
+  const std::vector<std::string> ids = root.ReadSplit(split);  // rejects duplicate ids
   if (ids.empty()) throw Error(root.SplitPath(split) + ": no ids");
   return ids;
 }

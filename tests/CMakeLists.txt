@@ -24,7 +24,11 @@ target_link_libraries(monolss_core_tests PRIVATE monolss_core GTest::gtest_main 
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(monolss_cli_tests apps/cli_test.cc core/test_support.cc)
+add_executable(monolss_cli_tests apps/cli_test.cc apps/cli_support.cc core/test_support.cc)
+if(MONOLSS_WITH_TORCH)
+  target_sources(monolss_cli_tests PRIVATE apps/submit_cli_test.cc)
+  target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
+endif()
 target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(monolss_cli_tests PRIVATE

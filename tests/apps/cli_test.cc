@@ -12,30 +12,16 @@
 #include "core/calibration.h"
 #include "core/detection.h"
 #include "core/kitti_label.h"
+#include "tests/apps/cli_support.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::RunMonolss;
+using testing::RunResult;
 using testing::ScratchDir;
-
-struct RunResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-RunResult RunMonolss(const std::string& args) {
-  const std::string command = std::string(MONOLSS_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  RunResult result{-1, ""};
-  char buffer[4096];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
 
 const char* kGt =
     "Car 0.00 0 -1.58 587.01 150.33 614.12 200.12 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59\n"
