@@ -172,24 +172,26 @@ int RunSubmit(const SubmitArgs& args) {
     progress.Advance();
   }
   progress.Finish();
+  for (const auto& [reason, n] : dropped) std::printf("dropped %d detection(s): %s\n", n, reason.c_str());
+  for (const std::string& s : skipped) std::printf("skipped (empty file written): %s\n", s.c_str());
+  if (shard.count == 1) {
+    WriteSubmissionZip(args.out, ids, work);
+    const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.out, ids);
+    if (!problems.empty()) throw Error(args.out + ": " + FormatProblem(problems.front()));
+  }
+  // Everything but the network (and refiner): loading, validation, writing, the zip and its check.
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("%d images (%zu already done), %d objects written in %.1f s (%.2f images/s); "
               "detection%s %.1f s, everything else %.1f%%\n",
               written, mine.size() - todo.size(), objects, seconds, seconds > 0 ? written / seconds : 0,
               args.refine ? " and refinement" : "", detect_seconds,
               seconds > 0 ? 100 * (seconds - detect_seconds) / seconds : 0.0);
-  for (const auto& [reason, n] : dropped) std::printf("dropped %d detection(s): %s\n", n, reason.c_str());
-  for (const std::string& s : skipped) std::printf("skipped (empty file written): %s\n", s.c_str());
-
   if (shard.count > 1) {
     std::printf("shard %d/%d done in %s; join the shards with `monolss submit merge`\n", shard.index,
                 shard.count, work.c_str());
-    return 0;
+  } else {
+    std::printf("wrote %s: %zu files, checked\n", args.out.c_str(), ids.size());
   }
-  WriteSubmissionZip(args.out, ids, work);
-  const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.out, ids);
-  if (!problems.empty()) throw Error(args.out + ": " + FormatProblem(problems.front()));
-  std::printf("wrote %s: %zu files, checked\n", args.out.c_str(), ids.size());
   return 0;
 }
 
