@@ -25,6 +25,7 @@ add_library(monolss_core
   synth_render.cc
   synth_scene.cc
   text_fields.cc
+  zip_writer.cc
 )
 target_include_directories(monolss_core PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_core

@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <set>
-#include <unistd.h>
 
 #include <fmt/format.h>
 #include <zip.h>
 
 #include "core/error.h"
 #include "core/text_fields.h"
+#include "core/zip_writer.h"
 
 namespace monolss {
 namespace {
@@ -21,9 +21,6 @@ const std::set<std::string>& KittiClassNames() {
                                               "Person_sitting", "Cyclist", "Tram",  "Misc"};
   return names;
 }
-
-// 2020-01-01 00:00:00 UTC: every entry gets the same time stamp, so archives are reproducible.
-constexpr time_t kEntryTime = 1577836800;
 
 bool AllFinite(const KittiObject& o) {
   const Box3D& b = o.box3d;
@@ -128,34 +125,9 @@ void WriteSubmissionZip(const std::string& zip_path, const std::vector<std::stri
     }
     contents.push_back(ReadTextFile(files[i]));
   }
-  const std::string temporary = zip_path + ".tmp" + std::to_string(::getpid());
-  int error = 0;
-  zip_t* archive = zip_open(temporary.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
-  if (!archive) throw Error(zip_path + ": cannot create the archive");
-  for (size_t i = 0; i < ids.size(); ++i) {
-    zip_source_t* src = zip_source_buffer(archive, contents[i].data(), contents[i].size(), 0);
-    const zip_int64_t index = src ? zip_file_add(archive, (ids[i] + ".txt").c_str(), src, 0) : -1;
-    if (index < 0) {
-      if (src) zip_source_free(src);
-      zip_discard(archive);
-      std::remove(temporary.c_str());
-      throw Error(zip_path + ": cannot add " + ids[i] + ".txt");
-    }
-    zip_set_file_compression(archive, index, ZIP_CM_DEFLATE, 9);
-    zip_file_set_mtime(archive, index, kEntryTime, 0);
-    zip_file_set_external_attributes(archive, index, 0, ZIP_OPSYS_UNIX, 0100644u << 16);
-  }
-  if (zip_close(archive) != 0) {  // the buffers above must live until here
-    zip_discard(archive);
-    std::remove(temporary.c_str());
-    throw Error(zip_path + ": cannot write the archive");
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, zip_path, ec);
-  if (ec) {
-    std::remove(temporary.c_str());
-    throw Error(zip_path + ": cannot rename the finished archive into place (" + ec.message() + ")");
-  }
+  std::vector<ZipEntry> entries;
+  for (size_t i = 0; i < ids.size(); ++i) entries.push_back({ids[i] + ".txt", contents[i], true});
+  WriteZipAtomically(zip_path, entries);
 }
 
 std::vector<SubmissionProblem> CheckSubmissionZip(const std::string& zip_path,

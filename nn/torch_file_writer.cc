@@ -1,11 +1,10 @@
 #include "nn/torch_file_writer.h"
 
-#include <zip.h>
 
 #include <cstring>
-#include <filesystem>
 
 #include "core/error.h"
+#include "core/zip_writer.h"
 
 namespace monolss {
 namespace {
@@ -181,33 +180,11 @@ std::string PickleValue(const pickle::ValuePtr& value) {
 void WriteTorchFile(const std::string& path, const pickle::ValuePtr& root,
                     const std::map<std::string, TorchStorage>& storages) {
   const std::string data_pkl = Pickler(storages).Run(root);
-  const std::string temporary = path + ".tmp";
-  int error = 0;
-  zip_t* archive = zip_open(temporary.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
-  if (!archive) throw Error(path + ": cannot create the checkpoint file");
-  const auto add = [&](const std::string& name, const std::string& bytes) {
-    zip_source_t* src = zip_source_buffer(archive, bytes.data(), bytes.size(), 0);
-    const zip_int64_t index = src ? zip_file_add(archive, name.c_str(), src, ZIP_FL_OVERWRITE) : -1;
-    if (index < 0) {
-      if (src) zip_source_free(src);
-      zip_discard(archive);
-      std::remove(temporary.c_str());
-      throw Error(path + ": cannot write entry " + name);
-    }
-    zip_set_file_compression(archive, index, ZIP_CM_STORE, 0);
-  };
   const std::string version = "3\n";
-  add("archive/data.pkl", data_pkl);
-  for (const auto& [key, st] : storages) add("archive/data/" + key, st.bytes);
-  add("archive/version", version);
-  if (zip_close(archive) != 0) {  // the buffers above must live until here
-    zip_discard(archive);
-    std::remove(temporary.c_str());
-    throw Error(path + ": cannot write the checkpoint file");
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw Error(path + ": cannot write (" + ec.message() + ")");
+  std::vector<ZipEntry> entries = {{"archive/data.pkl", data_pkl}};
+  for (const auto& [key, st] : storages) entries.push_back({"archive/data/" + key, st.bytes});
+  entries.push_back({"archive/version", version});
+  WriteZipAtomically(path, entries);
 }
 
 }  // namespace monolss
