@@ -34,7 +34,7 @@ const CommandEntry kCommands[] = {
      monolss::apps::SetupCheckSubmissionCommand},
     {"synth", "Synthetic KITTI-format scenes and detector-like predictions",
      monolss::apps::SetupSynthCommand},
-    {"demo", "Render synthetic KITTI scenes, predict and evaluate them (the embedded default job)",
+    {"demo", "Render synthetic KITTI scenes, predict, refine and evaluate them (the embedded default job)",
      monolss::apps::SetupDemoCommand},
 };
 
