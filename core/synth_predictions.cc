@@ -75,10 +75,11 @@ class Predictor {
     b.h *= 1 + Normal(0.05);
     b.w *= 1 + Normal(0.05);
     b.l *= 1 + Normal(0.05);
-    // The 3D centre moves along its viewing ray.
+    // The 3D centre moves along its viewing ray; the keypoint it projects to (a regressed pixel
+    // offset in a real detector) is off by a Gaussian of 1.5 px sideways.
     const double scale = z_det / z;
     const double centre_y = (gt.box3d.y - gt.box3d.h / 2) * scale;
-    b.x = gt.box3d.x * scale + Normal(0.01 * z);
+    b.x = gt.box3d.x * scale + Normal(1.5) * z_det / calib_.P2()(0, 0);
     b.z = z_det;
     b.y = centre_y + b.h / 2;
     b.ry = WrapAngle(gt.box3d.ry + Normal(0.08) + (Chance(0.04) ? M_PI : 0));
