@@ -29,6 +29,8 @@ struct RefineEvalArgs {
   bool ablation = false, quiet = false;
 };
 
+// Detections are evaluated as `monolss refine` writes them, so that the table is what
+// `monolss eval` gives on its output.
 std::vector<EvalFrame> MakeFrames(const std::vector<geometry::RefineInput>& inputs,
                                   const std::vector<std::vector<KittiObject>>& gt,
                                   const std::vector<std::vector<Detection>>& detections) {
@@ -36,7 +38,9 @@ std::vector<EvalFrame> MakeFrames(const std::vector<geometry::RefineInput>& inpu
   for (size_t i = 0; i < inputs.size(); ++i) {
     frames[i].id = inputs[i].id;
     frames[i].gt = gt[i];
-    for (const Detection& d : detections[i]) frames[i].det.push_back(d.object);
+    for (const Detection& d : detections[i]) {
+      frames[i].det.push_back(AsWritten(d.object, kRefinedDecimals));
+    }
   }
   return frames;
 }

@@ -211,7 +211,7 @@ void WriteRefined(const std::string& out_dir, const std::vector<geometry::Refine
                   const RefineRun& run) {
   fs::create_directories(out_dir);
   ParallelFor(static_cast<int>(inputs.size()), 0,
-              [&](int i) { WriteDetections(out_dir, inputs[i].id, run.refined[i]); });
+              [&](int i) { WriteDetections(out_dir, inputs[i].id, run.refined[i], kRefinedDecimals); });
 }
 
 }  // namespace monolss::apps

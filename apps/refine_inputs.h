@@ -48,6 +48,10 @@ RefineRun RunRefiner(const geometry::Refiner& refiner, const std::vector<geometr
 // One line: objects, refined, kept (and why), time per image.
 std::string FormatRefineCounts(const RefineRun& run, size_t num_images);
 
+// The geometry precision of refined files: finer than KITTI's 2 decimals, so that writing does
+// not undo part of the refinement (nor coarsen 4-decimal input).
+inline constexpr int kRefinedDecimals = 4;
+
 // Writes OUT/<id>.txt and OUT/<id>.json for every input.
 void WriteRefined(const std::string& out_dir, const std::vector<geometry::RefineInput>& inputs,
                   const RefineRun& run);

@@ -37,9 +37,9 @@ std::string FormatSidecar(const std::string& frame_id, const std::vector<Detecti
 }
 
 void WriteDetections(const std::string& dir, const std::string& frame_id,
-                     const std::vector<Detection>& detections) {
+                     const std::vector<Detection>& detections, int decimals) {
   std::string text;
-  for (const Detection& d : detections) text += FormatLabelLine(d.object, 2) + "\n";
+  for (const Detection& d : detections) text += FormatLabelLine(d.object, decimals) + "\n";
   WriteFileAtomically(dir + "/" + frame_id + ".json", FormatSidecar(frame_id, detections));
   WriteFileAtomically(dir + "/" + frame_id + ".txt", text);
 }

@@ -36,9 +36,10 @@ std::string SidecarPath(const std::string& result_path);  // x/000001.txt -> x/0
 
 std::string FormatSidecar(const std::string& frame_id, const std::vector<Detection>& detections);
 
-// Writes DIR/<id>.txt and DIR/<id>.json atomically. Geometry with 2 decimals, score with 4.
+// Writes DIR/<id>.txt and DIR/<id>.json atomically. Geometry with `decimals` decimals (KITTI's
+// 2 by default), score with at least 4.
 void WriteDetections(const std::string& dir, const std::string& frame_id,
-                     const std::vector<Detection>& detections);
+                     const std::vector<Detection>& detections, int decimals = 2);
 
 // Reads DIR/<id>.txt and, when present, its sidecar; the sidecar must describe exactly the
 // objects of the .txt (same count and types), else Error names the file and object.

@@ -88,6 +88,11 @@ std::vector<KittiObject> ReadLabelFile(const std::string& path, const LabelReadO
   return ParseLabels(ReadTextFile(path), path, options, stats);
 }
 
+KittiObject AsWritten(const KittiObject& object, int decimals) {
+  const LabelFormat format = object.score ? LabelFormat::kResult : LabelFormat::kGroundTruth;
+  return ParseLabels(FormatLabelLine(object, decimals), "formatted object", {format, false}).at(0);
+}
+
 std::string FormatLabelLine(const KittiObject& o, int decimals) {
   char buffer[512];
   const int d = decimals;

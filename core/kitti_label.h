@@ -53,6 +53,10 @@ std::vector<KittiObject> ReadLabelFile(const std::string& path,
 // least 4 decimals so that ranking survives the round trip.
 std::string FormatLabelLine(const KittiObject& object, int decimals = 2);
 
+// The object as a reader of FormatLabelLine(object, decimals) sees it: what gets evaluated once
+// it is written.
+KittiObject AsWritten(const KittiObject& object, int decimals = 2);
+
 // Writes all objects atomically (temporary file + rename).
 void WriteLabelFile(const std::string& path, const std::vector<KittiObject>& objects,
                     int decimals = 2);

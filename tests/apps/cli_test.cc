@@ -200,7 +200,7 @@ TEST(Cli, RefineEvalOnRealMonoDLEPredictionsRaisesCar3DAndNeverLowersBevOr3D) {
   ScratchDir dir;
   const RunResult r = RunMonolss("refine-eval --kitti-root " + kitti + " --split val_dev --det-dir " +
                                  kitti + "/predictions/monodle_val_dev/data --classes Car --threads 2 --json " +
-                                 dir.path() + "/r.json");
+                                 dir.path() + "/r.json --out " + dir.path() + "/refined");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* metric : {"bev", "3d"}) {
     const std::vector<double> row = SideBySideRow(r.output, metric);
@@ -211,6 +211,18 @@ TEST(Cli, RefineEvalOnRealMonoDLEPredictionsRaisesCar3DAndNeverLowersBevOr3D) {
   EXPECT_NEAR(ap3d[1], 14.85, 0.005);  // the official number for these predictions
   EXPECT_GE(ap3d[4] - ap3d[1], 1.0) << r.output;
   EXPECT_NE(r.output.find("20-40 m"), std::string::npos);
+  // The table is what `monolss eval` gives on the written refined files.
+  const RunResult eval = RunMonolss("eval --kitti-root " + kitti + " --split val_dev --det-dir " + dir.path() +
+                                    "/refined --classes Car --threads 2");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const size_t row = eval.output.find("\n3D ");
+  ASSERT_NE(row, std::string::npos) << eval.output;
+  std::istringstream values(eval.output.substr(row + 4, 100));
+  double easy = 0, moderate = 0, hard = 0;
+  values >> easy >> moderate >> hard;
+  EXPECT_NEAR(easy, ap3d[3], 0.0051) << eval.output;
+  EXPECT_NEAR(moderate, ap3d[4], 0.0051) << eval.output;
+  EXPECT_NEAR(hard, ap3d[5], 0.0051) << eval.output;
   const nlohmann::json doc = nlohmann::json::parse(testing::ReadFile(dir.path() + "/r.json"));
   EXPECT_EQ(doc["schema"], "monolss.refine_eval/1");
   EXPECT_NEAR(doc["before"]["results"]["Car"]["3d"]["R40"][1].get<double>(), 14.8489, 1e-4);

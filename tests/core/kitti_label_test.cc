@@ -165,3 +165,24 @@ TEST(KittiLabel, ReadsEveryRealTrainingLabel) {
 
 }  // namespace
 }  // namespace monolss
+
+namespace monolss {
+namespace {
+
+TEST(KittiLabel, AsWrittenIsWhatAReaderOfTheFormattedLineSees) {
+  KittiObject o;
+  o.type = "Car";
+  o.box = Box2D{10.123456, 20, 110.987654, 80};
+  o.box3d = Box3D{1.5, 1.6, 3.9, 2.345678, 1.7, 21.333333, 0.4};
+  o.score = 0.123456;
+  const KittiObject two = AsWritten(o, 2), four = AsWritten(o, 4);
+  EXPECT_DOUBLE_EQ(two.box3d.z, 21.33);
+  EXPECT_DOUBLE_EQ(four.box3d.z, 21.3333);
+  EXPECT_DOUBLE_EQ(two.box.x2, 110.99);
+  EXPECT_DOUBLE_EQ(*two.score, 0.1235);
+  o.score.reset();
+  EXPECT_FALSE(AsWritten(o).score.has_value());
+}
+
+}  // namespace
+}  // namespace monolss
