@@ -191,20 +191,19 @@ RefineRun RunRefiner(const geometry::Refiner& refiner, const std::vector<geometr
 
 std::string FormatRefineCounts(const RefineRun& run, size_t num_images) {
   using geometry::ObjectOutcome;
-  int counts[5] = {0, 0, 0, 0, 0};
+  auto count = [&](ObjectOutcome outcome) {
+    int n = 0;
+    for (const auto& s : run.summaries) n += s.Count(outcome);
+    return n;
+  };
   size_t total = 0;
-  for (const auto& s : run.summaries) {
-    for (const auto& o : s.objects) ++counts[static_cast<int>(o.outcome)], ++total;
-  }
+  for (const auto& s : run.summaries) total += s.objects.size();
   return fmt::format(
       "{} objects in {} images: {} refined, kept as given: {} not refinable, {} cost rose, {} not "
       "converged, {} not finite; {:.2f} ms per image",
-      total, num_images, counts[static_cast<int>(ObjectOutcome::kRefined)],
-      counts[static_cast<int>(ObjectOutcome::kNotRefinable)],
-      counts[static_cast<int>(ObjectOutcome::kKeptCostRose)],
-      counts[static_cast<int>(ObjectOutcome::kKeptNoConvergence)],
-      counts[static_cast<int>(ObjectOutcome::kKeptNotFinite)],
-      num_images ? 1000 * run.seconds / num_images : 0.0);
+      total, num_images, count(ObjectOutcome::kRefined), count(ObjectOutcome::kNotRefinable),
+      count(ObjectOutcome::kKeptCostRose), count(ObjectOutcome::kKeptNoConvergence),
+      count(ObjectOutcome::kKeptNotFinite), num_images ? 1000 * run.seconds / num_images : 0.0);
 }
 
 void WriteRefined(const std::string& out_dir, const std::vector<geometry::RefineInput>& inputs,

@@ -250,12 +250,14 @@ Refiner::Refiner(RefineOptions options, ObjectPriors priors)
 }
 
 std::vector<Detection> Refiner::RefineImage(const RefineInput& input, RefineSummary* summary) const {
-  return Solve({input}, false, summary).front();
+  return Solve({&input}, false, summary).front();
 }
 
 std::vector<std::vector<Detection>> Refiner::RefineSequence(const std::vector<RefineInput>& inputs,
                                                             RefineSummary* summary) const {
-  return Solve(inputs, true, summary);
+  std::vector<const RefineInput*> frames;
+  for (const RefineInput& input : inputs) frames.push_back(&input);
+  return Solve(frames, true, summary);
 }
 
 std::vector<std::vector<Detection>> Refiner::RefineImages(
@@ -263,12 +265,12 @@ std::vector<std::vector<Detection>> Refiner::RefineImages(
   std::vector<std::vector<Detection>> out(inputs.size());
   std::vector<RefineSummary> local(inputs.size());
   ParallelFor(static_cast<int>(inputs.size()), options_.num_threads,
-              [&](int i) { out[i] = Solve({inputs[i]}, false, &local[i]).front(); });
+              [&](int i) { out[i] = Solve({&inputs[i]}, false, &local[i]).front(); });
   if (summaries) *summaries = std::move(local);
   return out;
 }
 
-std::vector<std::vector<Detection>> Refiner::Solve(const std::vector<RefineInput>& inputs,
+std::vector<std::vector<Detection>> Refiner::Solve(const std::vector<const RefineInput*>& inputs,
                                                    bool sparse, RefineSummary* summary) const {
   const auto start = std::chrono::steady_clock::now();
   ceres::Problem problem;
@@ -277,7 +279,7 @@ std::vector<std::vector<Detection>> Refiner::Solve(const std::vector<RefineInput
   std::deque<ObjectState> states;  // stable addresses: Ceres holds pointers into them
   ProblemBuilder builder(options_, priors_, &problem);
   for (size_t f = 0; f < inputs.size(); ++f) {
-    builder.AddFrame(inputs[f], static_cast<int>(f), plane, &states);
+    builder.AddFrame(*inputs[f], static_cast<int>(f), plane, &states);
   }
   if (problem.HasParameterBlock(plane)) {
     const GroundPlane& sd = priors_.ground_std;
@@ -304,7 +306,7 @@ std::vector<std::vector<Detection>> Refiner::Solve(const std::vector<RefineInput
   const bool converged = solver_summary.termination_type == ceres::CONVERGENCE;
 
   std::vector<std::vector<Detection>> out;
-  for (const RefineInput& input : inputs) out.push_back(input.detections);
+  for (const RefineInput* input : inputs) out.push_back(input->detections);
   RefineSummary s;
   s.termination = problem.NumResidualBlocks() > 0
                       ? ceres::TerminationTypeToString(solver_summary.termination_type)

@@ -71,7 +71,8 @@ class Refiner {
   const ObjectPriors& priors() const { return priors_; }
 
  private:
-  std::vector<std::vector<Detection>> Solve(const std::vector<RefineInput>& inputs, bool sparse,
+  // One problem over the given frames (pointers: a frame is not copied to be solved alone).
+  std::vector<std::vector<Detection>> Solve(const std::vector<const RefineInput*>& inputs, bool sparse,
                                             RefineSummary* summary) const;
   RefineOptions options_;
   ObjectPriors priors_;
