@@ -5,6 +5,8 @@ add_library(monolss_nn
   preprocess.cc
   torch_file.cc
   torch_file_writer.cc
+  train_frame.cc
+  train_targets.cc
 )
 target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
@@ -17,10 +19,13 @@ if(MONOLSS_WITH_TORCH)
     detector.cc
     dla34.cc
     dla_up.cc
+    losses.cc
+    lss.cc
     monolss_net.cc
     roi_align.cc
     state_dict.cc
     torch_tensors.cc
+    train_batch.cc
   )
   target_include_directories(monolss_nn_torch PUBLIC ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch)

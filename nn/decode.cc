@@ -51,7 +51,8 @@ void BackProject(const torch::Tensor& calib, const torch::Tensor& u, const torch
 RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
                     const torch::Tensor& offset_2d, const torch::Tensor& size_2d,
                     const torch::Tensor& inds, const torch::Tensor& cls_ids,
-                    const torch::Tensor& calibs, const torch::Tensor& coord_ranges) {
+                    const torch::Tensor& calibs, const torch::Tensor& coord_ranges,
+                    const torch::Tensor& mask) {
   const int64_t batch = feature.size(0), height = feature.size(2), width = feature.size(3);
   const auto opts = feature.options();
   // Per-cell boxes: cell + offset -/+ size / 2, with the batch index as channel 0.
@@ -65,6 +66,12 @@ RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
 
   RoiOutputs r;
   r.boxes = Gather(box_maps, inds).view({-1, 5});
+  torch::Tensor classes = cls_ids.reshape({-1});
+  if (mask.defined()) {
+    const torch::Tensor keep = mask.reshape({-1}).to(torch::kBool).nonzero().squeeze(1);
+    r.boxes = r.boxes.index_select(0, keep);
+    classes = classes.index_select(0, keep);
+  }
   const int64_t n = r.boxes.size(0);
   const torch::Tensor pooled = RoiAlign(feature, r.boxes, 7);
 
@@ -90,7 +97,7 @@ RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
   const torch::Tensor x_map = torch::cat(xs, 1).unsqueeze(1).repeat({1, 7, 1}).unsqueeze(1);
   const torch::Tensor y_map = torch::cat(ys, 1).unsqueeze(2).repeat({1, 1, 7}).unsqueeze(1);
   torch::Tensor one_hot = torch::zeros({n, 3}, opts);
-  one_hot.index_put_({torch::arange(n), cls_ids.reshape({-1}).to(torch::kLong)}, 1.0);
+  one_hot.index_put_({torch::arange(n), classes.to(torch::kLong)}, 1.0);
   r.feature = torch::cat({pooled, x_map, y_map, one_hot.view({n, 3, 1, 1}).repeat({1, 1, 7, 7})}, 1);
 
   r.heads = net.ForwardRoiHeads(r.feature);

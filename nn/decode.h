@@ -29,10 +29,13 @@ struct RoiOutputs {
 };
 
 // calibs (B,3,4) P2, coord_ranges (B,2,2) [[x0,y0],[x1,y1]] of the input crop in the image.
+// inds and cls_ids (B,K); `mask` (B,K), when given, keeps only the set slots, in (b, k) order
+// (training: the ground-truth cells with mask_2d).
 RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
                     const torch::Tensor& offset_2d, const torch::Tensor& size_2d,
                     const torch::Tensor& inds, const torch::Tensor& cls_ids,
-                    const torch::Tensor& calibs, const torch::Tensor& coord_ranges);
+                    const torch::Tensor& calibs, const torch::Tensor& coord_ranges,
+                    const torch::Tensor& mask = {});
 
 // extract_dets_from_outputs: (B,K,37) [cls, score, x, y, w, h, heading 24, size 3, x3d, y3d,
 // depth at the attention argmax, confidence sum(p^2)/sum(p) with p = exp(-exp(u/2))].

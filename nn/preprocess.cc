@@ -8,10 +8,13 @@
 
 namespace monolss::nn {
 
-std::array<double, 6> InverseAffine(double centre_x, double centre_y, double crop_width,
-                                    int out_width, int out_height) {
-  // The official get_affine_transform(center, crop, rot 0, (W, H), inv=1): three float32 point
-  // pairs (centre, a point half a crop width above it, and the third point of a right angle).
+namespace {
+
+// The official get_affine_transform(center, crop, rot 0, (W, H)): three float32 point pairs
+// (centre, a point half a crop width above it, and the third point of a right angle), solved
+// with OpenCV's getAffineTransform as the official code does.
+std::array<double, 6> CenterNetAffine(double centre_x, double centre_y, double crop_width,
+                                      int out_width, int out_height, bool inverse) {
   const auto third = [](const cv::Point2f& a, const cv::Point2f& b) {
     const cv::Point2f d = a - b;
     return cv::Point2f(b.x - d.y, b.y + d.x);
@@ -25,10 +28,22 @@ std::array<double, 6> InverseAffine(double centre_x, double centre_y, double cro
                        static_cast<float>(out_height * 0.5 + out_width * -0.5));
   src[2] = third(src[0], src[1]);
   dst[2] = third(dst[0], dst[1]);
-  const cv::Mat m = cv::getAffineTransform(dst, src);  // output -> input
+  const cv::Mat m = inverse ? cv::getAffineTransform(dst, src) : cv::getAffineTransform(src, dst);
   std::array<double, 6> a;
   for (int i = 0; i < 6; ++i) a[i] = m.at<double>(i / 3, i % 3);
   return a;
+}
+
+}  // namespace
+
+std::array<double, 6> InverseAffine(double centre_x, double centre_y, double crop_width,
+                                    int out_width, int out_height) {
+  return CenterNetAffine(centre_x, centre_y, crop_width, out_width, out_height, true);
+}
+
+std::array<double, 6> ForwardAffine(double centre_x, double centre_y, double crop_width,
+                                    int out_width, int out_height) {
+  return CenterNetAffine(centre_x, centre_y, crop_width, out_width, out_height, false);
 }
 
 cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, int out_width,
@@ -83,16 +98,17 @@ std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8) {
   return chw;
 }
 
-Preprocessed PreprocessForTest(const cv::Mat& rgb) {
+Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width, int out_height) {
   if (rgb.empty() || rgb.type() != CV_8UC3) throw Error("preprocess: expected an 8-bit RGB image");
   Preprocessed p;
   const double cx = rgb.cols / 2.0, cy = rgb.rows / 2.0, crop_w = rgb.cols, crop_h = rgb.rows;
-  p.rgb_u8 = PilAffineBilinear(rgb, InverseAffine(cx, cy, crop_w), kInputWidth, kInputHeight);
+  p.rgb_u8 = PilAffineBilinear(rgb, InverseAffine(cx, cy, crop_w, out_width, out_height),
+                               out_width, out_height);
   p.chw = NormaliseImageNet(p.rgb_u8);
   p.coord_range = {static_cast<float>(cx - crop_w / 2), static_cast<float>(cy - crop_h / 2),
                    static_cast<float>(cx + crop_w / 2), static_cast<float>(cy + crop_h / 2)};
-  p.ratio_x = rgb.cols / (kInputWidth / 4.0);
-  p.ratio_y = rgb.rows / (kInputHeight / 4.0);
+  p.ratio_x = rgb.cols / (out_width / 4.0);
+  p.ratio_y = rgb.rows / (out_height / 4.0);
   return p;
 }
 

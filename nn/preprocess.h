@@ -19,12 +19,16 @@ struct Preprocessed {
   cv::Mat rgb_u8;                        // kInputHeight x kInputWidth, CV_8UC3, RGB
   std::vector<float> chw;                // 3 x kInputHeight x kInputWidth, normalised
   std::array<float, 4> coord_range{};    // x0, y0, x1, y1: the crop in image pixels
-  double ratio_x = 0, ratio_y = 0;       // image size / output size (320 x 96)
+  double ratio_x = 0, ratio_y = 0;       // image size / output grid size (320 x 96)
 };
 
 // The output-to-input affine map of the official code (a 2x3 row-major matrix), for an image of
 // the given size, crop centre and crop size.
 std::array<double, 6> InverseAffine(double centre_x, double centre_y, double crop_width,
+                                    int out_width = kInputWidth, int out_height = kInputHeight);
+
+// The image-to-input map of the same affine (what the official code applies to label boxes).
+std::array<double, 6> ForwardAffine(double centre_x, double centre_y, double crop_width,
                                     int out_width = kInputWidth, int out_height = kInputHeight);
 
 // PIL's Image.transform((w, h), AFFINE, data, BILINEAR) of an 8-bit RGB (or any 3-channel)
@@ -33,8 +37,10 @@ cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& dat
                           int out_height);
 
 // `rgb` is the decoded image in RGB order (8-bit, 3 channels), at test time: the whole image is
-// the crop.
-Preprocessed PreprocessForTest(const cv::Mat& rgb);
+// the crop. The input size must be a multiple of 32 (the official model: 1280 x 384); the
+// network's output grid is a quarter of it.
+Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width = kInputWidth,
+                               int out_height = kInputHeight);
 
 // Float normalisation of an RGB uint8 input: ((u8 / 255) - mean) / std per channel, CHW.
 std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8);
