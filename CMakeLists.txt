@@ -40,6 +40,7 @@ find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)  # here: tests link it too
+find_package(yaml-cpp REQUIRED)  # train configs
 # Debian's libzip CMake config references tools that are not installed; pkg-config works.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)

@@ -11,7 +11,7 @@ add_library(monolss_apps_lib STATIC
   synth_command.cc
 )
 if(MONOLSS_WITH_TORCH)
-  target_sources(monolss_apps_lib PRIVATE detect_command.cc submit_command.cc)
+  target_sources(monolss_apps_lib PRIVATE detect_command.cc submit_command.cc train_command.cc)
   target_link_libraries(monolss_apps_lib PUBLIC monolss_nn_torch)
   target_compile_definitions(monolss_apps_lib PUBLIC MONOLSS_HAVE_TORCH)
 endif()

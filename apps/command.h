@@ -20,6 +20,7 @@ CommandRunner SetupCheckSubmissionCommand(CLI::App* command);
 #ifdef MONOLSS_HAVE_TORCH
 CommandRunner SetupDetectCommand(CLI::App* command);
 CommandRunner SetupSubmitCommand(CLI::App* command);
+CommandRunner SetupTrainCommand(CLI::App* command);
 #endif
 
 }  // namespace monolss::apps

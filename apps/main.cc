@@ -25,6 +25,8 @@ const CommandEntry kCommands[] = {
      monolss::apps::SetupDetectCommand},
     {"submit", "Write a KITTI test-server submission zip (resumable, shardable)",
      monolss::apps::SetupSubmitCommand},
+    {"train", "Train MonoLSS (LSS, HTL, official losses and schedule; checkpoints in the official format)",
+     monolss::apps::SetupTrainCommand},
 #endif
     {"refine", "Refine 3D boxes jointly with Ceres (2D boxes, depth uncertainty, ground, overlap)",
      monolss::apps::SetupRefineCommand},

@@ -16,6 +16,7 @@ add_library(monolss_core
   kitti_root.cc
   parallel.cc
   png_encoder.cc
+  line_plot.cc
   pr_plot.cc
   progress.cc
   split.cc

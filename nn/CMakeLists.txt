@@ -1,31 +1,38 @@
 # monolss_nn: the MonoLSS network (the network issue). So far: reading torch.save files (zip and
 # legacy formats) without Python or LibTorch; the LibTorch parts will join this library.
 add_library(monolss_nn
+  htl.cc
+  lr_schedule.cc
   pickle_reader.cc
   preprocess.cc
   torch_file.cc
   torch_file_writer.cc
+  train_config.cc
   train_frame.cc
   train_targets.cc
 )
 target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
+target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP yaml-cpp)
 
 # The LibTorch half. Torch headers stay in these .cc files and nn-internal headers.
 if(MONOLSS_WITH_TORCH)
   add_library(monolss_nn_torch
     bn_folding.cc
     decode.cc
+    detect_net.cc
     detector.cc
     dla34.cc
     dla_up.cc
     losses.cc
     lss.cc
     monolss_net.cc
+    official_init.cc
     roi_align.cc
     state_dict.cc
     torch_tensors.cc
     train_batch.cc
+    train_checkpoint.cc
+    trainer.cc
   )
   target_include_directories(monolss_nn_torch PUBLIC ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch)

@@ -1,6 +1,7 @@
 // Internal (torch): loading an official checkpoint's state_dict into a module by name.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,5 +29,14 @@ void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::
 // format; the state_dict in PyTorch's order, with _metadata: version 2 for BatchNorm, else 1),
 // so that torch.load and the official code read it. Atomic.
 void SaveCheckpoint(torch::nn::Module& module, int64_t epoch, const std::string& path);
+
+// Builders of the pickle tree that checkpoints are written from.
+pickle::ValuePtr NewValue(pickle::Value::Kind kind);
+pickle::ValuePtr Str(const std::string& s);
+pickle::ValuePtr IntValue(int64_t i);
+// A tensor, its bytes added to `storages` under the next free key.
+pickle::ValuePtr TensorValue(const torch::Tensor& tensor, std::map<std::string, TorchStorage>* storages);
+// The module's state_dict as an OrderedDict with _metadata.
+pickle::ValuePtr ModelStateValue(torch::nn::Module& module, std::map<std::string, TorchStorage>* storages);
 
 }  // namespace monolss::nn

@@ -1,0 +1,75 @@
+// `monolss train`: trains MonoLSS on a KITTI root (see nn/trainer.h and docs/training.md).
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+
+#include "apps/command.h"
+#include "core/error.h"
+#include "nn/train_config.h"
+#include "nn/trainer.h"
+
+namespace monolss::apps {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) { g_stop = true; }
+
+struct TrainArgs {
+  TrainRun run;
+  std::string config;
+  std::vector<std::string> overrides;
+  int epochs = 0, batch_size = 0, threads = -1;
+  bool print_config = false;
+};
+
+int RunTrain(TrainArgs& a) {
+  nn::TrainConfig config = a.config.empty() ? nn::TrainConfig{} : nn::LoadTrainConfig(a.config);
+  for (const std::string& o : a.overrides) nn::ApplyOverride(o, &config);
+  if (a.epochs > 0) config.max_epoch = a.epochs;
+  if (a.batch_size > 0) config.batch_size = a.batch_size;
+  if (a.threads >= 0) config.threads = a.threads;
+  if (const std::string problem = config.Validate(); !problem.empty()) {
+    throw Error("train config: " + problem);
+  }
+  if (a.print_config) {
+    std::fputs(config.ToYaml().c_str(), stdout);
+    return 0;
+  }
+  if (a.run.kitti_root.empty() || a.run.train_split.empty() || a.run.out_dir.empty()) {
+    throw Error("train: --kitti-root, --train-split and --out are required");
+  }
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+  a.run.stop = &g_stop;
+  const TrainSummary s = Train(config, a.run);
+  if (s.interrupted) {
+    std::fprintf(stderr, "interrupted: state saved to %s (continue with --resume)\n", s.last_checkpoint.c_str());
+    return 130;
+  }
+  std::fprintf(stderr, "trained %d epochs at %.2f images/s; last checkpoint %s\n", s.epochs_done,
+               s.images_per_second, s.last_checkpoint.c_str());
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner SetupTrainCommand(CLI::App* command) {
+  auto args = std::make_shared<TrainArgs>();
+  command->add_option("--kitti-root", args->run.kitti_root, "KITTI root (training/image_2, calib, label_2, ImageSets)");
+  command->add_option("--train-split", args->run.train_split, "Training split: a name in ROOT/ImageSets or a file");
+  command->add_option("--val-split", args->run.val_split, "Validation split, evaluated every trainer.eval_frequency epochs");
+  command->add_option("--out", args->run.out_dir, "Output directory (logs, curves, checkpoints)");
+  command->add_option("--config", args->config, "YAML config laid out like the official kitti.yaml");
+  command->add_option("--set", args->overrides, "Override a setting: section.key=value (repeatable)");
+  command->add_option("--epochs", args->epochs, "Shortcut for trainer.max_epoch");
+  command->add_option("--batch-size", args->batch_size, "Shortcut for dataset.batch_size");
+  command->add_option("--threads", args->threads, "Shortcut for trainer.threads");
+  command->add_option("--resume", args->run.resume, "Continue from a checkpoint (ours or the official code's)");
+  command->add_option("--init-weights", args->run.init_weights, "Start from these weights instead of the official init");
+  command->add_flag("--print-config", args->print_config, "Print the effective config as YAML and exit");
+  command->add_flag("--quiet", args->run.quiet, "No progress bars");
+  return [args] { return RunTrain(*args); };
+}
+
+}  // namespace monolss::apps
