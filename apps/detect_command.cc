@@ -24,6 +24,7 @@ struct DetectArgs {
   std::string weights, image, calib, kitti_root, split, part, out, viz;
   double threshold = 0.2;
   int threads = 0, batch = 1;
+  std::vector<int> input_size = {1280, 384};
 };
 
 struct Frame {
@@ -70,6 +71,8 @@ int RunDetect(const DetectArgs& args) {
   options.weights_path = args.weights;
   options.num_threads = args.threads;
   options.score_threshold = args.threshold;
+  options.input_width = args.input_size.at(0);
+  options.input_height = args.input_size.at(1);
   if (args.batch < 1 || args.batch > 64) throw Error("--batch must be 1..64");
   const Detector detector(options);
   EnsureDirectory(args.out);
@@ -133,6 +136,9 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
   command->add_option("--threshold", args->threshold, "Heatmap score threshold")->capture_default_str();
   command->add_option("--threads", args->threads, "Threads (0: one per core)");
   command->add_option("--batch", args->batch, "Images per network call")->capture_default_str();
+  command->add_option("--input-size", args->input_size, "Network input W H (a model trained at another size)")
+      ->expected(2)
+      ->capture_default_str();
   command->add_option("--viz", args->viz, "Write a picture per image: 3D boxes, bird's-eye view, LSS maps");
   return [args] { return RunDetect(*args); };
 }

@@ -44,7 +44,10 @@ TermValues HierarchicalTaskLearning::ComputeWeights(const TermValues& losses, in
         // The official code has NaN here when a parent's first drop was 0; we treat that parent
         // as still learning (factor 1).
         if (!std::isfinite(ratio)) ratio = 0;
-        control *= 1 - std::max(ratio, 0.0);
+        // Clamped at 0 (not in the official code): a parent whose loss falls faster than at the
+        // start would make the factor negative and, multiplied with another, the exponent
+        // negative, i.e. weights of 1e15 and NaN within an epoch on small datasets.
+        control *= 1 - std::min(std::max(ratio, 0.0), 1.0);
       }
       w[t] = std::pow(time, 1 - control);
     }

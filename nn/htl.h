@@ -17,7 +17,9 @@ class HierarchicalTaskLearning {
 
   // The official compute_weight(previous epoch's mean losses, epoch): seg, size2d and offset2d
   // weigh 1; the others 0 until `stat_epochs` epoch means are known, then
-  // min((epoch - 5) / (T - 5), 1) ^ (1 - prod over parents of (1 - relu(mean_diff / init_diff))).
+  // min((epoch - 5) / (T - 5), 1) ^ (1 - prod over parents of (1 - clamp(mean_diff / init_diff,
+  // 0, 1))). The official code does not clamp at 1, so its weights can exceed 1 without bound;
+  // ours stay in [time, 1].
   // Records `losses` for later epochs.
   TermValues ComputeWeights(const TermValues& losses, int epoch);
 

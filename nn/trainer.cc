@@ -1,6 +1,7 @@
 #include "nn/trainer.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <future>
@@ -299,7 +300,16 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
       const auto t0 = std::chrono::steady_clock::now();
       const nn::TrainBatch batch = nn::Collate(frames);
       const nn::LossTerms terms = nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options);
-      (terms.Weighted(state.weights) / c.accumulate).backward();
+      const torch::Tensor total = terms.Weighted(state.weights);
+      if (!std::isfinite(total.item<double>())) {
+        std::string values;
+        for (int k = 0; k < nn::kNumLossTerms; ++k) {
+          values += fmt::format(" {}={:.4g}", nn::LossTermName(static_cast<nn::LossTerm>(k)), terms.terms[k].item<double>());
+        }
+        throw Error(fmt::format("epoch {} batch {}: the loss is not finite (weighted total {}):{}", epoch + 1, b + 1,
+                                total.item<double>(), values));
+      }
+      (total / c.accumulate).backward();
       if ((b + 1) % c.accumulate == 0 || b + 1 == batches) {
         optimizer->step();
         optimizer->zero_grad();
