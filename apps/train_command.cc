@@ -36,13 +36,18 @@ int RunTrain(TrainArgs& a) {
     std::fputs(config.ToYaml().c_str(), stdout);
     return 0;
   }
-  if (a.run.kitti_root.empty() || a.run.train_split.empty() || a.run.out_dir.empty()) {
-    throw Error("train: --kitti-root, --train-split and --out are required");
+  if (a.run.kitti_root.empty() || a.run.train_split.empty() ||
+      (a.run.out_dir.empty() && a.run.dump_batch_dir.empty())) {
+    throw Error("train: --kitti-root, --train-split and --out (or --dump-batch) are required");
   }
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);
   a.run.stop = &g_stop;
   const TrainSummary s = Train(config, a.run);
+  if (!a.run.dump_batch_dir.empty()) {
+    std::fprintf(stderr, "wrote the first batch to %s\n", a.run.dump_batch_dir.c_str());
+    return 0;
+  }
   if (s.interrupted) {
     std::fprintf(stderr, "interrupted: state saved to %s (continue with --resume)\n", s.last_checkpoint.c_str());
     return 130;
@@ -67,6 +72,8 @@ CommandRunner SetupTrainCommand(CLI::App* command) {
   command->add_option("--threads", args->threads, "Shortcut for trainer.threads");
   command->add_option("--resume", args->run.resume, "Continue from a checkpoint (ours or the official code's)");
   command->add_option("--init-weights", args->run.init_weights, "Start from these weights instead of the official init");
+  command->add_option("--dump-batch", args->run.dump_batch_dir,
+                      "Write the first training batch, augmented, with its targets drawn, to this directory and exit");
   command->add_flag("--print-config", args->print_config, "Print the effective config as YAML and exit");
   command->add_flag("--quiet", args->run.quiet, "No progress bars");
   return [args] { return RunTrain(*args); };

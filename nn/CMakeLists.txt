@@ -7,8 +7,10 @@ add_library(monolss_nn
   preprocess.cc
   torch_file.cc
   torch_file_writer.cc
+  augment.cc
   train_config.cc
   train_frame.cc
+  target_drawing.cc
   train_targets.cc
 )
 target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})

@@ -34,6 +34,8 @@ const std::map<std::string, Setter>& Setters() {
       {"dataset.scale", Field(&TrainConfig::scale)},
       {"dataset.shift", Field(&TrainConfig::shift)},
       {"dataset.mixup", Field(&TrainConfig::mixup)},
+      {"dataset.flip_camera", Field(&TrainConfig::flip_camera)},
+      {"dataset.mixup_beta_alpha", Field(&TrainConfig::mixup_beta_alpha)},
       {"dataset.eval_cls", Field(&TrainConfig::eval_classes)},
       {"model.input_width", Field(&TrainConfig::input_width)},
       {"model.input_height", Field(&TrainConfig::input_height)},
@@ -94,6 +96,18 @@ void Set(const std::string& key, const YAML::Node& value, TrainConfig* c, const 
 
 }  // namespace
 
+AugmentOptions TrainConfig::Augmentation() const {
+  AugmentOptions a;
+  a.flip = random_flip;
+  a.crop = random_crop;
+  a.mixup = mixup;
+  a.scale = scale;
+  a.shift = shift;
+  a.flip_camera = flip_camera;
+  a.beta_alpha = mixup_beta_alpha;
+  return a;
+}
+
 int TrainConfig::LssStartEpoch() const {
   return lss_start_epoch >= 0 ? lss_start_epoch : static_cast<int>(std::lround(0.3 * max_epoch));
 }
@@ -104,10 +118,7 @@ std::string TrainConfig::Validate() const {
   for (double p : {random_flip, random_crop, mixup}) {
     if (!(p >= 0 && p <= 1)) return "augmentation probabilities must be in [0, 1]";
   }
-  if (random_flip > 0 || random_crop > 0 || mixup > 0) {
-    return "flip, crop and MixUp3D augmentation are not implemented yet: set dataset.random_flip, "
-           "dataset.random_crop and dataset.mixup to 0";
-  }
+  if (const std::string a = Augmentation().Validate(); !a.empty()) return "dataset: " + a;
   if (input_width <= 0 || input_height <= 0 || input_width % 32 || input_height % 32) {
     return "model.input_width and input_height must be positive multiples of 32";
   }
@@ -137,7 +148,8 @@ std::string TrainConfig::ToYaml() const {
       << "class_merging" << YAML::Value << class_merging << YAML::Key << "random_flip" << YAML::Value
       << random_flip << YAML::Key << "random_crop" << YAML::Value << random_crop << YAML::Key << "scale"
       << YAML::Value << scale << YAML::Key << "shift" << YAML::Value << shift << YAML::Key << "mixup"
-      << YAML::Value << mixup << YAML::Key << "eval_cls" << YAML::Value;
+      << YAML::Value << mixup << YAML::Key << "flip_camera" << YAML::Value << flip_camera << YAML::Key
+      << "mixup_beta_alpha" << YAML::Value << mixup_beta_alpha << YAML::Key << "eval_cls" << YAML::Value;
   list(eval_classes);
   out << YAML::EndMap;
   out << YAML::Key << "model" << YAML::Value << YAML::BeginMap << YAML::Key << "input_width" << YAML::Value

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "nn/augment.h"
 #include "nn/lr_schedule.h"
 
 namespace monolss::nn {
@@ -18,6 +19,8 @@ struct TrainConfig {
   bool class_merging = false;
   double random_flip = 0.5, random_crop = 0.5, scale = 0.4, shift = 0.1;
   double mixup = 0.5;  // MixUp3D probability
+  std::string flip_camera = "exact";  // or "official" (see nn/augment.h)
+  double mixup_beta_alpha = 0;        // > 0: MixUp3D weight from Beta(a, a) instead of 0.5
   // model
   int input_width = 1280, input_height = 384;
   // optimizer (Adam; no weight decay on biases)
@@ -43,6 +46,7 @@ struct TrainConfig {
   double threshold = 0.2;
   std::vector<std::string> eval_classes = {"Car"};
 
+  AugmentOptions Augmentation() const;
   int LssStartEpoch() const;
   std::string Validate() const;  // empty when valid
   std::string ToYaml() const;

@@ -25,6 +25,7 @@
 #include "nn/losses.h"
 #include "nn/official_init.h"
 #include "nn/state_dict.h"
+#include "nn/target_drawing.h"
 #include "nn/train_batch.h"
 #include "nn/train_checkpoint.h"
 
@@ -54,19 +55,30 @@ class LogFile {
   std::FILE* file_;
 };
 
-// The frames of one epoch in a seeded order, loaded in parallel one batch ahead.
+// The frames of one epoch in a seeded order, augmented with per-frame seeded draws (so the
+// values do not depend on the loading threads and a resumed epoch sees the same frames), loaded
+// in parallel one batch ahead. With several ranks, each takes its share of every global batch.
 class BatchLoader {
  public:
   BatchLoader(const KittiRoot& root, std::vector<std::string> ids, const nn::FrameGeometry& geometry,
-              int batch_size, int workers)
-      : root_(root), ids_(std::move(ids)), geometry_(geometry), batch_size_(batch_size), workers_(workers) {}
+              const nn::TrainConfig& config, int rank = 0, int world = 1)
+      : root_(root), ids_(std::move(ids)), geometry_(geometry), augment_(config.Augmentation()),
+        batch_size_(config.batch_size), workers_(config.num_workers), rank_(rank), world_(world) {
+    if (augment_.mixup > 0) partners_ = std::make_unique<nn::SplitFrames>(root_, ids_);
+  }
 
-  int NumBatches() const { return static_cast<int>((ids_.size() + batch_size_ - 1) / batch_size_); }
+  // Global batches (batch_size frames per rank).
+  int NumBatches() const {
+    const size_t global = static_cast<size_t>(batch_size_) * world_;
+    return static_cast<int>((ids_.size() + global - 1) / global);
+  }
 
-  void StartEpoch(uint64_t seed, bool shuffle, int first_batch) {
+  void StartEpoch(uint64_t seed, bool shuffle_and_augment, int first_batch) {
     order_.resize(ids_.size());
     std::iota(order_.begin(), order_.end(), 0);
-    if (shuffle) {
+    seed_ = seed;
+    augmenting_ = shuffle_and_augment;
+    if (shuffle_and_augment) {
       std::mt19937_64 rng(seed);
       std::shuffle(order_.begin(), order_.end(), rng);
     }
@@ -80,18 +92,33 @@ class BatchLoader {
     return frames;
   }
 
+  // The frame at `position` of the epoch order, with its augmentation.
+  nn::TrainFrame Load(size_t position) const {
+    const std::string& id = ids_[order_[position]];
+    nn::AugmentDraw draw;
+    if (augmenting_) {
+      std::seed_seq seq{seed_, static_cast<uint64_t>(position)};
+      std::mt19937_64 rng(seq);
+      draw = nn::DrawAugmentation(augment_, rng);
+      if (draw.mix) {
+        const std::optional<std::string> partner = partners_->FindPartner(id, rng);
+        draw.mix = partner.has_value();
+        if (partner) draw.partner = *partner;
+      }
+    }
+    return nn::LoadTrainFrame(root_, id, geometry_, draw, augment_.flip_camera);
+  }
+
  private:
   void Prefetch() {
     if (next_ >= NumBatches()) return;
-    const int begin = next_ * batch_size_;
-    const int end = std::min<int>(begin + batch_size_, static_cast<int>(ids_.size()));
-    std::vector<std::string> ids;
-    for (int i = begin; i < end; ++i) ids.push_back(ids_[order_[i]]);
+    const size_t global = static_cast<size_t>(batch_size_) * world_;
+    const size_t begin = next_ * global + static_cast<size_t>(rank_) * batch_size_;
+    const size_t end = std::min(begin + batch_size_, ids_.size());
     ++next_;
-    pending_ = std::async(std::launch::async, [this, ids] {
-      std::vector<nn::TrainFrame> frames(ids.size());
-      ParallelFor(static_cast<int>(ids.size()), workers_,
-                  [&](int i) { frames[i] = nn::LoadTrainFrame(root_, ids[i], geometry_); });
+    pending_ = std::async(std::launch::async, [this, begin, end] {
+      std::vector<nn::TrainFrame> frames(end > begin ? end - begin : 0);
+      ParallelFor(static_cast<int>(frames.size()), workers_, [&](int i) { frames[i] = Load(begin + i); });
       return frames;
     });
   }
@@ -99,8 +126,12 @@ class BatchLoader {
   const KittiRoot& root_;
   std::vector<std::string> ids_;
   nn::FrameGeometry geometry_;
-  int batch_size_, workers_;
+  nn::AugmentOptions augment_;
+  int batch_size_, workers_, rank_, world_;
+  std::unique_ptr<nn::SplitFrames> partners_;
   std::vector<int> order_;
+  uint64_t seed_ = 0;
+  bool augmenting_ = false;
   int next_ = 0;
   std::future<std::vector<nn::TrainFrame>> pending_;
 };
@@ -216,7 +247,6 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   const std::vector<std::string> train_ids = root.ReadSplit(run.train_split);
   if (train_ids.empty()) throw Error(root.SplitPath(run.train_split) + ": the split is empty");
   const std::vector<std::string> val_ids = run.val_split.empty() ? std::vector<std::string>{} : root.ReadSplit(run.val_split);
-  fs::create_directories(run.out_dir + "/checkpoints");
   if (c.threads > 0) torch::set_num_threads(c.threads);
 
   nn::FrameGeometry geometry;
@@ -239,9 +269,22 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
     nn::LoadTrainCheckpoint(run.resume, *net, optimizer.get(), &state);
     state.config_yaml = c.ToYaml();
   }
-  WriteFileAtomically(run.out_dir + "/config.yaml", c.ToYaml());
 
-  BatchLoader loader(root, train_ids, geometry, c.batch_size, c.num_workers);
+  TrainSummary summary;
+  BatchLoader loader(root, train_ids, geometry, c);
+  if (!run.dump_batch_dir.empty()) {
+    fs::create_directories(run.dump_batch_dir);
+    loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL, true, 0);
+    const std::vector<nn::TrainFrame> frames = loader.Next();
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const std::string path = fmt::format("{}/{:02d}_{}.png", run.dump_batch_dir, i, frames[i].id);
+      if (!cv::imwrite(path, nn::DrawTrainFrame(frames[i]))) throw Error(path + ": cannot write the image");
+    }
+    return summary;
+  }
+  if (run.out_dir.empty()) throw Error("train: no output directory");
+  fs::create_directories(run.out_dir + "/checkpoints");
+  WriteFileAtomically(run.out_dir + "/config.yaml", c.ToYaml());
   LogFile csv(run.out_dir + "/train_log.csv", "epoch,lr,seconds,images_per_second" + TermHeader("") + TermHeader("w_"));
   LogFile jsonl(run.out_dir + "/train_log.jsonl", "");
   LogFile eval_csv(run.out_dir + "/eval_log.csv", "epoch,class,3d_easy,3d_mod,3d_hard,bev_easy,bev_mod,bev_hard,2d_easy,2d_mod,2d_hard");
@@ -249,7 +292,6 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   std::vector<std::pair<int, TermValues>> loss_history;
   std::vector<EvalRow> eval_history;
 
-  TrainSummary summary;
   nn::LossOptions loss_options;
   loss_options.lss_options.variant = c.lss_variant == "paper" ? nn::LssVariant::kPaper : nn::LssVariant::kOfficial;
   loss_options.lss_options.tau = c.lss_tau;
@@ -258,7 +300,7 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   // The official pre-training pass: epoch-0 loss statistics for HTL (no gradients, train mode).
   if (run.resume.empty() && c.htl && c.e0_pass) {
     torch::NoGradGuard no_grad;
-    loader.StartEpoch(0, false, 0);
+    loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL + 1000003ULL, true, 0);
     std::unique_ptr<Progress> progress = run.quiet ? nullptr : std::make_unique<Progress>("loss statistics", loader.NumBatches());
     TermValues sums{};
     for (int b = 0; b < loader.NumBatches(); ++b) {

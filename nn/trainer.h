@@ -20,6 +20,9 @@ struct TrainRun {
   std::string init_weights;  // start from these weights (a state_dict) instead of the official init
   const std::atomic<bool>* stop = nullptr;  // set (e.g. on SIGINT): checkpoint and return
   bool quiet = false;        // no progress bars
+  // When set: write the first batch of epoch 1 as augmented, with its targets drawn, as
+  // DIR/<position>_<id>.png, and return without training.
+  std::string dump_batch_dir;
 };
 
 struct TrainSummary {

@@ -37,7 +37,7 @@ target_compile_definitions(monolss_cli_tests PRIVATE
 add_dependencies(monolss_cli_tests monolss)
 gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(monolss_nn_tests nn/preprocess_test.cc nn/torch_file_test.cc nn/training_parts_test.cc core/test_support.cc)
+add_executable(monolss_nn_tests nn/preprocess_test.cc nn/torch_file_test.cc nn/training_parts_test.cc nn/augment_test.cc core/test_support.cc)
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn_tests PRIVATE monolss_nn GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
