@@ -19,6 +19,7 @@ model:
 optimizer:
   lr: 0.001
   weight_decay: 0.00001   # none on biases
+  eps: 0.00000001
 lr_scheduler:
   warmup: True            # cosine warm-up from warmup_init_lr over warmup_epochs
   warmup_epochs: 5

@@ -23,6 +23,7 @@ if(MONOLSS_WITH_TORCH)
     decode.cc
     detect_net.cc
     detector.cc
+    distributed.cc
     dla34.cc
     dla_up.cc
     losses.cc
@@ -38,4 +39,6 @@ if(MONOLSS_WITH_TORCH)
   )
   target_include_directories(monolss_nn_torch PUBLIC ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch)
+  # c10d's Gloo process group (compiled into Debian's LibTorch) needs its flag and Gloo's headers.
+  set_source_files_properties(distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
 endif()

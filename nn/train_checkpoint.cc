@@ -49,12 +49,12 @@ TermValues ReadTerms(const ValuePtr& v, const std::string& what, const std::stri
 
 }  // namespace
 
-std::unique_ptr<torch::optim::Adam> MakeOfficialAdam(MonoLssNetImpl& net, double lr, double weight_decay) {
+std::unique_ptr<torch::optim::Adam> MakeOfficialAdam(MonoLssNetImpl& net, double lr, double weight_decay, double eps) {
   std::vector<torch::Tensor> biases, weights;
   for (const auto& p : net.named_parameters()) {
     (p.key().find("bias") != std::string::npos ? biases : weights).push_back(p.value());
   }
-  const auto options = torch::optim::AdamOptions(lr).betas({0.9, 0.999}).eps(1e-8);
+  const auto options = torch::optim::AdamOptions(lr).betas({0.9, 0.999}).eps(eps);
   std::vector<torch::optim::OptimizerParamGroup> groups;
   groups.emplace_back(biases, std::make_unique<torch::optim::AdamOptions>(torch::optim::AdamOptions(options).weight_decay(0)));
   groups.emplace_back(weights, std::make_unique<torch::optim::AdamOptions>(

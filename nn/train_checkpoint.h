@@ -18,7 +18,8 @@ namespace monolss::nn {
 
 // The official build_optimizer: Adam, parameters named "*bias*" in group 0 without weight decay,
 // the others in group 1.
-std::unique_ptr<torch::optim::Adam> MakeOfficialAdam(MonoLssNetImpl& net, double lr, double weight_decay);
+std::unique_ptr<torch::optim::Adam> MakeOfficialAdam(MonoLssNetImpl& net, double lr, double weight_decay,
+                                                     double eps = 1e-8);
 
 struct TrainerState {
   int64_t epoch = 0;            // epochs completed

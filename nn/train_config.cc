@@ -41,6 +41,7 @@ const std::map<std::string, Setter>& Setters() {
       {"model.input_height", Field(&TrainConfig::input_height)},
       {"optimizer.lr", LrField(&LrSchedule::lr)},
       {"optimizer.weight_decay", Field(&TrainConfig::weight_decay)},
+      {"optimizer.eps", Field(&TrainConfig::adam_eps)},
       {"lr_scheduler.warmup", LrField(&LrSchedule::warmup)},
       {"lr_scheduler.warmup_epochs", LrField(&LrSchedule::warmup_epochs)},
       {"lr_scheduler.warmup_init_lr", LrField(&LrSchedule::warmup_init_lr)},
@@ -55,6 +56,7 @@ const std::map<std::string, Setter>& Setters() {
       {"trainer.seed", Field(&TrainConfig::seed)},
       {"trainer.threads", Field(&TrainConfig::threads)},
       {"trainer.e0_pass", Field(&TrainConfig::e0_pass)},
+      {"trainer.freeze_bn", Field(&TrainConfig::freeze_bn)},
       {"lss.enabled", Field(&TrainConfig::lss)},
       {"lss.start_epoch", Field(&TrainConfig::lss_start_epoch)},
       {"lss.variant", Field(&TrainConfig::lss_variant)},
@@ -122,7 +124,9 @@ std::string TrainConfig::Validate() const {
   if (input_width <= 0 || input_height <= 0 || input_width % 32 || input_height % 32) {
     return "model.input_width and input_height must be positive multiples of 32";
   }
-  if (!(lr.lr > 0) || !(weight_decay >= 0)) return "optimizer.lr must be > 0 and weight_decay >= 0";
+  if (!(lr.lr > 0) || !(weight_decay >= 0) || !(adam_eps > 0)) {
+    return "optimizer.lr and eps must be > 0, weight_decay >= 0";
+  }
   if (lr.warmup && (lr.warmup_epochs < 1 || !(lr.warmup_init_lr > 0))) return "invalid warm-up";
   if (max_epoch < 1) return "trainer.max_epoch must be >= 1";
   if (eval_frequency < 1 || save_frequency < 1 || disp_frequency < 1) return "frequencies must be >= 1";
@@ -155,7 +159,8 @@ std::string TrainConfig::ToYaml() const {
   out << YAML::Key << "model" << YAML::Value << YAML::BeginMap << YAML::Key << "input_width" << YAML::Value
       << input_width << YAML::Key << "input_height" << YAML::Value << input_height << YAML::EndMap;
   out << YAML::Key << "optimizer" << YAML::Value << YAML::BeginMap << YAML::Key << "lr" << YAML::Value << lr.lr
-      << YAML::Key << "weight_decay" << YAML::Value << weight_decay << YAML::EndMap;
+      << YAML::Key << "weight_decay" << YAML::Value << weight_decay << YAML::Key << "eps" << YAML::Value << adam_eps
+      << YAML::EndMap;
   out << YAML::Key << "lr_scheduler" << YAML::Value << YAML::BeginMap << YAML::Key << "warmup" << YAML::Value
       << lr.warmup << YAML::Key << "warmup_epochs" << YAML::Value << lr.warmup_epochs << YAML::Key
       << "warmup_init_lr" << YAML::Value << lr.warmup_init_lr << YAML::Key << "decay_rate" << YAML::Value
@@ -167,7 +172,8 @@ std::string TrainConfig::ToYaml() const {
       << YAML::Value << eval_frequency << YAML::Key << "save_frequency" << YAML::Value << save_frequency
       << YAML::Key << "disp_frequency" << YAML::Value << disp_frequency << YAML::Key << "accumulate"
       << YAML::Value << accumulate << YAML::Key << "seed" << YAML::Value << seed << YAML::Key << "threads"
-      << YAML::Value << threads << YAML::Key << "e0_pass" << YAML::Value << e0_pass << YAML::EndMap;
+      << YAML::Value << threads << YAML::Key << "e0_pass" << YAML::Value << e0_pass << YAML::Key << "freeze_bn" << YAML::Value
+      << freeze_bn << YAML::EndMap;
   out << YAML::Key << "lss" << YAML::Value << YAML::BeginMap << YAML::Key << "enabled" << YAML::Value << lss
       << YAML::Key << "start_epoch" << YAML::Value << lss_start_epoch << YAML::Key << "variant" << YAML::Value
       << lss_variant << YAML::Key << "ratio_threshold" << YAML::Value << lss_ratio_threshold << YAML::Key

@@ -25,6 +25,7 @@ struct TrainConfig {
   int input_width = 1280, input_height = 384;
   // optimizer (Adam; no weight decay on biases)
   double weight_decay = 1e-5;
+  double adam_eps = 1e-8;
   // lr_scheduler (lr is optimizer.lr)
   LrSchedule lr;
   // trainer
@@ -34,6 +35,7 @@ struct TrainConfig {
   int seed = 444;
   int threads = 0;      // LibTorch intra-op threads; 0: one per core
   bool e0_pass = true;  // the official no-grad pass over the train set before epoch 0
+  bool freeze_bn = false;  // BatchNorm from its running statistics (not the official recipe)
   // lss
   bool lss = true;
   int lss_start_epoch = -1;  // -1: the paper's 0.3 x max_epoch; the official code uses 100

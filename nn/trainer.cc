@@ -22,6 +22,7 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "nn/detect_net.h"
+#include "nn/distributed.h"
 #include "nn/losses.h"
 #include "nn/official_init.h"
 #include "nn/state_dict.h"
@@ -241,6 +242,68 @@ void WriteCurves(const std::string& out, const std::vector<std::pair<int, TermVa
 
 }  // namespace
 
+namespace {
+
+// BatchNorm in train mode, or (trainer.freeze_bn) with its running statistics.
+void SetTrainMode(nn::MonoLssNetImpl& net, bool freeze_bn) {
+  net.train();
+  if (!freeze_bn) return;
+  for (const auto& m : net.modules()) {
+    if (dynamic_cast<torch::nn::BatchNorm2dImpl*>(m.get())) m->eval();
+  }
+}
+
+// The per-epoch outputs, written by rank 0 only.
+struct RunLogs {
+  explicit RunLogs(const std::string& out)
+      : csv(out + "/train_log.csv", "epoch,lr,seconds,images_per_second" + TermHeader("") + TermHeader("w_")),
+        jsonl(out + "/train_log.jsonl", ""),
+        eval_csv(out + "/eval_log.csv", "epoch,class,3d_easy,3d_mod,3d_hard,bev_easy,bev_mod,bev_hard,2d_easy,2d_mod,2d_hard"),
+        eval_jsonl(out + "/eval_log.jsonl", "") {}
+  void Epoch(int epoch, double lr, double seconds, double images_per_second, bool lss, const TermValues& mean,
+             const TermValues& weights) {
+    csv.Write(fmt::format("{},{:.6g},{:.2f},{:.3f}", epoch, lr, seconds, images_per_second) + TermsCsv(mean) +
+              TermsCsv(weights));
+    jsonl.Write(nlohmann::json{{"epoch", epoch}, {"lr", lr}, {"seconds", seconds}, {"lss", lss},
+                               {"loss", TermsJson(mean)}, {"weights", TermsJson(weights)}}
+                    .dump());
+  }
+  void Eval(const EvalRow& row, const std::vector<std::string>& classes) {
+    for (size_t ci = 0; ci < classes.size(); ++ci) {
+      const auto &a = row.ap_3d[ci], &bev = row.ap_bev[ci], &d2 = row.ap_2d[ci];
+      eval_csv.Write(fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", row.epoch,
+                                 classes[ci], a[0], a[1], a[2], bev[0], bev[1], bev[2], d2[0], d2[1], d2[2]));
+      eval_jsonl.Write(nlohmann::json{{"epoch", row.epoch}, {"class", classes[ci]}, {"ap_r40_3d", a},
+                                      {"ap_r40_bev", bev}, {"ap_r40_2d", d2}}
+                           .dump());
+    }
+  }
+  LogFile csv, jsonl, eval_csv, eval_jsonl;
+};
+
+torch::Tensor ToTensor(const TermValues& v) { return torch::tensor(std::vector<double>(v.begin(), v.end()), torch::kFloat64); }
+TermValues FromTensor(const torch::Tensor& t) {
+  TermValues v{};
+  for (int k = 0; k < nn::kNumLossTerms; ++k) v[k] = t[k].item<double>();
+  return v;
+}
+
+void ThrowIfNotFinite(const nn::LossTerms& terms, const torch::Tensor& total, int epoch, int batch) {
+  if (std::isfinite(total.item<double>())) return;
+  std::string values;
+  for (int k = 0; k < nn::kNumLossTerms; ++k) {
+    values += fmt::format(" {}={:.4g}", nn::LossTermName(static_cast<nn::LossTerm>(k)), terms.terms[k].item<double>());
+  }
+  throw Error(fmt::format("epoch {} batch {}: the loss is not finite (weighted total {}):{}", epoch, batch,
+                          total.item<double>(), values));
+}
+
+std::unique_ptr<Progress> MaybeProgress(bool show, const std::string& label, int total) {
+  return show ? std::make_unique<Progress>(label, total) : nullptr;
+}
+
+}  // namespace
+
 TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   if (const std::string problem = c.Validate(); !problem.empty()) throw Error("train config: " + problem);
   const KittiRoot root(run.kitti_root);
@@ -248,6 +311,8 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   if (train_ids.empty()) throw Error(root.SplitPath(run.train_split) + ": the split is empty");
   const std::vector<std::string> val_ids = run.val_split.empty() ? std::vector<std::string>{} : root.ReadSplit(run.val_split);
   if (c.threads > 0) torch::set_num_threads(c.threads);
+  const std::unique_ptr<nn::Distributed> dist = nn::Distributed::FromEnvironment();
+  const bool main = dist->is_main(), show = main && !run.quiet;
 
   nn::FrameGeometry geometry;
   geometry.input_width = c.input_width;
@@ -256,23 +321,10 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   geometry.targets.out_height = c.input_height / 4;
   geometry.targets.class_merging = c.class_merging;
 
-  torch::manual_seed(c.seed);
-  nn::MonoLssNet net;
-  nn::InitializeLikeOfficial(*net);
-  if (!run.init_weights.empty()) nn::LoadStateDict(*net, ReadTorchFile(run.init_weights), run.init_weights);
-  net->train();
-  std::unique_ptr<torch::optim::Adam> optimizer = nn::MakeOfficialAdam(*net, c.lr.lr, c.weight_decay);
-  nn::TrainerState state;
-  state.htl = nn::HierarchicalTaskLearning(c.htl_stat_epochs, c.htl_total_epochs);
-  state.config_yaml = c.ToYaml();
-  if (!run.resume.empty()) {
-    nn::LoadTrainCheckpoint(run.resume, *net, optimizer.get(), &state);
-    state.config_yaml = c.ToYaml();
-  }
-
   TrainSummary summary;
-  BatchLoader loader(root, train_ids, geometry, c);
+  BatchLoader loader(root, train_ids, geometry, c, dist->rank(), dist->world());
   if (!run.dump_batch_dir.empty()) {
+    if (!main) return summary;
     fs::create_directories(run.dump_batch_dir);
     loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL, true, 0);
     const std::vector<nn::TrainFrame> frames = loader.Next();
@@ -283,35 +335,58 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
     return summary;
   }
   if (run.out_dir.empty()) throw Error("train: no output directory");
-  fs::create_directories(run.out_dir + "/checkpoints");
-  WriteFileAtomically(run.out_dir + "/config.yaml", c.ToYaml());
-  LogFile csv(run.out_dir + "/train_log.csv", "epoch,lr,seconds,images_per_second" + TermHeader("") + TermHeader("w_"));
-  LogFile jsonl(run.out_dir + "/train_log.jsonl", "");
-  LogFile eval_csv(run.out_dir + "/eval_log.csv", "epoch,class,3d_easy,3d_mod,3d_hard,bev_easy,bev_mod,bev_hard,2d_easy,2d_mod,2d_hard");
-  LogFile eval_jsonl(run.out_dir + "/eval_log.jsonl", "");
+
+  torch::manual_seed(c.seed);
+  nn::MonoLssNet net;
+  nn::InitializeLikeOfficial(*net);
+  if (!run.init_weights.empty()) nn::LoadStateDict(*net, ReadTorchFile(run.init_weights), run.init_weights);
+  std::unique_ptr<torch::optim::Adam> optimizer = nn::MakeOfficialAdam(*net, c.lr.lr, c.weight_decay, c.adam_eps);
+  nn::TrainerState state;
+  state.htl = nn::HierarchicalTaskLearning(c.htl_stat_epochs, c.htl_total_epochs);
+  if (!run.resume.empty()) nn::LoadTrainCheckpoint(run.resume, *net, optimizer.get(), &state);
+  state.config_yaml = c.ToYaml();
+  dist->BroadcastFromMain(*net);
+  SetTrainMode(*net, c.freeze_bn);
+
+  std::unique_ptr<RunLogs> logs;
+  if (main) {
+    fs::create_directories(run.out_dir + "/checkpoints");
+    WriteFileAtomically(run.out_dir + "/config.yaml", c.ToYaml());
+    logs = std::make_unique<RunLogs>(run.out_dir);
+  }
   std::vector<std::pair<int, TermValues>> loss_history;
   std::vector<EvalRow> eval_history;
+  const auto save = [&](const std::string& path) {
+    state.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
+    if (main) nn::SaveTrainCheckpoint(path, *net, *optimizer, state);
+    summary.last_checkpoint = path;
+  };
 
   nn::LossOptions loss_options;
   loss_options.lss_options.variant = c.lss_variant == "paper" ? nn::LssVariant::kPaper : nn::LssVariant::kOfficial;
   loss_options.lss_options.tau = c.lss_tau;
   loss_options.lss_options.ratio_threshold = c.lss_ratio_threshold;
 
-  // The official pre-training pass: epoch-0 loss statistics for HTL (no gradients, train mode).
+  // The official pre-training pass: epoch-0 loss statistics for HTL (no gradients, train mode,
+  // so BatchNorm statistics move as in the official code).
   if (run.resume.empty() && c.htl && c.e0_pass) {
     torch::NoGradGuard no_grad;
     loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL + 1000003ULL, true, 0);
-    std::unique_ptr<Progress> progress = run.quiet ? nullptr : std::make_unique<Progress>("loss statistics", loader.NumBatches());
+    std::unique_ptr<Progress> progress = MaybeProgress(show, "loss statistics", loader.NumBatches());
     TermValues sums{};
     for (int b = 0; b < loader.NumBatches(); ++b) {
-      const nn::TrainBatch batch = nn::Collate(loader.Next());
-      const TermValues v = ToValues(nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options));
-      for (int k = 0; k < nn::kNumLossTerms; ++k) sums[k] += v[k];
+      const std::vector<nn::TrainFrame> frames = loader.Next();
+      if (!frames.empty()) {
+        const nn::TrainBatch batch = nn::Collate(frames);
+        const TermValues v = ToValues(nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options));
+        for (int k = 0; k < nn::kNumLossTerms; ++k) sums[k] += v[k];
+      }
       if (progress) progress->Advance();
     }
     if (progress) progress->Finish();
-    for (double& s : sums) s /= loader.NumBatches();
-    state.last_epoch_loss = sums;
+    const torch::Tensor t = ToTensor(sums);
+    dist->AverageInPlace({t});
+    state.last_epoch_loss = FromTensor(t / loader.NumBatches());
   }
 
   double step_seconds = 0;
@@ -321,7 +396,8 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
     if (!mid_epoch) {
       state.weights = c.htl ? state.htl.ComputeWeights(state.last_epoch_loss, epoch) : TermValues{1, 1, 1, 1, 1, 1, 1};
       state.partial_sums = {};
-      torch::manual_seed(static_cast<uint64_t>(c.seed) * 1000003ULL + epoch);
+      // The LSS Gumbel noise: a stream per epoch and rank.
+      torch::manual_seed(static_cast<uint64_t>(c.seed) * 1000003ULL + epoch + 7777ULL * dist->rank());
     } else if (state.rng_state.defined()) {
       at::Generator generator = torch::globalContext().defaultGenerator(torch::kCPU);
       generator.set_state(state.rng_state);
@@ -331,87 +407,69 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
     loss_options.lss = c.lss && epoch >= c.LssStartEpoch();
 
     loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL + epoch, true, static_cast<int>(state.batch_in_epoch));
-    std::unique_ptr<Progress> progress =
-        run.quiet ? nullptr : std::make_unique<Progress>(fmt::format("epoch {}/{}", epoch + 1, c.max_epoch), loader.NumBatches());
+    const int batches = loader.NumBatches();
+    std::unique_ptr<Progress> progress = MaybeProgress(show, fmt::format("epoch {}/{}", epoch + 1, c.max_epoch), batches);
     if (progress && mid_epoch) progress->Advance(static_cast<int>(state.batch_in_epoch));
     const auto epoch_start = std::chrono::steady_clock::now();
-    const int batches = loader.NumBatches();
     optimizer->zero_grad();
+    TermValues sums = state.partial_sums;
     for (int b = static_cast<int>(state.batch_in_epoch); b < batches; ++b) {
       const std::vector<nn::TrainFrame> frames = loader.Next();
       const auto t0 = std::chrono::steady_clock::now();
-      const nn::TrainBatch batch = nn::Collate(frames);
-      const nn::LossTerms terms = nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options);
-      const torch::Tensor total = terms.Weighted(state.weights);
-      if (!std::isfinite(total.item<double>())) {
-        std::string values;
-        for (int k = 0; k < nn::kNumLossTerms; ++k) {
-          values += fmt::format(" {}={:.4g}", nn::LossTermName(static_cast<nn::LossTerm>(k)), terms.terms[k].item<double>());
-        }
-        throw Error(fmt::format("epoch {} batch {}: the loss is not finite (weighted total {}):{}", epoch + 1, b + 1,
-                                total.item<double>(), values));
+      if (!frames.empty()) {  // the last global batch may leave a rank without frames
+        const nn::TrainBatch batch = nn::Collate(frames);
+        const nn::LossTerms terms = nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options);
+        const torch::Tensor total = terms.Weighted(state.weights);
+        ThrowIfNotFinite(terms, total, epoch + 1, b + 1);
+        (total / c.accumulate).backward();
+        const TermValues v = ToValues(terms);
+        for (int k = 0; k < nn::kNumLossTerms; ++k) sums[k] += v[k];
       }
-      (total / c.accumulate).backward();
       if ((b + 1) % c.accumulate == 0 || b + 1 == batches) {
+        dist->AverageGradients(*net);
         optimizer->step();
         optimizer->zero_grad();
       }
       step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       step_images += static_cast<int64_t>(frames.size());
-      const TermValues v = ToValues(terms);
-      for (int k = 0; k < nn::kNumLossTerms; ++k) state.partial_sums[k] += v[k];
       state.batch_in_epoch = b + 1;
       if (progress) progress->Advance();
-      if (run.stop && run.stop->load() && b + 1 < batches) {
-        state.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
-        summary.last_checkpoint = run.out_dir + "/checkpoints/interrupted.pth";
-        nn::SaveTrainCheckpoint(summary.last_checkpoint, *net, *optimizer, state);
+      if (dist->Any(run.stop && run.stop->load()) && b + 1 < batches) {
+        const torch::Tensor t = ToTensor(sums);
+        dist->AverageInPlace({t});
+        state.partial_sums = FromTensor(t);
+        save(run.out_dir + "/checkpoints/interrupted.pth");
         summary.interrupted = true;
         summary.images_per_second = step_images / std::max(step_seconds, 1e-9);
         return summary;
       }
     }
     if (progress) progress->Finish();
-    TermValues mean = state.partial_sums;
-    for (double& m : mean) m /= batches;
+    const torch::Tensor t = ToTensor(sums);
+    dist->AverageInPlace({t});
+    const TermValues mean = FromTensor(t / batches);
     state.last_epoch_loss = mean;
     state.epoch = epoch + 1;
     state.batch_in_epoch = 0;
+    state.partial_sums = {};
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count();
-    csv.Write(fmt::format("{},{:.6g},{:.2f},{:.3f}", epoch + 1, lr, seconds, train_ids.size() / seconds) +
-              TermsCsv(mean) + TermsCsv(state.weights));
-    jsonl.Write(nlohmann::json{{"epoch", epoch + 1}, {"lr", lr}, {"seconds", seconds}, {"lss", loss_options.lss},
-                               {"loss", TermsJson(mean)}, {"weights", TermsJson(state.weights)}}
-                    .dump());
+    if (logs) logs->Epoch(epoch + 1, lr, seconds, train_ids.size() / seconds, loss_options.lss, mean, state.weights);
     loss_history.emplace_back(epoch, mean);
     summary.epoch_losses.push_back(std::vector<double>(mean.begin(), mean.end()));
     ++summary.epochs_done;
 
     const bool last = epoch + 1 == c.max_epoch;
-    if (!val_ids.empty() && state.epoch >= c.eval_start && (state.epoch % c.eval_frequency == 0 || last)) {
-      const EvalRow row = EvaluateOnSplit(*net, c, root, val_ids, epoch + 1, run.quiet);
-      for (size_t ci = 0; ci < c.eval_classes.size(); ++ci) {
-        const auto& a = row.ap_3d[ci];
-        const auto& bev = row.ap_bev[ci];
-        const auto& d2 = row.ap_2d[ci];
-        eval_csv.Write(fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", epoch + 1,
-                                   c.eval_classes[ci], a[0], a[1], a[2], bev[0], bev[1], bev[2], d2[0], d2[1], d2[2]));
-        eval_jsonl.Write(nlohmann::json{{"epoch", epoch + 1}, {"class", c.eval_classes[ci]}, {"ap_r40_3d", a},
-                                        {"ap_r40_bev", bev}, {"ap_r40_2d", d2}}
-                             .dump());
-      }
-      eval_history.push_back(row);
+    if (main && !val_ids.empty() && state.epoch >= c.eval_start && (state.epoch % c.eval_frequency == 0 || last)) {
+      eval_history.push_back(EvaluateOnSplit(*net, c, root, val_ids, epoch + 1, run.quiet));
+      SetTrainMode(*net, c.freeze_bn);
+      logs->Eval(eval_history.back(), c.eval_classes);
     }
     if (state.epoch % c.save_frequency == 0 || last) {
-      state.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
-      summary.last_checkpoint = fmt::format("{}/checkpoints/checkpoint_epoch_{}.pth", run.out_dir, state.epoch);
-      nn::SaveTrainCheckpoint(summary.last_checkpoint, *net, *optimizer, state);
+      save(fmt::format("{}/checkpoints/checkpoint_epoch_{}.pth", run.out_dir, state.epoch));
     }
-    WriteCurves(run.out_dir, loss_history, eval_history, c);
-    if (run.stop && run.stop->load() && !last) {
-      state.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
-      summary.last_checkpoint = run.out_dir + "/checkpoints/interrupted.pth";
-      nn::SaveTrainCheckpoint(summary.last_checkpoint, *net, *optimizer, state);
+    if (main) WriteCurves(run.out_dir, loss_history, eval_history, c);
+    if (dist->Any(run.stop && run.stop->load()) && !last) {
+      save(run.out_dir + "/checkpoints/interrupted.pth");
       summary.interrupted = true;
       break;
     }

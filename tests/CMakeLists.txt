@@ -26,7 +26,7 @@ gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 add_executable(monolss_cli_tests apps/cli_test.cc apps/cli_support.cc core/test_support.cc)
 if(MONOLSS_WITH_TORCH)
-  target_sources(monolss_cli_tests PRIVATE apps/submit_cli_test.cc)
+  target_sources(monolss_cli_tests PRIVATE apps/submit_cli_test.cc apps/train_cli_test.cc)
   target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
 endif()
 target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
