@@ -1,5 +1,6 @@
-# monolss_nn: the MonoLSS network (the network issue). So far: reading torch.save files (zip and
-# legacy formats) without Python or LibTorch; the LibTorch parts will join this library.
+# monolss_nn: the torch-free half of the MonoLSS network and its training: torch.save files (zip
+# and legacy formats), preprocessing, target encoding, augmentation, HTL, the schedule, configs.
+# monolss_nn_torch: the LibTorch half (network, RoIAlign, decoding, Detector, losses, trainer).
 add_library(monolss_nn
   htl.cc
   lr_schedule.cc

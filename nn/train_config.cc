@@ -197,10 +197,14 @@ TrainConfig ParseTrainConfig(const std::string& text, const std::string& source)
   TrainConfig c;
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw Error(source + ": expected sections (dataset, trainer, ...)");
-  for (const auto& section : root) {
-    const std::string name = section.first.as<std::string>();
-    if (!section.second.IsMap()) throw Error(source + ": section '" + name + "' must hold key: value pairs");
-    for (const auto& kv : section.second) Set(name + "." + kv.first.as<std::string>(), kv.second, &c, source);
+  try {
+    for (const auto& section : root) {
+      const std::string name = section.first.as<std::string>();
+      if (!section.second.IsMap()) throw Error(source + ": section '" + name + "' must hold key: value pairs");
+      for (const auto& kv : section.second) Set(name + "." + kv.first.as<std::string>(), kv.second, &c, source);
+    }
+  } catch (const YAML::Exception& e) {  // e.g. a key that is not a string
+    throw Error(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   return c;
 }

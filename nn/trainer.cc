@@ -166,7 +166,7 @@ struct EvalRow {
   std::vector<std::array<double, 3>> ap_3d, ap_bev, ap_2d;  // per eval class: Easy, Moderate, Hard
 };
 
-// The in-process evaluation of the network on the validation frames.
+// The in-process evaluation of the network on the validation frames (leaves it in eval mode).
 EvalRow EvaluateOnSplit(nn::MonoLssNetImpl& net, const nn::TrainConfig& c, const KittiRoot& root,
                         const std::vector<std::string>& ids, int epoch, bool quiet) {
   net.eval();
@@ -197,7 +197,6 @@ EvalRow EvaluateOnSplit(nn::MonoLssNetImpl& net, const nn::TrainConfig& c, const
     if (progress) progress->Advance(static_cast<int>(end - begin));
   }
   if (progress) progress->Finish();
-  net.train();
   EvalOptions eval_options;
   eval_options.classes.clear();
   for (const std::string& name : c.eval_classes) eval_options.classes.push_back(MakeEvalClass(name));
@@ -310,6 +309,7 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   const std::vector<std::string> train_ids = root.ReadSplit(run.train_split);
   if (train_ids.empty()) throw Error(root.SplitPath(run.train_split) + ": the split is empty");
   const std::vector<std::string> val_ids = run.val_split.empty() ? std::vector<std::string>{} : root.ReadSplit(run.val_split);
+  for (const std::string& name : c.eval_classes) MakeEvalClass(name);  // unknown names fail now, not after an epoch
   if (c.threads > 0) torch::set_num_threads(c.threads);
   const std::unique_ptr<nn::Distributed> dist = nn::Distributed::FromEnvironment();
   const bool main = dist->is_main(), show = main && !run.quiet;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/split.h"
 #include "nn/torch_file.h"
 #include "tests/apps/cli_support.h"
 #include "tests/core/test_support.h"
@@ -52,6 +53,23 @@ TEST(TrainCli, DumpBatchDrawsTheAugmentedFrames) {
   int pngs = 0;
   for (const auto& e : fs::directory_iterator(dir.path() + "/dump")) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, 2);
+}
+
+// MixUp3D on a synthetic root whose val frames are deleted: a training run reads no val frame.
+TEST(TrainCli, MixupTrainingNeverReadsAValFrame) {
+  testing::ScratchDir dir;
+  ASSERT_EQ(RunMonolss("synth scenes --out " + dir.path() + "/root --frames 16 --seed 4").exit_code, 0);
+  for (const std::string& id : ReadSplitFile(dir.path() + "/root/ImageSets/val.txt")) {
+    for (const char* part : {"image_2/", "label_2/", "calib/"}) {
+      const std::string ext = std::string(part) == "image_2/" ? ".png" : ".txt";
+      ASSERT_TRUE(fs::remove(dir.path() + "/root/training/" + part + id + ext)) << id;
+    }
+  }
+  const RunResult r = RunMonolss("train --kitti-root " + dir.path() + "/root --train-split train --out " + dir.path() +
+                                 "/out --epochs 1 --batch-size 4 --threads 2 --quiet --set model.input_width=256 "
+                                 "--set model.input_height=96 --set dataset.mixup=1 --set dataset.random_flip=0.5");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() + "/out/checkpoints/checkpoint_epoch_1.pth"));
 }
 
 double MaxDifference(const std::string& a_path, const std::string& b_path, double* max_value) {
@@ -111,6 +129,11 @@ TEST(TrainCli, TwoRanksEqualOneProcessWithTheSameGlobalBatch) {
                                      dir.path() + "/one_epoch/checkpoints/checkpoint_epoch_1.pth", &unused);
   EXPECT_GT(moved, 1e-5);
   EXPECT_LT(diff, 1e-3 * moved) << "largest parameter " << max_value << ", moved by up to " << moved;
+  // Gradient accumulation: two batches of one frame per step are one batch of two.
+  ASSERT_EQ(RunMonolss(common + " --batch-size 1 --set trainer.accumulate=2 --out " + dir.path() + "/accumulated").exit_code, 0);
+  EXPECT_LT(MaxDifference(dir.path() + "/single/checkpoints/checkpoint_epoch_3.pth",
+                          dir.path() + "/accumulated/checkpoints/checkpoint_epoch_3.pth", &unused),
+            1e-3 * moved);
   // Rank 0 alone writes the logs.
   EXPECT_TRUE(fs::exists(dir.path() + "/ddp/train_log.csv"));
   const std::string log = testing::ReadFile(dir.path() + "/ddp/train_log.csv");

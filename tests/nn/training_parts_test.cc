@@ -100,6 +100,10 @@ TEST(TrainConfig, ReadsTheOfficialLayoutAndRejectsUnknownKeys) {
   }
   EXPECT_THROW(ParseTrainConfig("trainer:\n  max_epoch: many\n", "bad.yaml"), Error);
   EXPECT_THROW(ParseTrainConfig("trainer: [1, 2\n", "bad.yaml"), Error);
+  EXPECT_THROW(ParseTrainConfig("[1, 2]\n", "bad.yaml"), Error);
+  EXPECT_THROW(ParseTrainConfig("trainer: 5\n", "bad.yaml"), Error);
+  EXPECT_THROW(ParseTrainConfig("trainer:\n  ? [a, b]\n  : 1\n", "bad.yaml"), Error);
+  EXPECT_THROW(ParseTrainConfig("lr_scheduler:\n  decay_list: {a: 1}\n", "bad.yaml"), Error);
 }
 
 TEST(TrainConfig, DefaultsAreTheOfficialRecipeAndOverridesApply) {
