@@ -9,6 +9,7 @@ add_library(monolss_nn
   torch_file.cc
   torch_file_writer.cc
   augment.cc
+  batch_loader.cc
   train_config.cc
   train_frame.cc
   target_drawing.cc

@@ -4,9 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <future>
-#include <numeric>
-#include <random>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -19,8 +16,8 @@
 #include "core/evaluation.h"
 #include "core/kitti_root.h"
 #include "core/line_plot.h"
-#include "core/parallel.h"
 #include "core/progress.h"
+#include "nn/batch_loader.h"
 #include "nn/detect_net.h"
 #include "nn/distributed.h"
 #include "nn/losses.h"
@@ -54,87 +51,6 @@ class LogFile {
  private:
   std::string path_;
   std::FILE* file_;
-};
-
-// The frames of one epoch in a seeded order, augmented with per-frame seeded draws (so the
-// values do not depend on the loading threads and a resumed epoch sees the same frames), loaded
-// in parallel one batch ahead. With several ranks, each takes its share of every global batch.
-class BatchLoader {
- public:
-  BatchLoader(const KittiRoot& root, std::vector<std::string> ids, const nn::FrameGeometry& geometry,
-              const nn::TrainConfig& config, int rank = 0, int world = 1)
-      : root_(root), ids_(std::move(ids)), geometry_(geometry), augment_(config.Augmentation()),
-        batch_size_(config.batch_size), workers_(config.num_workers), rank_(rank), world_(world) {
-    if (augment_.mixup > 0) partners_ = std::make_unique<nn::SplitFrames>(root_, ids_);
-  }
-
-  // Global batches (batch_size frames per rank).
-  int NumBatches() const {
-    const size_t global = static_cast<size_t>(batch_size_) * world_;
-    return static_cast<int>((ids_.size() + global - 1) / global);
-  }
-
-  void StartEpoch(uint64_t seed, bool shuffle_and_augment, int first_batch) {
-    order_.resize(ids_.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    seed_ = seed;
-    augmenting_ = shuffle_and_augment;
-    if (shuffle_and_augment) {
-      std::mt19937_64 rng(seed);
-      std::shuffle(order_.begin(), order_.end(), rng);
-    }
-    next_ = first_batch;
-    Prefetch();
-  }
-
-  std::vector<nn::TrainFrame> Next() {
-    std::vector<nn::TrainFrame> frames = pending_.get();
-    Prefetch();
-    return frames;
-  }
-
-  // The frame at `position` of the epoch order, with its augmentation.
-  nn::TrainFrame Load(size_t position) const {
-    const std::string& id = ids_[order_[position]];
-    nn::AugmentDraw draw;
-    if (augmenting_) {
-      std::seed_seq seq{seed_, static_cast<uint64_t>(position)};
-      std::mt19937_64 rng(seq);
-      draw = nn::DrawAugmentation(augment_, rng);
-      if (draw.mix) {
-        const std::optional<std::string> partner = partners_->FindPartner(id, rng);
-        draw.mix = partner.has_value();
-        if (partner) draw.partner = *partner;
-      }
-    }
-    return nn::LoadTrainFrame(root_, id, geometry_, draw, augment_.flip_camera);
-  }
-
- private:
-  void Prefetch() {
-    if (next_ >= NumBatches()) return;
-    const size_t global = static_cast<size_t>(batch_size_) * world_;
-    const size_t begin = next_ * global + static_cast<size_t>(rank_) * batch_size_;
-    const size_t end = std::min(begin + batch_size_, ids_.size());
-    ++next_;
-    pending_ = std::async(std::launch::async, [this, begin, end] {
-      std::vector<nn::TrainFrame> frames(end > begin ? end - begin : 0);
-      ParallelFor(static_cast<int>(frames.size()), workers_, [&](int i) { frames[i] = Load(begin + i); });
-      return frames;
-    });
-  }
-
-  const KittiRoot& root_;
-  std::vector<std::string> ids_;
-  nn::FrameGeometry geometry_;
-  nn::AugmentOptions augment_;
-  int batch_size_, workers_, rank_, world_;
-  std::unique_ptr<nn::SplitFrames> partners_;
-  std::vector<int> order_;
-  uint64_t seed_ = 0;
-  bool augmenting_ = false;
-  int next_ = 0;
-  std::future<std::vector<nn::TrainFrame>> pending_;
 };
 
 TermValues ToValues(const nn::LossTerms& l) {
@@ -322,7 +238,7 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   geometry.targets.class_merging = c.class_merging;
 
   TrainSummary summary;
-  BatchLoader loader(root, train_ids, geometry, c, dist->rank(), dist->world());
+  nn::BatchLoader loader(root, train_ids, geometry, c, dist->rank(), dist->world());
   if (!run.dump_batch_dir.empty()) {
     if (!main) return summary;
     fs::create_directories(run.dump_batch_dir);

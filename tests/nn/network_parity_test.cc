@@ -241,9 +241,14 @@ TEST(Detector, RejectsBadOptionsAndWeights) {
   options.weights_path = Fixture("README.md");
   EXPECT_THROW(Detector{options}, Error);  // not a checkpoint
   options.weights_path = Fixture("checkpoint_zip.pth");
-  options.input_width = 640;
-  EXPECT_NE(options.Validate().find("1280x384"), std::string::npos);
+  options.input_width = 640;  // a model trained at another size
+  EXPECT_EQ(options.Validate(), "");
+  options.input_width = 650;
+  EXPECT_NE(options.Validate().find("multiples of 32"), std::string::npos);
   options.input_width = 1280;
+  options.roi_size = 5;
+  EXPECT_NE(options.Validate().find("7x7"), std::string::npos);
+  options.roi_size = 7;
   options.class_mean_sizes[1][2] = -3.9;
   EXPECT_NE(options.Validate().find("mean sizes"), std::string::npos);
 }

@@ -184,7 +184,7 @@ TEST_F(TrainerRun, TrainsWritesLogsAndResumesOnTheSameTrajectory) {
 
 TEST_F(TrainerRun, RejectsInvalidConfigAndMissingSplit) {
   nn::TrainConfig bad = config_;
-  bad.random_flip = 0.5;
+  bad.random_flip = 1.5;  // not a probability
   EXPECT_THROW(Train(bad, Run("bad")), Error);
   TrainRun missing = Run("missing");
   missing.train_split = dir_.path() + "/no_such_split.txt";
