@@ -14,6 +14,7 @@ add_executable(monolss_core_tests
   core/evaluator_kitti_test.cc
   core/iou_test.cc
   core/kitti_label_test.cc
+  core/line_plot_test.cc
   core/split_test.cc
   core/submission_test.cc
   core/synth_test.cc
