@@ -12,19 +12,14 @@
 #include <vector>
 
 #include "apps/refine_inputs.h"
+#include "bench/bench_timing.h"
 
 namespace {
 
 using monolss::geometry::RefineInput;
 
-double Seconds(const std::chrono::steady_clock::time_point& start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using monolss::bench::Median;
+using monolss::bench::Seconds;
 
 }  // namespace
 

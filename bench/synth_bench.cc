@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_timing.h"
+
 #include "core/kitti_label.h"
 #include "core/png_encoder.h"
 #include "core/synth_render.h"
@@ -22,10 +24,7 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using monolss::bench::Median;
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench/bench_timing.h"
 #include "core/calibration.h"
 #include "core/kitti_root.h"
 #include "nn/detect_net.h"
@@ -24,18 +25,8 @@
 #include "nn/train_batch.h"
 #include "nn/train_checkpoint.h"
 
-namespace {
-
-double Seconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
+using monolss::bench::Median;
+using monolss::bench::Seconds;
 
 int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);

@@ -98,10 +98,10 @@ std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8) {
   return chw;
 }
 
-Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width, int out_height) {
+Preprocessed PreprocessCrop(const cv::Mat& rgb, double cx, double cy, double crop_w, double crop_h,
+                            int out_width, int out_height) {
   if (rgb.empty() || rgb.type() != CV_8UC3) throw Error("preprocess: expected an 8-bit RGB image");
   Preprocessed p;
-  const double cx = rgb.cols / 2.0, cy = rgb.rows / 2.0, crop_w = rgb.cols, crop_h = rgb.rows;
   p.rgb_u8 = PilAffineBilinear(rgb, InverseAffine(cx, cy, crop_w, out_width, out_height),
                                out_width, out_height);
   p.chw = NormaliseImageNet(p.rgb_u8);
@@ -110,6 +110,10 @@ Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width, int out_height
   p.ratio_x = rgb.cols / (out_width / 4.0);
   p.ratio_y = rgb.rows / (out_height / 4.0);
   return p;
+}
+
+Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width, int out_height) {
+  return PreprocessCrop(rgb, rgb.cols / 2.0, rgb.rows / 2.0, rgb.cols, rgb.rows, out_width, out_height);
 }
 
 }  // namespace monolss::nn

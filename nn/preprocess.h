@@ -36,6 +36,11 @@ std::array<double, 6> ForwardAffine(double centre_x, double centre_y, double cro
 cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& data, int out_width,
                           int out_height);
 
+// `rgb` (8-bit RGB) through the affine that maps the crop of the given centre and size onto the
+// input (training: the crop of the augmentation).
+Preprocessed PreprocessCrop(const cv::Mat& rgb, double centre_x, double centre_y, double crop_width,
+                            double crop_height, int out_width, int out_height);
+
 // `rgb` is the decoded image in RGB order (8-bit, 3 channels), at test time: the whole image is
 // the crop. The input size must be a multiple of 32 (the official model: 1280 x 384); the
 // network's output grid is a quarter of it.

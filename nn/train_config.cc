@@ -3,7 +3,8 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <map>
+#include <algorithm>
+#include <vector>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -13,61 +14,69 @@
 namespace monolss::nn {
 namespace {
 
-using Setter = std::function<void(const YAML::Node&, TrainConfig*)>;
+// One setting: its "section.key" name, how to read it and how to write it. The table below is
+// the one list of settings: parsing, overrides and ToYaml all use it, in this order.
+struct Setting {
+  std::string key;
+  std::function<void(const YAML::Node&, TrainConfig*)> set;
+  std::function<YAML::Node(const TrainConfig&)> get;
+};
 
 template <typename T>
-Setter Field(T TrainConfig::*member) {
-  return [member](const YAML::Node& n, TrainConfig* c) { c->*member = n.as<T>(); };
+Setting Field(const char* key, T TrainConfig::*member) {
+  return {key, [member](const YAML::Node& n, TrainConfig* c) { c->*member = n.as<T>(); },
+          [member](const TrainConfig& c) { return YAML::Node(c.*member); }};
 }
 template <typename T>
-Setter LrField(T LrSchedule::*member) {
-  return [member](const YAML::Node& n, TrainConfig* c) { c->lr.*member = n.as<T>(); };
+Setting LrField(const char* key, T LrSchedule::*member) {
+  return {key, [member](const YAML::Node& n, TrainConfig* c) { c->lr.*member = n.as<T>(); },
+          [member](const TrainConfig& c) { return YAML::Node(c.lr.*member); }};
 }
 
-const std::map<std::string, Setter>& Setters() {
-  static const std::map<std::string, Setter> kSetters = {
-      {"dataset.batch_size", Field(&TrainConfig::batch_size)},
-      {"dataset.num_workers", Field(&TrainConfig::num_workers)},
-      {"dataset.class_merging", Field(&TrainConfig::class_merging)},
-      {"dataset.random_flip", Field(&TrainConfig::random_flip)},
-      {"dataset.random_crop", Field(&TrainConfig::random_crop)},
-      {"dataset.scale", Field(&TrainConfig::scale)},
-      {"dataset.shift", Field(&TrainConfig::shift)},
-      {"dataset.mixup", Field(&TrainConfig::mixup)},
-      {"dataset.flip_camera", Field(&TrainConfig::flip_camera)},
-      {"dataset.mixup_beta_alpha", Field(&TrainConfig::mixup_beta_alpha)},
-      {"dataset.eval_cls", Field(&TrainConfig::eval_classes)},
-      {"model.input_width", Field(&TrainConfig::input_width)},
-      {"model.input_height", Field(&TrainConfig::input_height)},
-      {"optimizer.lr", LrField(&LrSchedule::lr)},
-      {"optimizer.weight_decay", Field(&TrainConfig::weight_decay)},
-      {"optimizer.eps", Field(&TrainConfig::adam_eps)},
-      {"lr_scheduler.warmup", LrField(&LrSchedule::warmup)},
-      {"lr_scheduler.warmup_epochs", LrField(&LrSchedule::warmup_epochs)},
-      {"lr_scheduler.warmup_init_lr", LrField(&LrSchedule::warmup_init_lr)},
-      {"lr_scheduler.decay_rate", LrField(&LrSchedule::decay_rate)},
-      {"lr_scheduler.decay_list", LrField(&LrSchedule::decay_list)},
-      {"trainer.max_epoch", Field(&TrainConfig::max_epoch)},
-      {"trainer.eval_start", Field(&TrainConfig::eval_start)},
-      {"trainer.eval_frequency", Field(&TrainConfig::eval_frequency)},
-      {"trainer.save_frequency", Field(&TrainConfig::save_frequency)},
-      {"trainer.disp_frequency", Field(&TrainConfig::disp_frequency)},
-      {"trainer.accumulate", Field(&TrainConfig::accumulate)},
-      {"trainer.seed", Field(&TrainConfig::seed)},
-      {"trainer.threads", Field(&TrainConfig::threads)},
-      {"trainer.e0_pass", Field(&TrainConfig::e0_pass)},
-      {"trainer.freeze_bn", Field(&TrainConfig::freeze_bn)},
-      {"lss.enabled", Field(&TrainConfig::lss)},
-      {"lss.start_epoch", Field(&TrainConfig::lss_start_epoch)},
-      {"lss.variant", Field(&TrainConfig::lss_variant)},
-      {"lss.ratio_threshold", Field(&TrainConfig::lss_ratio_threshold)},
-      {"lss.tau", Field(&TrainConfig::lss_tau)},
-      {"htl.enabled", Field(&TrainConfig::htl)},
-      {"htl.stat_epochs", Field(&TrainConfig::htl_stat_epochs)},
-      {"htl.total_epochs", Field(&TrainConfig::htl_total_epochs)},
-      {"tester.threshold", Field(&TrainConfig::threshold)},
+const std::vector<Setting>& Settings() {
+  static const std::vector<Setting> kSettings = {
+      Field("dataset.batch_size", &TrainConfig::batch_size),
+      Field("dataset.num_workers", &TrainConfig::num_workers),
+      Field("dataset.class_merging", &TrainConfig::class_merging),
+      Field("dataset.random_flip", &TrainConfig::random_flip),
+      Field("dataset.random_crop", &TrainConfig::random_crop),
+      Field("dataset.scale", &TrainConfig::scale),
+      Field("dataset.shift", &TrainConfig::shift),
+      Field("dataset.mixup", &TrainConfig::mixup),
+      Field("dataset.flip_camera", &TrainConfig::flip_camera),
+      Field("dataset.mixup_beta_alpha", &TrainConfig::mixup_beta_alpha),
+      Field("dataset.eval_cls", &TrainConfig::eval_classes),
+      Field("model.input_width", &TrainConfig::input_width),
+      Field("model.input_height", &TrainConfig::input_height),
+      LrField("optimizer.lr", &LrSchedule::lr),
+      Field("optimizer.weight_decay", &TrainConfig::weight_decay),
+      Field("optimizer.eps", &TrainConfig::adam_eps),
+      LrField("lr_scheduler.warmup", &LrSchedule::warmup),
+      LrField("lr_scheduler.warmup_epochs", &LrSchedule::warmup_epochs),
+      LrField("lr_scheduler.warmup_init_lr", &LrSchedule::warmup_init_lr),
+      LrField("lr_scheduler.decay_rate", &LrSchedule::decay_rate),
+      LrField("lr_scheduler.decay_list", &LrSchedule::decay_list),
+      Field("trainer.max_epoch", &TrainConfig::max_epoch),
+      Field("trainer.eval_start", &TrainConfig::eval_start),
+      Field("trainer.eval_frequency", &TrainConfig::eval_frequency),
+      Field("trainer.save_frequency", &TrainConfig::save_frequency),
+      Field("trainer.disp_frequency", &TrainConfig::disp_frequency),
+      Field("trainer.accumulate", &TrainConfig::accumulate),
+      Field("trainer.seed", &TrainConfig::seed),
+      Field("trainer.threads", &TrainConfig::threads),
+      Field("trainer.e0_pass", &TrainConfig::e0_pass),
+      Field("trainer.freeze_bn", &TrainConfig::freeze_bn),
+      Field("lss.enabled", &TrainConfig::lss),
+      Field("lss.start_epoch", &TrainConfig::lss_start_epoch),
+      Field("lss.variant", &TrainConfig::lss_variant),
+      Field("lss.ratio_threshold", &TrainConfig::lss_ratio_threshold),
+      Field("lss.tau", &TrainConfig::lss_tau),
+      Field("htl.enabled", &TrainConfig::htl),
+      Field("htl.stat_epochs", &TrainConfig::htl_stat_epochs),
+      Field("htl.total_epochs", &TrainConfig::htl_total_epochs),
+      Field("tester.threshold", &TrainConfig::threshold),
   };
-  return kSetters;
+  return kSettings;
 }
 
 // Keys of the official kitti.yaml that do not apply here (paths, loader and logging settings).
@@ -84,13 +93,13 @@ bool IgnoredOfficialKey(const std::string& key) {
 }
 
 void Set(const std::string& key, const YAML::Node& value, TrainConfig* c, const std::string& source) {
-  const auto it = Setters().find(key);
-  if (it == Setters().end()) {
+  const auto it = std::find_if(Settings().begin(), Settings().end(), [&](const Setting& s) { return s.key == key; });
+  if (it == Settings().end()) {
     if (IgnoredOfficialKey(key)) return;
     throw Error(source + ": unknown setting '" + key + "'");
   }
   try {
-    it->second(value, c);
+    it->set(value, c);
   } catch (const YAML::Exception& e) {
     throw Error(source + ": setting '" + key + "': cannot read the value (" + e.msg + ")");
   }
@@ -140,50 +149,15 @@ std::string TrainConfig::Validate() const {
 }
 
 std::string TrainConfig::ToYaml() const {
+  YAML::Node root;
+  for (const Setting& setting : Settings()) {
+    const size_t dot = setting.key.find('.');
+    YAML::Node value = setting.get(*this);
+    if (value.IsSequence()) value.SetStyle(YAML::EmitterStyle::Flow);
+    root[setting.key.substr(0, dot)][setting.key.substr(dot + 1)] = value;
+  }
   YAML::Emitter out;
-  const auto list = [&](const auto& v) {
-    out << YAML::Flow << YAML::BeginSeq;
-    for (const auto& x : v) out << x;
-    out << YAML::EndSeq;
-  };
-  out << YAML::BeginMap;
-  out << YAML::Key << "dataset" << YAML::Value << YAML::BeginMap << YAML::Key << "batch_size" << YAML::Value
-      << batch_size << YAML::Key << "num_workers" << YAML::Value << num_workers << YAML::Key
-      << "class_merging" << YAML::Value << class_merging << YAML::Key << "random_flip" << YAML::Value
-      << random_flip << YAML::Key << "random_crop" << YAML::Value << random_crop << YAML::Key << "scale"
-      << YAML::Value << scale << YAML::Key << "shift" << YAML::Value << shift << YAML::Key << "mixup"
-      << YAML::Value << mixup << YAML::Key << "flip_camera" << YAML::Value << flip_camera << YAML::Key
-      << "mixup_beta_alpha" << YAML::Value << mixup_beta_alpha << YAML::Key << "eval_cls" << YAML::Value;
-  list(eval_classes);
-  out << YAML::EndMap;
-  out << YAML::Key << "model" << YAML::Value << YAML::BeginMap << YAML::Key << "input_width" << YAML::Value
-      << input_width << YAML::Key << "input_height" << YAML::Value << input_height << YAML::EndMap;
-  out << YAML::Key << "optimizer" << YAML::Value << YAML::BeginMap << YAML::Key << "lr" << YAML::Value << lr.lr
-      << YAML::Key << "weight_decay" << YAML::Value << weight_decay << YAML::Key << "eps" << YAML::Value << adam_eps
-      << YAML::EndMap;
-  out << YAML::Key << "lr_scheduler" << YAML::Value << YAML::BeginMap << YAML::Key << "warmup" << YAML::Value
-      << lr.warmup << YAML::Key << "warmup_epochs" << YAML::Value << lr.warmup_epochs << YAML::Key
-      << "warmup_init_lr" << YAML::Value << lr.warmup_init_lr << YAML::Key << "decay_rate" << YAML::Value
-      << lr.decay_rate << YAML::Key << "decay_list" << YAML::Value;
-  list(lr.decay_list);
-  out << YAML::EndMap;
-  out << YAML::Key << "trainer" << YAML::Value << YAML::BeginMap << YAML::Key << "max_epoch" << YAML::Value
-      << max_epoch << YAML::Key << "eval_start" << YAML::Value << eval_start << YAML::Key << "eval_frequency"
-      << YAML::Value << eval_frequency << YAML::Key << "save_frequency" << YAML::Value << save_frequency
-      << YAML::Key << "disp_frequency" << YAML::Value << disp_frequency << YAML::Key << "accumulate"
-      << YAML::Value << accumulate << YAML::Key << "seed" << YAML::Value << seed << YAML::Key << "threads"
-      << YAML::Value << threads << YAML::Key << "e0_pass" << YAML::Value << e0_pass << YAML::Key << "freeze_bn" << YAML::Value
-      << freeze_bn << YAML::EndMap;
-  out << YAML::Key << "lss" << YAML::Value << YAML::BeginMap << YAML::Key << "enabled" << YAML::Value << lss
-      << YAML::Key << "start_epoch" << YAML::Value << lss_start_epoch << YAML::Key << "variant" << YAML::Value
-      << lss_variant << YAML::Key << "ratio_threshold" << YAML::Value << lss_ratio_threshold << YAML::Key
-      << "tau" << YAML::Value << lss_tau << YAML::EndMap;
-  out << YAML::Key << "htl" << YAML::Value << YAML::BeginMap << YAML::Key << "enabled" << YAML::Value << htl
-      << YAML::Key << "stat_epochs" << YAML::Value << htl_stat_epochs << YAML::Key << "total_epochs"
-      << YAML::Value << htl_total_epochs << YAML::EndMap;
-  out << YAML::Key << "tester" << YAML::Value << YAML::BeginMap << YAML::Key << "threshold" << YAML::Value
-      << threshold << YAML::EndMap;
-  out << YAML::EndMap;
+  out << root;
   return std::string(out.c_str()) + "\n";
 }
 

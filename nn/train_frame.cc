@@ -79,11 +79,10 @@ TrainFrame LoadTrainFrame(const KittiRoot& root, const std::string& id, const Fr
   // The crop: centre shifted and size scaled as fractions of the image size (official order).
   const double cx = width / 2.0 + width * draw.shift_x, cy = height / 2.0 + height * draw.shift_y;
   const double crop_w = width * draw.crop_factor, crop_h = height * draw.crop_factor;
-  f.rgb_u8 = PilAffineBilinear(main.rgb, InverseAffine(cx, cy, crop_w, g.input_width, g.input_height),
-                               g.input_width, g.input_height);
-  f.chw = NormaliseImageNet(f.rgb_u8);
-  f.coord_range = {static_cast<float>(cx - crop_w / 2), static_cast<float>(cy - crop_h / 2),
-                   static_cast<float>(cx + crop_w / 2), static_cast<float>(cy + crop_h / 2)};
+  Preprocessed input = PreprocessCrop(main.rgb, cx, cy, crop_w, crop_h, g.input_width, g.input_height);
+  f.rgb_u8 = std::move(input.rgb_u8);
+  f.chw = std::move(input.chw);
+  f.coord_range = input.coord_range;
   const std::array<double, 6> affine = ForwardAffine(cx, cy, crop_w, g.input_width, g.input_height);
   f.targets = EmptyTargets(g.targets);
   const int max_objects = g.targets.max_objects;
