@@ -1,10 +1,19 @@
 // Detection speed: one 1242x375 KITTI image (preprocessing, network, decoding) on CPU,
 // median of --runs runs after warm-up, with --threads threads.
 //   monolss_detect_bench --weights CHECKPOINT --image PNG --calib TXT [--runs 10] [--threads 2]
+//                        [--threshold 0.2]
+// The optimised path runs the RoI stage only on peaks that reach the threshold: the fixture
+// checkpoint (a near-untrained net) has none at the official 0.2, so --threshold 0 (all 50 RoIs)
+// gives the worst case.
 // Target (network issue): <= 0.45 s per image and >= 2x a plain eager run (NCHW, unfused
-// BatchNorm, glibc's default allocator settings), both measured here, interleaved. The dense part is
-// ~126 GFLOP; the GFLOP/s printed use that count.
-#include <malloc.h>
+// BatchNorm, the dense 2D heads, LibTorch's layer-by-layer convolutions) measured here,
+// interleaved. Both run on glibc's default allocator: this program never calls mallopt (a fixed
+// setting would disable glibc's dynamic mmap threshold, which the default has); the optimised
+// path allocates its buffers once and does not depend on it.
+// FLOP counts: the full dense network is ~126.2 GFLOP; the optimised path skips the dense
+// offset_2d/size_2d heads (2 x 9.09 GFLOP, evaluated at the 50 peaks instead), ~108.0 GFLOP, and
+// its Winograd convolutions do fewer multiplications, so its GFLOP/s is "direct-convolution
+// equivalent".
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -16,15 +25,14 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench/bench_timing.h"
 #include "core/calibration.h"
 #include "nn/detector.h"
 
 int main(int argc, char** argv) {
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_TOP_PAD, 64 << 20);
   std::string weights, image_path, calib_path;
   int runs = 10, threads = 2;
+  double threshold = 0.2;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--weights") weights = argv[i + 1];
@@ -32,6 +40,7 @@ int main(int argc, char** argv) {
     if (flag == "--calib") calib_path = argv[i + 1];
     if (flag == "--runs") runs = std::atoi(argv[i + 1]);
     if (flag == "--threads") threads = std::atoi(argv[i + 1]);
+    if (flag == "--threshold") threshold = std::atof(argv[i + 1]);
   }
   if (weights.empty() || image_path.empty() || calib_path.empty()) {
     std::fprintf(stderr, "usage: %s --weights F --image PNG --calib TXT [--runs N] [--threads N]\n", argv[0]);
@@ -39,48 +48,39 @@ int main(int argc, char** argv) {
   }
   const cv::Mat image = cv::imread(image_path);
   const monolss::Calibration calib = monolss::ReadCalibrationFile(calib_path);
-  // The optimised detector and the plain eager network, interleaved so that machine noise hits
-  // both alike.
   monolss::DetectorOptions options;
   options.weights_path = weights;
   options.num_threads = threads;
+  options.score_threshold = threshold;
   const monolss::Detector optimised(options);
   options.optimize = false;
   const monolss::Detector eager(options);
-  for (int w = 0; w < 2; ++w) {  // warm-up
+  for (int w = 0; w < 2; ++w) {  // warm-up (the first optimised call builds its graph)
     optimised.Detect(image, calib);
     eager.Detect(image, calib);
   }
+  // Interleaved, so that machine noise hits both alike.
   std::vector<double> fast, plain;
-  // The baseline also gets glibc's default allocator behaviour (mmap above 128 KiB, trimming),
-  // the optimised run the settings of DESIGN.md's measured pitfalls.
-  const auto allocator = [](bool tuned) {
-    mallopt(M_MMAP_THRESHOLD, tuned ? 32 << 20 : 128 << 10);
-    mallopt(M_TRIM_THRESHOLD, tuned ? 1 << 30 : 128 << 10);
-    mallopt(M_TOP_PAD, tuned ? 64 << 20 : 0);
-  };
-  const auto time = [&](const monolss::Detector& d, std::vector<double>* out) {
-    allocator(&d == &optimised);
-    const auto start = std::chrono::steady_clock::now();
-    d.Detect(image, calib);
-    out->push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  };
   for (int r = 0; r < runs; ++r) {
-    time(optimised, &fast);
-    time(eager, &plain);
+    auto start = std::chrono::steady_clock::now();
+    optimised.Detect(image, calib);
+    fast.push_back(monolss::bench::Seconds(start));
+    start = std::chrono::steady_clock::now();
+    eager.Detect(image, calib);
+    plain.push_back(monolss::bench::Seconds(start));
   }
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
+  const double fast_median = monolss::bench::Median(fast), plain_median = monolss::bench::Median(plain);
+  const double fast_min = *std::min_element(fast.begin(), fast.end());
+  const double plain_min = *std::min_element(plain.begin(), plain.end());
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::printf("threads %d, %d runs each, one %dx%d image:\n", threads, runs, image.cols, image.rows);
-  std::printf("  optimised: median %.3f s (min %.3f) = %.0f GFLOP/s\n", median(fast),
-              *std::min_element(fast.begin(), fast.end()), 126.2 / median(fast));
-  std::printf("  eager:     median %.3f s (min %.3f) = %.0f GFLOP/s\n", median(plain),
-              *std::min_element(plain.begin(), plain.end()), 126.2 / median(plain));
-  std::printf("  speed-up %.2fx; peak RSS %.0f MiB (both detectors loaded)\n",
-              median(plain) / median(fast), usage.ru_maxrss / 1024.0);
+  std::printf("threads %d, %d runs each, one %dx%d image, threshold %g (%zu detections):\n", threads, runs,
+              image.cols, image.rows, threshold, optimised.Detect(image, calib).size());
+  std::printf("  optimised: median %.3f s (min %.3f) = %.0f GFLOP/s direct-equivalent (108.0 GFLOP)\n",
+              fast_median, fast_min, 108.0 / fast_median);
+  std::printf("  eager:     median %.3f s (min %.3f) = %.0f GFLOP/s (126.2 GFLOP)\n", plain_median,
+              plain_min, 126.2 / plain_median);
+  std::printf("  speed-up %.2fx of the medians, %.2fx of the fastest runs; peak RSS %.0f MiB (both detectors loaded)\n",
+              plain_median / fast_median, plain_min / fast_min, usage.ru_maxrss / 1024.0);
   return 0;
 }

@@ -26,6 +26,7 @@ if(MONOLSS_WITH_TORCH)
     detect_net.cc
     detector.cc
     distributed.cc
+    dnnl_dense.cc
     dla34.cc
     dla_up.cc
     losses.cc
@@ -40,7 +41,12 @@ if(MONOLSS_WITH_TORCH)
     trainer.cc
   )
   target_include_directories(monolss_nn_torch PUBLIC ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch)
+  # oneDNN (the library LibTorch itself runs on) for the inference graph; linked directly, as
+  # Debian's CMake package of it also demands OpenCL.
+  find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
+  find_library(DNNL_LIBRARY dnnl REQUIRED)
+  target_include_directories(monolss_nn_torch PRIVATE ${DNNL_INCLUDE_DIR})
+  target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch PRIVATE ${DNNL_LIBRARY})
   # c10d's Gloo process group (compiled into Debian's LibTorch) needs its flag and Gloo's headers.
   set_source_files_properties(distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
 endif()

@@ -6,6 +6,11 @@
 
 namespace monolss::nn {
 
+torch::Tensor GatherAtCells(const torch::Tensor& map, const torch::Tensor& inds) {
+  const torch::Tensor flat = map.permute({0, 2, 3, 1}).contiguous().view({map.size(0), -1, map.size(1)});
+  return flat.gather(1, inds.unsqueeze(2).expand({inds.size(0), inds.size(1), map.size(1)}));
+}
+
 Peaks TopKPeaks(const torch::Tensor& heatmap_logits, int k) {
   torch::Tensor heat = torch::clamp(heatmap_logits.sigmoid(), 1e-4, 1 - 1e-4);
   const torch::Tensor peaks = torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
@@ -28,10 +33,22 @@ Peaks TopKPeaks(const torch::Tensor& heatmap_logits, int k) {
 
 namespace {
 
-// Features at flat indices: (B,C,H,W) -> (B,K,C).
-torch::Tensor Gather(const torch::Tensor& map, const torch::Tensor& inds) {
-  const torch::Tensor flat = map.permute({0, 2, 3, 1}).contiguous().view({map.size(0), -1, map.size(1)});
-  return flat.gather(1, inds.unsqueeze(2).expand({inds.size(0), inds.size(1), map.size(1)}));
+// The zero-padded 3x3 neighbourhood of each cell: (B,C,H,W), (B,K) -> (B*K,C,3,3).
+torch::Tensor Neighbourhoods3x3(const torch::Tensor& feature, const torch::Tensor& inds) {
+  const int64_t b = feature.size(0), c = feature.size(1), h = feature.size(2), w = feature.size(3);
+  const int64_t k = inds.size(1);
+  const torch::Tensor flat = feature.reshape({b, c, h * w});
+  const torch::Tensor ys = inds.div(w, "floor"), xs = inds.remainder(w);
+  std::vector<torch::Tensor> taps;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const torch::Tensor y = ys + dy, x = xs + dx;
+      const torch::Tensor outside = ((y < 0) | (y >= h) | (x < 0) | (x >= w)).unsqueeze(1);
+      const torch::Tensor at = (y.clamp(0, h - 1) * w + x.clamp(0, w - 1)).unsqueeze(1).expand({b, c, k});
+      taps.push_back(flat.gather(2, at).masked_fill(outside, 0));  // (B,C,K)
+    }
+  }
+  return torch::stack(taps, 3).permute({0, 2, 1, 3}).reshape({b * k, c, 3, 3});
 }
 
 // project2rect at depth 1 for each RoI's calibration.
@@ -48,24 +65,29 @@ void BackProject(const torch::Tensor& calib, const torch::Tensor& u, const torch
 
 }  // namespace
 
-RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
-                    const torch::Tensor& offset_2d, const torch::Tensor& size_2d,
+BoxesAtPeaks BoxHeadsAt(MonoLssNetImpl& net, const DenseOutputs& dense, const torch::Tensor& inds) {
+  if (dense.offset_2d.defined()) {
+    return {GatherAtCells(dense.offset_2d, inds), GatherAtCells(dense.size_2d, inds)};
+  }
+  const auto [offset, size] = net.BoxHeadsOnPatches(Neighbourhoods3x3(dense.feature, inds));
+  const int64_t batch = inds.size(0), k = inds.size(1);
+  return {offset.view({batch, k, 2}), size.view({batch, k, 2})};
+}
+
+RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature, const BoxesAtPeaks& boxes,
                     const torch::Tensor& inds, const torch::Tensor& cls_ids,
                     const torch::Tensor& calibs, const torch::Tensor& coord_ranges,
                     const torch::Tensor& mask) {
   const int64_t batch = feature.size(0), height = feature.size(2), width = feature.size(3);
   const auto opts = feature.options();
-  // Per-cell boxes: cell + offset -/+ size / 2, with the batch index as channel 0.
-  const torch::Tensor cols = torch::arange(width, opts).view({1, 1, 1, width}).expand({batch, 1, height, width});
-  const torch::Tensor rows = torch::arange(height, opts).view({1, 1, height, 1}).expand({batch, 1, height, width});
-  const torch::Tensor centre = torch::cat({cols, rows}, 1) + offset_2d;
-  const torch::Tensor batch_map =
-      torch::arange(batch, opts).view({batch, 1, 1, 1}).expand({batch, 1, height, width});
-  const torch::Tensor box_maps =
-      torch::cat({batch_map, centre - size_2d / 2, centre + size_2d / 2}, 1);
+  // Per-peak boxes: cell + offset -/+ size / 2, with the batch index as column 0.
+  const torch::Tensor cell = torch::stack({inds.remainder(width), inds.div(width, "floor")}, 2).to(opts.dtype());
+  const torch::Tensor centre = cell + boxes.offset;
+  const torch::Tensor batch_index =
+      torch::arange(batch, opts).view({batch, 1, 1}).expand({batch, inds.size(1), 1});
 
   RoiOutputs r;
-  r.boxes = Gather(box_maps, inds).view({-1, 5});
+  r.boxes = torch::cat({batch_index, centre - boxes.size / 2, centre + boxes.size / 2}, 2).view({-1, 5});
   torch::Tensor classes = cls_ids.reshape({-1});
   if (mask.defined()) {
     const torch::Tensor keep = mask.reshape({-1}).to(torch::kBool).nonzero().squeeze(1);
@@ -107,8 +129,7 @@ RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
   return r;
 }
 
-torch::Tensor ExtractDets(const Peaks& peaks, const torch::Tensor& offset_2d,
-                          const torch::Tensor& size_2d, const RoiOutputs& rois, int k) {
+torch::Tensor ExtractDets(const Peaks& peaks, const BoxesAtPeaks& boxes, const RoiOutputs& rois, int k) {
   const int64_t batch = peaks.scores.size(0);
   const torch::Tensor depth = rois.vis_depth.view({batch, k, 49});
   const torch::Tensor uncer = rois.heads.vis_depth_uncer.view({batch, k, 49});
@@ -118,8 +139,8 @@ torch::Tensor ExtractDets(const Peaks& peaks, const torch::Tensor& offset_2d,
   const torch::Tensor picked = depth.view({-1, 49})
                                    .gather(1, att.argmax(-1).view({-1, 1}))
                                    .view({batch, k, 1});
-  const torch::Tensor off2d = Gather(offset_2d, peaks.inds);
-  const torch::Tensor sz2d = Gather(size_2d, peaks.inds);
+  const torch::Tensor& off2d = boxes.offset;
+  const torch::Tensor& sz2d = boxes.size;
   const torch::Tensor off3d = rois.heads.offset_3d.view({batch, k, 2});
   const torch::Tensor xs = peaks.xs.view({batch, k, 1}), ys = peaks.ys.view({batch, k, 1});
   return torch::cat({peaks.cls_ids.view({batch, k, 1}).to(torch::kFloat32),

@@ -20,6 +20,16 @@ struct Peaks {
 };
 Peaks TopKPeaks(const torch::Tensor& heatmap_logits, int k);
 
+// Values of a (B,C,H,W) map at flat cell indices (B,K): (B,K,C).
+torch::Tensor GatherAtCells(const torch::Tensor& map, const torch::Tensor& inds);
+
+// The 2D-box head outputs at the peaks, (B,K,2) each: read from the dense maps when ForwardDense
+// made them, else computed by the two heads on each cell's zero-padded 3x3 neighbourhood.
+struct BoxesAtPeaks {
+  torch::Tensor offset, size;
+};
+BoxesAtPeaks BoxHeadsAt(MonoLssNetImpl& net, const DenseOutputs& dense, const torch::Tensor& inds);
+
 struct RoiOutputs {
   torch::Tensor boxes;        // (N,5) [batch, x1, y1, x2, y2] feature pixels
   torch::Tensor feature;      // (N,69,7,7)
@@ -29,18 +39,16 @@ struct RoiOutputs {
 };
 
 // calibs (B,3,4) P2, coord_ranges (B,2,2) [[x0,y0],[x1,y1]] of the input crop in the image.
-// inds and cls_ids (B,K); `mask` (B,K), when given, keeps only the set slots, in (b, k) order
-// (training: the ground-truth cells with mask_2d).
-RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature,
-                    const torch::Tensor& offset_2d, const torch::Tensor& size_2d,
+// inds and cls_ids (B,K), `boxes` the 2D-head outputs at those cells; `mask` (B,K), when given,
+// keeps only the set slots, in (b, k) order (training: the ground-truth cells with mask_2d).
+RoiOutputs RoiStage(MonoLssNetImpl& net, const torch::Tensor& feature, const BoxesAtPeaks& boxes,
                     const torch::Tensor& inds, const torch::Tensor& cls_ids,
                     const torch::Tensor& calibs, const torch::Tensor& coord_ranges,
                     const torch::Tensor& mask = {});
 
 // extract_dets_from_outputs: (B,K,37) [cls, score, x, y, w, h, heading 24, size 3, x3d, y3d,
 // depth at the attention argmax, confidence sum(p^2)/sum(p) with p = exp(-exp(u/2))].
-torch::Tensor ExtractDets(const Peaks& peaks, const torch::Tensor& offset_2d,
-                          const torch::Tensor& size_2d, const RoiOutputs& rois, int k);
+torch::Tensor ExtractDets(const Peaks& peaks, const BoxesAtPeaks& boxes, const RoiOutputs& rois, int k);
 
 struct DecodedBox {
   int cls = 0;

@@ -9,6 +9,46 @@
 #include "nn/preprocess.h"
 
 namespace monolss::nn {
+namespace {
+
+// Rows of the kept slots (N, ...) placed at those slots of a (rows, ...) zero tensor.
+torch::Tensor InSlots(const torch::Tensor& kept, const torch::Tensor& slots, int64_t rows) {
+  std::vector<int64_t> shape = kept.sizes().vec();
+  shape[0] = rows;
+  return torch::zeros(shape, kept.options()).index_copy_(0, slots, kept);
+}
+
+// Only peaks scoring at least the threshold can become detections (decoding drops the rest on
+// the heatmap score alone), and each RoI's heads see that RoI only: so the RoI stage runs on
+// those peaks, and the other slots get zero rows that decoding skips.
+RoiOutputs RoiStageAboveThreshold(MonoLssNetImpl& net, const torch::Tensor& feature,
+                                  const BoxesAtPeaks& boxes, const Peaks& peaks,
+                                  const torch::Tensor& calibs, const torch::Tensor& ranges,
+                                  double threshold) {
+  torch::Tensor keep = (peaks.scores >= threshold).reshape({-1});
+  const int64_t rows = keep.numel();
+  if (keep.all().item<bool>()) return RoiStage(net, feature, boxes, peaks.inds, peaks.cls_ids, calibs, ranges);
+  if (!keep.any().item<bool>()) keep[0] = true;  // one RoI keeps the shapes defined; it is not decoded
+  const torch::Tensor slots = keep.nonzero().squeeze(1);
+  const RoiOutputs kept =
+      RoiStage(net, feature, boxes, peaks.inds, peaks.cls_ids, calibs, ranges, keep.view_as(peaks.scores));
+  RoiOutputs r;
+  r.boxes = InSlots(kept.boxes, slots, rows);
+  r.feature = InSlots(kept.feature, slots, rows);
+  r.scale_depth = InSlots(kept.scale_depth, slots, rows);
+  r.vis_depth = InSlots(kept.vis_depth, slots, rows);
+  RoiHeadOutputs& h = r.heads;
+  const RoiHeadOutputs& k = kept.heads;
+  h.offset_3d = InSlots(k.offset_3d, slots, rows);
+  h.size_3d = InSlots(k.size_3d, slots, rows);
+  h.heading = InSlots(k.heading, slots, rows);
+  h.vis_depth_raw = InSlots(k.vis_depth_raw, slots, rows);
+  h.vis_depth_uncer = InSlots(k.vis_depth_uncer, slots, rows);
+  h.attention = InSlots(k.attention, slots, rows);
+  return r;
+}
+
+}  // namespace
 
 std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const DetectorOptions& o,
                                                      const std::vector<cv::Mat>& images,
@@ -37,11 +77,15 @@ std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const
   }
 
   torch::NoGradGuard no_grad;
-  const DenseOutputs dense = net.ForwardDense(input);
+  // The optimised path evaluates the 2D-box heads at the peaks only; the plain one runs them
+  // densely, as the official forward does.
+  const DenseOutputs dense = net.ForwardDense(input, /*box_maps=*/!o.optimize);
   const Peaks peaks = TopKPeaks(dense.heatmap_logits, k);
-  const RoiOutputs rois = RoiStage(net, dense.feature, dense.offset_2d, dense.size_2d,
-                                           peaks.inds, peaks.cls_ids, calib_t, ranges);
-  const torch::Tensor dets = ExtractDets(peaks, dense.offset_2d, dense.size_2d, rois, k);
+  const BoxesAtPeaks boxes = BoxHeadsAt(net, dense, peaks.inds);
+  const RoiOutputs rois =
+      o.optimize ? RoiStageAboveThreshold(net, dense.feature, boxes, peaks, calib_t, ranges, o.score_threshold)
+                 : RoiStage(net, dense.feature, boxes, peaks.inds, peaks.cls_ids, calib_t, ranges);
+  const torch::Tensor dets = ExtractDets(peaks, boxes, rois, k);
   const torch::Tensor depth = rois.vis_depth.reshape({batch * k, 49}).contiguous();
   const torch::Tensor sigma = (0.5 * rois.heads.vis_depth_uncer).exp().reshape({batch * k, 49}).contiguous();
   const torch::Tensor logits = rois.heads.attention.reshape({batch * k, 49});

@@ -26,8 +26,10 @@ struct DetectorOptions {
   // depth confidence is multiplied in) reaches the threshold.
   double score_threshold = 0.2;
   int top_k = 50;
-  // Fold BatchNorm into the convolutions and merge the 2D heads (same results up to float
-  // rounding, faster); false runs the plain eager network.
+  // The fast path (same detections up to float rounding): BatchNorm folded into the
+  // convolutions, the dense part as one oneDNN graph with Winograd convolutions (nn/dnnl_dense.h),
+  // the 2D-box heads evaluated at the top-K peaks only, and the RoI stage run only on peaks that
+  // reach the threshold. false runs the plain eager network, as the official forward does.
   bool optimize = true;
   // The official model's fixed configuration; Validate() rejects anything else.
   int input_width = 1280, input_height = 384, downsample = 4, roi_size = 7;

@@ -22,6 +22,7 @@ class BasicBlockImpl : public torch::nn::Module {
   void Fuse();  // fold the BatchNorms into the convolutions (eval only)
 
  private:
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   bool fused_ = false;
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
   torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr};
@@ -35,6 +36,7 @@ class RootImpl : public torch::nn::Module {
   void Fuse();
 
  private:
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   bool fused_ = false;
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d bn{nullptr};
@@ -51,6 +53,7 @@ class TreeImpl : public torch::nn::Module {
   void Fuse();
 
  private:
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   bool fused_ = false;
   int levels_, stride_;
   bool level_root_;
@@ -69,6 +72,7 @@ class Dla34Impl : public torch::nn::Module {
   void Fuse();
 
  private:
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   bool fused_ = false;
   torch::nn::Sequential base_layer{nullptr}, level0{nullptr}, level1{nullptr};
   Tree level2{nullptr}, level3{nullptr}, level4{nullptr}, level5{nullptr};

@@ -2,7 +2,6 @@
 
 #include "nn/bn_folding.h"
 
-#include <ATen/Parallel.h>
 
 namespace monolss::nn {
 
@@ -28,11 +27,10 @@ void ConvBnReluImpl::Fuse() {
 void IdaUpImpl::Fuse() {
   for (auto& m : proj_) m->Fuse();
   for (auto& m : node_) m->Fuse();
-  for (auto& up : up_) {  // the fast path covers the neck's only shape: factor 2
+  for (auto& up : up_) {  // the inference graph's upsampling covers the neck's only shape: factor 2
     TORCH_CHECK(up->options.stride()->at(0) == 2 && up->options.kernel_size()->at(0) == 4,
                 "IdaUp: unexpected upsampling");
   }
-  fused_ = true;
 }
 
 void DlaUpImpl::Fuse() {
@@ -55,47 +53,10 @@ IdaUpImpl::IdaUpImpl(const std::vector<int>& in_channels, const std::vector<int>
   }
 }
 
-torch::Tensor DepthwiseUpsample2x(const torch::Tensor& input, const torch::Tensor& weight) {
-  TORCH_CHECK(input.scalar_type() == torch::kFloat32 && weight.size(2) == 4 && weight.size(3) == 4,
-              "DepthwiseUpsample2x: float input, 4x4 kernel");
-  const torch::Tensor x = input.contiguous(torch::MemoryFormat::ChannelsLast);
-  const int64_t n = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3);
-  // weight (C,1,4,4) -> [ky][kx][c], so the innermost loop runs over contiguous channels.
-  const torch::Tensor k = weight.reshape({c, 16}).t().contiguous();
-  torch::Tensor out =
-      torch::empty({n, c, 2 * h, 2 * w}, x.options().memory_format(torch::MemoryFormat::ChannelsLast));
-  const float* in = x.data_ptr<float>();
-  const float* kp = k.data_ptr<float>();
-  float* o = out.data_ptr<float>();
-  at::parallel_for(0, n * 2 * h, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t row = begin; row < end; ++row) {
-      const int64_t b = row / (2 * h), oy = row % (2 * h);
-      for (int64_t ox = 0; ox < 2 * w; ++ox) {
-        float* dst = o + ((b * 2 * h + oy) * 2 * w + ox) * c;
-        std::fill(dst, dst + c, 0.f);
-        // out[oy] += in[iy] * w[ky] where oy = 2 iy - 1 + ky (stride 2, padding 1).
-        for (int ky = (oy + 1) % 2; ky < 4; ky += 2) {
-          const int64_t iy = (oy + 1 - ky) / 2;
-          if (iy < 0 || iy >= h) continue;
-          for (int kx = (ox + 1) % 2; kx < 4; kx += 2) {
-            const int64_t ix = (ox + 1 - kx) / 2;
-            if (ix < 0 || ix >= w) continue;
-            const float* src = in + ((b * h + iy) * w + ix) * c;
-            const float* wk = kp + (ky * 4 + kx) * c;
-            for (int64_t ch = 0; ch < c; ++ch) dst[ch] += src[ch] * wk[ch];
-          }
-        }
-      }
-    }
-  });
-  return out;
-}
-
 std::vector<torch::Tensor> IdaUpImpl::forward(std::vector<torch::Tensor> layers) {
   for (size_t i = 1; i < layers.size(); ++i) {
     const torch::Tensor projected = proj_[i - 1](layers[i]);
-    const torch::Tensor up = fused_ ? DepthwiseUpsample2x(projected, up_[i - 1]->weight)
-                                    : up_[i - 1](projected);
+    const torch::Tensor up = up_[i - 1](projected);
     layers[i] = node_[i - 1](torch::cat({layers[i - 1], up}, 1));
   }
   return layers;

@@ -17,16 +17,12 @@ class ConvBnReluImpl : public torch::nn::Module {
   void Fuse();
 
  private:
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   bool fused_ = false;
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d bn{nullptr};
 };
 TORCH_MODULE(ConvBnRelu);
-
-// The neck's depthwise ConvTranspose2d (kernel 4, stride 2, padding 1, groups = channels,
-// no bias) computed directly on channels-last tensors: each output pixel takes 2x2 input
-// taps. LibTorch's generic path takes ~13 ms for one 64-channel 96x320 output, this ~1 ms.
-torch::Tensor DepthwiseUpsample2x(const torch::Tensor& input_channels_last, const torch::Tensor& weight);
 
 class IdaUpImpl : public torch::nn::Module {
  public:
@@ -37,7 +33,7 @@ class IdaUpImpl : public torch::nn::Module {
   void Fuse();
 
  private:
-  bool fused_ = false;
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   std::vector<ConvBnRelu> proj_, node_;
   std::vector<torch::nn::ConvTranspose2d> up_;
 };
@@ -50,6 +46,7 @@ class DlaUpImpl : public torch::nn::Module {
   void Fuse();
 
  private:
+  friend struct DnnlBuilder;  // the oneDNN inference graph reads the modules
   std::vector<IdaUp> ida_;
 };
 TORCH_MODULE(DlaUp);

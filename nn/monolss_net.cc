@@ -54,32 +54,53 @@ MonoLssNetImpl::MonoLssNetImpl() {
       /*requires_grad=*/false);
 }
 
-DenseOutputs MonoLssNetImpl::ForwardDense(const torch::Tensor& input) {
-  const std::vector<torch::Tensor> levels =
-      backbone(fused_ ? input.contiguous(torch::MemoryFormat::ChannelsLast) : input);
+DenseOutputs MonoLssNetImpl::ForwardDense(const torch::Tensor& input, bool box_maps) {
+  if (fused_) {
+    if (!dnnl_ || !dnnl_->Accepts(input)) {
+      dnnl_ = std::make_unique<DnnlDense>(*this, input.size(0), input.size(2), input.size(3), winograd_);
+    }
+    DenseOutputs out = dnnl_->Run(input);
+    if (box_maps) {
+      out.offset_2d = offset_2d->forward(out.feature);
+      out.size_2d = size_2d->forward(out.feature);
+    }
+    return out;
+  }
+  const std::vector<torch::Tensor> levels = backbone(input);
   DenseOutputs out;
   out.backbone_level5 = levels[5];
   out.feature = feat_up(std::vector<torch::Tensor>(levels.begin() + 2, levels.end()));
   out.heatmap_logits = heatmap->forward(out.feature);
-  out.offset_2d = offset_2d->forward(out.feature);
-  out.size_2d = size_2d->forward(out.feature);
-  if (fused_) {  // the rest of the pipeline indexes NCHW maps
-    for (torch::Tensor* t : {&out.feature, &out.heatmap_logits, &out.offset_2d, &out.size_2d}) {
-      *t = t->contiguous();
-    }
+  if (box_maps) {
+    out.offset_2d = offset_2d->forward(out.feature);
+    out.size_2d = size_2d->forward(out.feature);
   }
   return out;
 }
 
-void MonoLssNetImpl::FuseForInference() {
+namespace {
+
+// A DenseHead (3x3 conv, ReLU, 1x1 conv) on 3x3 patches, unpadded: one output per patch.
+torch::Tensor DenseHeadOnPatches(torch::nn::Sequential& head, const torch::Tensor& patches) {
+  const auto& conv3 = head[0]->as<torch::nn::Conv2d>();
+  const auto& conv1 = head[2]->as<torch::nn::Conv2d>();
+  const torch::Tensor hidden = torch::conv2d(patches, conv3->weight, conv3->bias).relu_();
+  return torch::conv2d(hidden, conv1->weight, conv1->bias).flatten(1);
+}
+
+}  // namespace
+
+std::pair<torch::Tensor, torch::Tensor> MonoLssNetImpl::BoxHeadsOnPatches(const torch::Tensor& patches) {
+  return {DenseHeadOnPatches(offset_2d, patches), DenseHeadOnPatches(size_2d, patches)};
+}
+
+void MonoLssNetImpl::FuseForInference(bool winograd) {
   torch::NoGradGuard no_grad;
   eval();
   backbone->Fuse();
   feat_up->Fuse();
-  // Channels-last weights let oneDNN skip its layout reorders.
-  for (auto& p : parameters()) {
-    if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
-  }
+  winograd_ = winograd;
+  dnnl_.reset();
   fused_ = true;
 }
 

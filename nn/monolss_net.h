@@ -8,6 +8,7 @@
 
 #include "nn/dla34.h"
 #include "nn/dla_up.h"
+#include "nn/dnnl_dense.h"
 
 namespace monolss::nn {
 
@@ -15,7 +16,7 @@ struct DenseOutputs {
   torch::Tensor backbone_level5;  // 512 @ 1/32
   torch::Tensor feature;          // 64 @ 1/4 (96x320 for a 384x1280 input)
   torch::Tensor heatmap_logits;   // 3 classes: Pedestrian, Car, Cyclist
-  torch::Tensor offset_2d, size_2d;
+  torch::Tensor offset_2d, size_2d;  // undefined when ForwardDense skipped them
 };
 
 struct RoiHeadOutputs {
@@ -26,16 +27,24 @@ struct RoiHeadOutputs {
 class MonoLssNetImpl : public torch::nn::Module {
  public:
   MonoLssNetImpl();
-  DenseOutputs ForwardDense(const torch::Tensor& input);
+  // box_maps = false skips the dense offset_2d and size_2d maps (2 x 9 GFLOP at 1280x384):
+  // detection reads them only at the top-K peaks, where BoxHeadsOnPatches gives the same values.
+  DenseOutputs ForwardDense(const torch::Tensor& input, bool box_maps = true);
+  // offset_2d and size_2d on (N,64,3,3) feature neighbourhoods: their values at the centre
+  // cells, (N,2) each.
+  std::pair<torch::Tensor, torch::Tensor> BoxHeadsOnPatches(const torch::Tensor& patches);
   RoiHeadOutputs ForwardRoiHeads(const torch::Tensor& roi_feature);
   // For inference: folds every BatchNorm of the backbone and neck into its convolution and
   // runs the dense part channels-last. Results change only by float rounding. (Merging the
   // three 64->256 2D-head convolutions into one 64->768 was measured slower here: its 94 MB
   // output exceeds glibc's largest mmap threshold and page-faults afresh on every call.)
-  void FuseForInference();
+  // winograd: the oneDNN graph may use Winograd convolutions (see DnnlDense).
+  void FuseForInference(bool winograd = true);
 
  private:
-  bool fused_ = false;
+  friend class DnnlDense;  // builds its oneDNN graph from these modules
+  bool fused_ = false, winograd_ = true;
+  std::unique_ptr<DnnlDense> dnnl_;  // built on the first fused forward, per input shape
   Dla34 backbone{nullptr};
   DlaUp feat_up{nullptr};
   torch::nn::Sequential heatmap{nullptr}, offset_2d{nullptr}, size_2d{nullptr};

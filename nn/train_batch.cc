@@ -79,8 +79,8 @@ TrainOutputs ForwardTrain(MonoLssNetImpl& net, const TrainBatch& batch) {
   // BatchNorm in train mode cannot run on zero RoIs; such a batch trains the 2D part only.
   if (batch.NumObjects() == 0) return out;
   out.has_rois = true;
-  out.rois = RoiStage(net, out.dense.feature, out.dense.offset_2d, out.dense.size_2d,
-                      batch.indices, batch.cls_ids, batch.calibs, batch.coord_ranges, batch.mask_2d);
+  out.rois = RoiStage(net, out.dense.feature, BoxHeadsAt(net, out.dense, batch.indices), batch.indices,
+                      batch.cls_ids, batch.calibs, batch.coord_ranges, batch.mask_2d);
   return out;
 }
 

@@ -72,6 +72,47 @@ TEST_F(NetworkParity, DenseTapsMatchTheOfficialTensors) {
   ExpectClose(out.size_2d, "size_2d");
 }
 
+// The inference graph (BatchNorm folded into the convolutions, oneDNN primitives, with and
+// without Winograd convolutions) against the same official taps. The unfused network above
+// meets 1e-4 exactly; folding and another summation order leave 1.2e-4 on level 5 (values up
+// to 6.3), Winograd no more than direct, so that one tap gets atol 2e-4. Everything after it,
+// down to the detections (below), stays within the README's tolerances.
+TEST_F(NetworkParity, InferenceGraphMatchesTheOfficialTensors) {
+  MONOLSS_REQUIRE_SHARED();
+  torch::NoGradGuard no_grad;
+  for (const bool winograd : {true, false}) {
+    SCOPED_TRACE(winograd ? "winograd" : "direct");
+    nn::MonoLssNet net;
+    nn::LoadStateDict(*net, ReadTorchFile(Fixture("checkpoint_zip.pth")), "checkpoint_zip.pth");
+    net->FuseForInference(winograd);
+    const nn::DenseOutputs out = net->ForwardDense(Reference("input"));
+    ExpectClose(out.backbone_level5, "backbone_level5", 1e-4, 2e-4);
+    ExpectClose(out.feature, "neck_feature");
+    ExpectClose(out.heatmap_logits, "heatmap_logits");
+    ExpectClose(out.offset_2d, "offset_2d");
+    ExpectClose(out.size_2d, "size_2d");
+  }
+}
+
+// The optimised detection path skips the dense 2D-box maps and runs the two heads at the peaks:
+// the same values, also at the map's corners and edges, where the 3x3 neighbourhood is padded.
+TEST_F(NetworkParity, BoxHeadsAtPeaksEqualTheDenseMaps) {
+  MONOLSS_REQUIRE_SHARED();
+  torch::NoGradGuard no_grad;
+  const nn::DenseOutputs dense = (*net_)->ForwardDense(Reference("input"));
+  nn::DenseOutputs sparse = dense;
+  sparse.offset_2d = sparse.size_2d = torch::Tensor();
+  const int64_t h = dense.feature.size(2), w = dense.feature.size(3);
+  const torch::Tensor inds = torch::cat(
+      {Reference("topk_inds"), torch::tensor({{int64_t{0}, w - 1, (h - 1) * w, h * w - 1, 5 * w, 7 * w - 1, w / 2}})}, 1);
+  const nn::BoxesAtPeaks want = nn::BoxHeadsAt(**net_, dense, inds);
+  const nn::BoxesAtPeaks got = nn::BoxHeadsAt(**net_, sparse, inds);
+  ASSERT_EQ(got.offset.sizes(), want.offset.sizes());
+  EXPECT_TRUE(torch::allclose(got.offset, want.offset, 1e-5, 1e-5)) << (got.offset - want.offset).abs().max().item<double>();
+  EXPECT_TRUE(torch::allclose(got.size, want.size, 1e-5, 1e-5)) << (got.size - want.size).abs().max().item<double>();
+  EXPECT_FALSE((*net_)->ForwardDense(Reference("input"), /*box_maps=*/false).offset_2d.defined());
+}
+
 TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
   MONOLSS_REQUIRE_SHARED();
   torch::NoGradGuard no_grad;
@@ -108,9 +149,11 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
     SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
     const torch::Tensor offset = Reference(prefix.empty() ? "offset_2d" : "synth_offset_2d");
     const torch::Tensor size = Reference(prefix.empty() ? "size_2d" : "synth_size_2d");
-    const nn::RoiOutputs r = nn::RoiStage(**net_, Reference("neck_feature"), offset, size,
-                                          Reference("topk_inds"), Reference("topk_cls_ids"),
-                                          Reference("calib_P2"), Reference("coord_range"));
+    const torch::Tensor inds = Reference("topk_inds");
+    const nn::BoxesAtPeaks at_peaks{nn::GatherAtCells(offset, inds), nn::GatherAtCells(size, inds)};
+    const nn::RoiOutputs r = nn::RoiStage(**net_, Reference("neck_feature"), at_peaks, inds,
+                                          Reference("topk_cls_ids"), Reference("calib_P2"),
+                                          Reference("coord_range"));
     ExpectClose(r.boxes, prefix + "roi_boxes", 1e-6, 1e-6);
     ExpectClose(r.feature, prefix + "roi_feature");
     ExpectClose(r.scale_depth, prefix + "scale_depth_recomputed", 1e-6, 1e-6);
@@ -119,7 +162,7 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
     if (prefix.empty()) {
       EXPECT_TRUE(torch::equal(r.heads.attention.view({50, 49}).argmax(1), Reference("attention_argmax")));
     }
-    const torch::Tensor dets = nn::ExtractDets(peaks, offset, size, r, 50);
+    const torch::Tensor dets = nn::ExtractDets(peaks, at_peaks, r, 50);
     ExpectClose(dets, prefix + "dets_raw");
     const std::vector<nn::DecodedBox> boxes = nn::DecodeDetections(
         dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0,
@@ -149,20 +192,6 @@ TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
     EXPECT_TRUE(torch::allclose(out[i], want[i], 1e-5, 1e-6))
         << "box " << i << " kind " << kind[i].item<int64_t>() << " max diff "
         << (out[i] - want[i]).abs().max().item<double>();
-  }
-}
-
-TEST(DepthwiseUpsample, MatchesConvTranspose) {
-  torch::manual_seed(5);
-  torch::NoGradGuard no_grad;
-  for (int channels : {3, 64}) {
-    auto up = torch::nn::ConvTranspose2d(
-        torch::nn::ConvTranspose2dOptions(channels, channels, 4).stride(2).padding(1).groups(channels).bias(false));
-    const torch::Tensor x = torch::randn({2, channels, 7, 11});
-    const torch::Tensor want = up(x);
-    const torch::Tensor got = nn::DepthwiseUpsample2x(x.contiguous(torch::MemoryFormat::ChannelsLast), up->weight);
-    ASSERT_EQ(got.sizes(), want.sizes());
-    EXPECT_TRUE(torch::allclose(got, want, 1e-5, 1e-6)) << (got - want).abs().max().item<double>();
   }
 }
 
@@ -226,10 +255,32 @@ TEST(Detector, ReproducesTheOfficialDetectionsFromThePng) {
     const std::vector<KittiObject> at_0065 =
         ReadLabelFile(Fixture("dets_" + id + "_thr0.065.txt"), {LabelFormat::kResult, false});
     EXPECT_EQ(at_0065.size(), count_0065);
+    // Above a threshold the RoI stage runs on the passing peaks only: the same detections, with
+    // the same per-sample extras, as the rows of the unthresholded run that pass it.
     DetectorOptions strict = options;
     strict.score_threshold = 0.065;
-    EXPECT_EQ(Detector(strict).Detect(image, calib).size(), count_0065) << id;
+    const std::vector<Detection> passing = Detector(strict).Detect(image, calib);
+    ASSERT_EQ(passing.size(), count_0065) << id;
+    size_t i = 0;  // the passing detections come in the order of the full run's rows
+    for (const Detection& p : passing) {
+      while (i < dets.size() && std::abs(*dets[i].object.score - *p.object.score) > 1e-6) ++i;
+      ASSERT_LT(i, dets.size()) << id << ": a detection above the threshold that the full run lacks";
+      const Detection& d = dets[i++];
+      EXPECT_NEAR(p.object.box3d.z, d.object.box3d.z, 1e-5) << id;
+      EXPECT_NEAR(p.object.box.x1, d.object.box.x1, 1e-4) << id;
+      EXPECT_NEAR(p.object.box3d.ry, d.object.box3d.ry, 1e-5) << id;
+      for (int s = 0; s < 49; ++s) {
+        EXPECT_NEAR(p.samples->depth[s], d.samples->depth[s], 1e-4) << id << " sample " << s;
+        EXPECT_NEAR(p.samples->sigma[s], d.samples->sigma[s], 1e-5) << id << " sample " << s;
+        EXPECT_NEAR(p.samples->selection[s], d.samples->selection[s], 1e-6) << id << " sample " << s;
+      }
+    }
   }
+  DetectorOptions none = options;
+  none.score_threshold = 1.0;  // no peak reaches it: the RoI stage keeps one slot, decodes none
+  const std::string id = "000001";
+  EXPECT_TRUE(Detector(none).Detect(cv::imread(kitti + "image_2/" + id + ".png"),
+                                    ReadCalibrationFile(kitti + "calib/" + id + ".txt")).empty());
 }
 
 TEST(Detector, RejectsBadOptionsAndWeights) {
