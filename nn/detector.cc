@@ -47,7 +47,10 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
   const TorchFile file = ReadTorchFile(options.weights_path);
   nn::LoadStateDict(*impl_->net, file, options.weights_path);
   impl_->net->eval();
-  if (options.optimize) impl_->net->FuseForInference();
+  if (options.optimize) {
+    impl_->net->FuseForInference();
+    impl_->net->BuildInferenceGraph(1, options.input_height, options.input_width);  // one image
+  }
 }
 
 Detector::~Detector() = default;

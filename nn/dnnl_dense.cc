@@ -18,6 +18,14 @@ using dnnl::memory;
 using Tag = memory::format_tag;
 constexpr auto kF32 = memory::data_type::f32;
 
+// oneDNN's native blocking: 16 channels with AVX-512 (where its Winograd convolutions exist),
+// 8 with AVX2.
+Tag BlockedLayout() {
+  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
+  return avx512 ? Tag::nChw16c : Tag::nChw8c;
+}
+
 struct DnnlDense::Graph {
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
@@ -29,17 +37,18 @@ struct DnnlDense::Graph {
   std::vector<memory> activations;  // the intermediate tensors, placed by PlaceActivations
   std::vector<std::unique_ptr<void, void (*)(void*)>> buffers;
   int64_t batch = 0, height = 0, width = 0;
-  memory input;                          // the caller's NCHW image tensor
-  memory level5, feature, heatmap;       // the caller's NCHW output tensors, set per run
+  memory input;                     // the caller's NCHW image tensor
+  memory level5, feature, heatmap;  // the caller's NCHW output tensors, set per run
 };
 
 // Builds the graph by walking the modules in the order of their torch forward.
 struct DnnlBuilder {
   DnnlDense::Graph& g;
   bool winograd;
+  Tag layout = BlockedLayout();
 
   memory Activation(int64_t channels, int64_t height, int64_t width) const {
-    const memory m({{g.batch, channels, height, width}, kF32, Tag::nChw16c}, g.engine, DNNL_MEMORY_NONE);
+    const memory m({{g.batch, channels, height, width}, kF32, layout}, g.engine, DNNL_MEMORY_NONE);
     g.activations.push_back(m);
     return m;
   }
@@ -97,8 +106,9 @@ struct DnnlBuilder {
       memory weights(pd.weights_desc(), g.engine);
       memory user({{out_channels, channels, k, k}, kF32, Tag::oihw}, g.engine, part.data_ptr());
       dnnl::reorder(user, weights).execute(g.stream, user, weights);
+      g.stream.wait();  // before `part` goes
       DnnlDense::Graph::Step step{dnnl::convolution_forward(pd),
-                       {{DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights}, {DNNL_ARG_DST, out}}};
+                                  {{DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights}, {DNNL_ARG_DST, out}}};
       if (i == 0) {
         const memory b(bias_desc, g.engine);
         std::memcpy(b.get_data_handle(), bias.data_ptr<float>(), out_channels * sizeof(float));
@@ -106,7 +116,6 @@ struct DnnlBuilder {
       }
       g.steps.push_back(std::move(step));
     }
-    g.stream.wait();  // the weight reorders read `part`
     return out;
   }
 

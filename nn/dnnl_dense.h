@@ -1,5 +1,5 @@
 // Internal (torch): the dense part of the network for inference (backbone, neck, heatmap head)
-// as one chain of oneDNN primitives in the blocked nChw16c layout, built once per input shape
+// as one chain of oneDNN primitives in a blocked layout (nChw16c), built once per input shape
 // from the BatchNorm-folded weights. What it gains over LibTorch's layer-by-layer convolutions:
 // Winograd F(4x4,3x3) for the stride-1 3x3 convolutions, ReLU, residual additions and channel
 // concatenations fused into the convolutions (a convolution of a concatenation is the sum of

@@ -54,11 +54,14 @@ MonoLssNetImpl::MonoLssNetImpl() {
       /*requires_grad=*/false);
 }
 
+void MonoLssNetImpl::BuildInferenceGraph(int64_t batch, int64_t height, int64_t width) {
+  TORCH_CHECK(fused_, "BuildInferenceGraph: call FuseForInference first");
+  dnnl_ = std::make_unique<DnnlDense>(*this, batch, height, width, winograd_);
+}
+
 DenseOutputs MonoLssNetImpl::ForwardDense(const torch::Tensor& input, bool box_maps) {
   if (fused_) {
-    if (!dnnl_ || !dnnl_->Accepts(input)) {
-      dnnl_ = std::make_unique<DnnlDense>(*this, input.size(0), input.size(2), input.size(3), winograd_);
-    }
+    if (!dnnl_ || !dnnl_->Accepts(input)) BuildInferenceGraph(input.size(0), input.size(2), input.size(3));
     DenseOutputs out = dnnl_->Run(input);
     if (box_maps) {
       out.offset_2d = offset_2d->forward(out.feature);

@@ -40,6 +40,8 @@ class MonoLssNetImpl : public torch::nn::Module {
   // output exceeds glibc's largest mmap threshold and page-faults afresh on every call.)
   // winograd: the oneDNN graph may use Winograd convolutions (see DnnlDense).
   void FuseForInference(bool winograd = true);
+  // Builds the fused net's oneDNN graph for this input shape now rather than on the first call.
+  void BuildInferenceGraph(int64_t batch, int64_t height, int64_t width);
 
  private:
   friend class DnnlDense;  // builds its oneDNN graph from these modules

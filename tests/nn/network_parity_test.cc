@@ -53,6 +53,14 @@ class NetworkParity : public ::testing::Test {
     const double max_diff = (got - want).abs().max().item<double>();
     EXPECT_TRUE(torch::allclose(got, want, rtol, atol)) << key << ": max abs diff " << max_diff;
   }
+  // Every dense tap of ForwardDense (level 5 with its own absolute tolerance).
+  static void ExpectDenseTapsClose(const nn::DenseOutputs& out, double level5_atol = 1e-4) {
+    ExpectClose(out.backbone_level5, "backbone_level5", 1e-4, level5_atol);
+    ExpectClose(out.feature, "neck_feature");
+    ExpectClose(out.heatmap_logits, "heatmap_logits");
+    ExpectClose(out.offset_2d, "offset_2d");
+    ExpectClose(out.size_2d, "size_2d");
+  }
   static nn::MonoLssNet* net_;
   static TorchFile* reference_;
   static TorchTensors* tensors_;
@@ -64,12 +72,7 @@ TorchTensors* NetworkParity::tensors_ = nullptr;
 TEST_F(NetworkParity, DenseTapsMatchTheOfficialTensors) {
   MONOLSS_REQUIRE_SHARED();
   torch::NoGradGuard no_grad;
-  const nn::DenseOutputs out = (*net_)->ForwardDense(Reference("input"));
-  ExpectClose(out.backbone_level5, "backbone_level5");
-  ExpectClose(out.feature, "neck_feature");
-  ExpectClose(out.heatmap_logits, "heatmap_logits");
-  ExpectClose(out.offset_2d, "offset_2d");
-  ExpectClose(out.size_2d, "size_2d");
+  ExpectDenseTapsClose((*net_)->ForwardDense(Reference("input")));
 }
 
 // The inference graph (BatchNorm folded into the convolutions, oneDNN primitives, with and
@@ -85,12 +88,7 @@ TEST_F(NetworkParity, InferenceGraphMatchesTheOfficialTensors) {
     nn::MonoLssNet net;
     nn::LoadStateDict(*net, ReadTorchFile(Fixture("checkpoint_zip.pth")), "checkpoint_zip.pth");
     net->FuseForInference(winograd);
-    const nn::DenseOutputs out = net->ForwardDense(Reference("input"));
-    ExpectClose(out.backbone_level5, "backbone_level5", 1e-4, 2e-4);
-    ExpectClose(out.feature, "neck_feature");
-    ExpectClose(out.heatmap_logits, "heatmap_logits");
-    ExpectClose(out.offset_2d, "offset_2d");
-    ExpectClose(out.size_2d, "size_2d");
+    ExpectDenseTapsClose(net->ForwardDense(Reference("input")), 2e-4);
   }
 }
 
@@ -274,6 +272,27 @@ TEST(Detector, ReproducesTheOfficialDetectionsFromThePng) {
         EXPECT_NEAR(p.samples->sigma[s], d.samples->sigma[s], 1e-5) << id << " sample " << s;
         EXPECT_NEAR(p.samples->selection[s], d.samples->selection[s], 1e-6) << id << " sample " << s;
       }
+    }
+  }
+  // Batched: each image's passing peaks sit at other slots of the (2*50) rows.
+  DetectorOptions strict = options;
+  strict.score_threshold = 0.065;
+  const Detector batched(strict);
+  std::vector<cv::Mat> images;
+  std::vector<Calibration> calibs;
+  for (const std::string id : {"000004", "000001"}) {
+    images.push_back(cv::imread(kitti + "image_2/" + id + ".png"));
+    calibs.push_back(ReadCalibrationFile(kitti + "calib/" + id + ".txt"));
+  }
+  const std::vector<std::vector<Detection>> together = batched.DetectBatch(images, calibs);
+  ASSERT_EQ(together.size(), 2u);
+  for (size_t b = 0; b < 2; ++b) {
+    const std::vector<Detection> alone = batched.Detect(images[b], calibs[b]);
+    ASSERT_EQ(together[b].size(), alone.size()) << b;
+    for (size_t i = 0; i < alone.size(); ++i) {
+      EXPECT_NEAR(together[b][i].object.box3d.z, alone[i].object.box3d.z, 1e-5) << b << " " << i;
+      EXPECT_NEAR(*together[b][i].object.score, *alone[i].object.score, 1e-6) << b << " " << i;
+      EXPECT_NEAR(together[b][i].samples->depth[24], alone[i].samples->depth[24], 1e-4) << b << " " << i;
     }
   }
   DetectorOptions none = options;
