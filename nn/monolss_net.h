@@ -34,11 +34,9 @@ class MonoLssNetImpl : public torch::nn::Module {
   // cells, (N,2) each.
   std::pair<torch::Tensor, torch::Tensor> BoxHeadsOnPatches(const torch::Tensor& patches);
   RoiHeadOutputs ForwardRoiHeads(const torch::Tensor& roi_feature);
-  // For inference: folds every BatchNorm of the backbone and neck into its convolution and
-  // runs the dense part channels-last. Results change only by float rounding. (Merging the
-  // three 64->256 2D-head convolutions into one 64->768 was measured slower here: its 94 MB
-  // output exceeds glibc's largest mmap threshold and page-faults afresh on every call.)
-  // winograd: the oneDNN graph may use Winograd convolutions (see DnnlDense).
+  // For inference: folds every BatchNorm of the backbone and neck into its convolution; the
+  // dense forward then runs as one oneDNN graph (DnnlDense), which may use Winograd
+  // convolutions. Results change only by float rounding.
   void FuseForInference(bool winograd = true);
   // Builds the fused net's oneDNN graph for this input shape now rather than on the first call.
   void BuildInferenceGraph(int64_t batch, int64_t height, int64_t width);
