@@ -55,8 +55,9 @@ int main(int argc, char** argv) {
   const monolss::Detector optimised(options);
   options.optimize = false;
   const monolss::Detector eager(options);
-  for (int w = 0; w < 2; ++w) {  // warm-up (the first optimised call builds its graph)
-    optimised.Detect(image, calib);
+  size_t detections = 0;
+  for (int w = 0; w < 2; ++w) {  // warm-up
+    detections = optimised.Detect(image, calib).size();
     eager.Detect(image, calib);
   }
   // Interleaved, so that machine noise hits both alike.
@@ -75,7 +76,7 @@ int main(int argc, char** argv) {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("threads %d, %d runs each, one %dx%d image, threshold %g (%zu detections):\n", threads, runs,
-              image.cols, image.rows, threshold, optimised.Detect(image, calib).size());
+              image.cols, image.rows, threshold, detections);
   std::printf("  optimised: median %.3f s (min %.3f) = %.0f GFLOP/s direct-equivalent (108.0 GFLOP)\n",
               fast_median, fast_min, 108.0 / fast_median);
   std::printf("  eager:     median %.3f s (min %.3f) = %.0f GFLOP/s (126.2 GFLOP)\n", plain_median,

@@ -27,10 +27,6 @@ void ConvBnReluImpl::Fuse() {
 void IdaUpImpl::Fuse() {
   for (auto& m : proj_) m->Fuse();
   for (auto& m : node_) m->Fuse();
-  for (auto& up : up_) {  // the inference graph's upsampling covers the neck's only shape: factor 2
-    TORCH_CHECK(up->options.stride()->at(0) == 2 && up->options.kernel_size()->at(0) == 4,
-                "IdaUp: unexpected upsampling");
-  }
 }
 
 void DlaUpImpl::Fuse() {

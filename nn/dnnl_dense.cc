@@ -133,14 +133,17 @@ struct DnnlBuilder {
   }
 
   // The neck's depthwise ConvTranspose2d: kernel 4, stride 2, padding 1, no bias.
-  memory Upsample(const memory& x, const torch::Tensor& weight) const {
+  memory Upsample(const memory& x, torch::nn::ConvTranspose2dImpl& up) const {
+    TORCH_CHECK(up.options.kernel_size()->at(0) == 4 && up.options.stride()->at(0) == 2 &&
+                    c10::get<torch::ExpandingArray<2>>(up.options.padding())->at(0) == 1,
+                "DnnlDense: the neck upsamples by 2 only");  // its one shape: factor 2
     const memory::dims d = x.get_desc().dims();
     const memory out = Activation(d[1], 2 * d[2], 2 * d[3]);
     const dnnl::deconvolution_forward::desc desc(
         dnnl::prop_kind::forward_inference, dnnl::algorithm::deconvolution_direct, x.get_desc(),
         {{d[1], 1, 1, 4, 4}, kF32, Tag::any}, out.get_desc(), {2, 2}, {1, 1}, {1, 1});
     const dnnl::deconvolution_forward::primitive_desc pd(desc, g.engine);
-    const torch::Tensor w = weight.detach().contiguous();
+    const torch::Tensor w = up.weight.detach().contiguous();
     memory weights(pd.weights_desc(), g.engine);
     memory user({{d[1], 1, 1, 4, 4}, kF32, Tag::goihw}, g.engine, w.data_ptr());
     dnnl::reorder(user, weights).execute(g.stream, user, weights);
@@ -192,7 +195,7 @@ struct DnnlBuilder {
       for (int j = first + 1; j < n; ++j) {
         const size_t m = j - first - 1;
         const memory projected = Conv({layers[j]}, *ida.proj_[m]->conv, true);
-        const memory upsampled = Upsample(projected, ida.up_[m]->weight);
+        const memory upsampled = Upsample(projected, *ida.up_[m]);
         layers[j] = Conv({layers[j - 1], upsampled}, *ida.node_[m]->conv, true);
       }
     }
