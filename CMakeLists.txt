@@ -13,7 +13,7 @@ option(MONOLSS_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(MONOLSS_BUILD_BENCH "Build the benchmarks" ON)
 option(MONOLSS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(MONOLSS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
-option(MONOLSS_WITH_TORCH "Build the LibTorch parts of nn (the network)" ON)
+option(MONOLSS_WITH_TORCH "Build training (nn/train, monolss-train): the only part that needs LibTorch" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -41,11 +41,12 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)  # here: tests link it too
 find_package(yaml-cpp REQUIRED)  # train configs
+find_package(OpenMP REQUIRED COMPONENTS CXX)  # oneDNN's threading runtime, and the engine's beside it
 # Debian's libzip CMake config references tools that are not installed; pkg-config works.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)
 if(MONOLSS_WITH_TORCH)
-  find_package(Torch REQUIRED)  # here: its imported targets must be visible to every module
+  find_package(Torch REQUIRED)  # here: its imported targets must be visible to nn, tests and bench
 endif()
 
 # Every module includes its headers as "core/label.h", "geometry/...", "nn/...".

@@ -1,23 +1,31 @@
-# The `monolss` command: a table of subcommands (main.cc), one file per subcommand.
+# The `monolss` command: a table of subcommands (main.cc), one file per subcommand. It never
+# links LibTorch; `monolss train` runs the separate `monolss-train` program (apps/train/).
 add_library(monolss_apps_lib STATIC
   check_submission_command.cc
   demo_command.cc
+  detect_command.cc
   eval_command.cc
   eval_options_parsing.cc
   refine_command.cc
   refine_eval_command.cc
   refine_inputs.cc
   refine_report.cc
+  submit_command.cc
   synth_command.cc
+  train_forwarding.cc
 )
-if(MONOLSS_WITH_TORCH)
-  target_sources(monolss_apps_lib PRIVATE detect_command.cc submit_command.cc train_command.cc)
-  target_link_libraries(monolss_apps_lib PUBLIC monolss_nn_torch)
-  target_compile_definitions(monolss_apps_lib PUBLIC MONOLSS_HAVE_TORCH)
-endif()
 target_include_directories(monolss_apps_lib PUBLIC ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_geometry monolss_nn CLI11::CLI11)
+target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_geometry monolss_detect CLI11::CLI11
+                      PRIVATE fmt::fmt)
 
 add_executable(monolss main.cc)
 target_link_libraries(monolss PRIVATE monolss_apps_lib)
 set_target_properties(monolss PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(MONOLSS_WITH_TORCH)
+  # Training: the one program that loads LibTorch. It sits beside `monolss`, which runs it.
+  add_executable(monolss-train train/train_main.cc)
+  target_link_libraries(monolss-train PRIVATE monolss_train CLI11::CLI11)
+  set_target_properties(monolss-train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  add_dependencies(monolss monolss-train)
+endif()

@@ -17,10 +17,11 @@ CommandRunner SetupSynthCommand(CLI::App* command);
 CommandRunner SetupRefineCommand(CLI::App* command);
 CommandRunner SetupRefineEvalCommand(CLI::App* command);
 CommandRunner SetupCheckSubmissionCommand(CLI::App* command);
-#ifdef MONOLSS_HAVE_TORCH
 CommandRunner SetupDetectCommand(CLI::App* command);
 CommandRunner SetupSubmitCommand(CLI::App* command);
-CommandRunner SetupTrainCommand(CLI::App* command);
-#endif
+
+// `monolss train ARGS` replaces this process with `monolss-train ARGS` (found beside this
+// executable); returns only by throwing monolss::Error when that program is missing.
+int RunTrainProgram(int argc, char** argv);
 
 }  // namespace monolss::apps

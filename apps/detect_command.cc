@@ -15,7 +15,7 @@
 #include "core/kitti_root.h"
 #include "core/png_encoder.h"
 #include "core/progress.h"
-#include "nn/detector.h"
+#include "nn/detect/detector.h"
 
 namespace monolss::apps {
 namespace {
@@ -67,14 +67,14 @@ std::vector<Frame> Frames(const DetectArgs& args) {
 
 int RunDetect(const DetectArgs& args) {
   const std::vector<Frame> frames = Frames(args);
-  DetectorOptions options;
+  detect::DetectorOptions options;
   options.weights_path = args.weights;
   options.num_threads = args.threads;
   options.score_threshold = args.threshold;
   options.input_width = args.input_size.at(0);
   options.input_height = args.input_size.at(1);
   if (args.batch < 1 || args.batch > 64) throw Error("--batch must be 1..64");
-  const Detector detector(options);
+  const detect::Detector detector(options);
   EnsureDirectory(args.out);
   if (!args.viz.empty()) EnsureDirectory(args.viz);
 

@@ -1,10 +1,12 @@
-// monolss: monocular 3D detection on KITTI-style data (evaluation, and later detection,
-// refinement, training and submissions), one subcommand per task.
+// monolss: monocular 3D detection on KITTI-style data (detection, refinement, evaluation,
+// synthetic data, submissions and training), one subcommand per task. Nothing here loads
+// LibTorch: `monolss train` hands over to the monolss-train program.
 #include <malloc.h>
 
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <string>
 
 #include "apps/command.h"
 #include "core/error.h"
@@ -20,14 +22,12 @@ struct CommandEntry {
 const CommandEntry kCommands[] = {
     {"eval", "Evaluate KITTI-format results exactly like the official devkit",
      monolss::apps::SetupEvalCommand},
-#ifdef MONOLSS_HAVE_TORCH
     {"detect", "Detect objects in 3D with MonoLSS (official checkpoints)",
      monolss::apps::SetupDetectCommand},
     {"submit", "Write a KITTI test-server submission zip (resumable, shardable)",
      monolss::apps::SetupSubmitCommand},
     {"train", "Train MonoLSS (LSS, HTL, official losses and schedule; checkpoints in the official format)",
-     monolss::apps::SetupTrainCommand},
-#endif
+     nullptr},
     {"refine", "Refine 3D boxes jointly with Ceres (2D boxes, depth uncertainty, ground, overlap)",
      monolss::apps::SetupRefineCommand},
     {"refine-eval", "Refine, then evaluate before and after side by side",
@@ -43,6 +43,14 @@ const CommandEntry kCommands[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "train") {
+    try {
+      return monolss::apps::RunTrainProgram(argc - 1, argv + 1);
+    } catch (const monolss::Error& e) {
+      std::fprintf(stderr, "monolss: error: %s\n", e.what());
+      return monolss::kInputErrorExitCode;
+    }
+  }
   // Fresh memory is slow on these machines (page faults): keep large buffers mapped.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
@@ -53,7 +61,7 @@ int main(int argc, char** argv) {
   std::map<CLI::App*, monolss::apps::CommandRunner> runners;
   for (const CommandEntry& entry : kCommands) {
     CLI::App* command = app.add_subcommand(entry.name, entry.summary);
-    runners[command] = entry.setup(command);
+    if (entry.setup) runners[command] = entry.setup(command);
   }
   try {
     app.parse(argc, argv);

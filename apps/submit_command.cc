@@ -20,7 +20,7 @@
 #include "core/split.h"
 #include "core/submission.h"
 #include "geometry/refiner.h"
-#include "nn/detector.h"
+#include "nn/detect/detector.h"
 
 namespace monolss::apps {
 namespace fs = std::filesystem;
@@ -108,11 +108,11 @@ int RunSubmit(const SubmitArgs& args) {
                             work, mine.size() - todo.size()));
   }
 
-  DetectorOptions options;
+  detect::DetectorOptions options;
   options.weights_path = args.weights;
   options.num_threads = args.threads;
   options.score_threshold = args.threshold;
-  const Detector detector(options);
+  const detect::Detector detector(options);
   geometry::RefineOptions refine_options;
   refine_options.num_threads = 1;
   const geometry::Refiner refiner(refine_options);

@@ -5,11 +5,13 @@
 // The optimised path runs the RoI stage only on peaks that reach the threshold: the fixture
 // checkpoint (a near-untrained net) has none at the official 0.2, so --threshold 0 (all 50 RoIs)
 // gives the worst case.
-// Target (network issue): <= 0.45 s per image and >= 2x a plain eager run (NCHW, unfused
-// BatchNorm, the dense 2D heads, LibTorch's layer-by-layer convolutions) measured here,
-// interleaved. Both run on glibc's default allocator: this program never calls mallopt (a fixed
-// setting would disable glibc's dynamic mmap threshold, which the default has); the optimised
-// path allocates its buffers once and does not depend on it.
+// The torch-free Detector (the oneDNN engine) is timed interleaved with the eager LibTorch
+// network of training (NCHW, unfused BatchNorm, the dense 2D heads, LibTorch's layer-by-layer
+// convolutions), which is also the second reference of the parity tests.
+// Targets: the Detector's median <= 0.21 s per 1242x375 image on 2 threads (the torch-free
+// detector issue), >= 2x the eager run. Both run on glibc's default allocator: this program
+// never calls mallopt (a fixed setting would disable glibc's dynamic mmap threshold); the
+// engine allocates its buffers once and does not depend on it.
 // FLOP counts: the full dense network is ~126.2 GFLOP; the optimised path skips the dense
 // offset_2d/size_2d heads (2 x 9.09 GFLOP, evaluated at the 50 peaks instead), ~108.0 GFLOP, and
 // its Winograd convolutions do fewer multiplications, so its GFLOP/s is "direct-convolution
@@ -27,7 +29,10 @@
 
 #include "bench/bench_timing.h"
 #include "core/calibration.h"
-#include "nn/detector.h"
+#include "nn/detect/detector.h"
+#include "nn/torchio/torch_file.h"
+#include "nn/train/detect_net.h"
+#include "nn/train/state_dict.h"
 
 int main(int argc, char** argv) {
   std::string weights, image_path, calib_path;
@@ -48,17 +53,20 @@ int main(int argc, char** argv) {
   }
   const cv::Mat image = cv::imread(image_path);
   const monolss::Calibration calib = monolss::ReadCalibrationFile(calib_path);
-  monolss::DetectorOptions options;
+  monolss::detect::DetectorOptions options;
   options.weights_path = weights;
   options.num_threads = threads;
   options.score_threshold = threshold;
-  const monolss::Detector optimised(options);
-  options.optimize = false;
-  const monolss::Detector eager(options);
+  const monolss::detect::Detector optimised(options);
+  torch::set_num_threads(threads);  // this program's setting, for the LibTorch baseline
+  monolss::nn::MonoLssNet net;
+  monolss::nn::LoadStateDict(*net, monolss::ReadTorchFile(weights), weights);
+  net->eval();
+  const auto eager = [&] { return monolss::nn::DetectWithNetwork(*net, options, {image}, {calib}); };
   size_t detections = 0;
   for (int w = 0; w < 2; ++w) {  // warm-up
     detections = optimised.Detect(image, calib).size();
-    eager.Detect(image, calib);
+    eager();
   }
   // Interleaved, so that machine noise hits both alike.
   std::vector<double> fast, plain;
@@ -67,7 +75,7 @@ int main(int argc, char** argv) {
     optimised.Detect(image, calib);
     fast.push_back(monolss::bench::Seconds(start));
     start = std::chrono::steady_clock::now();
-    eager.Detect(image, calib);
+    eager();
     plain.push_back(monolss::bench::Seconds(start));
   }
   const double fast_median = monolss::bench::Median(fast), plain_median = monolss::bench::Median(plain);
@@ -77,9 +85,9 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &usage);
   std::printf("threads %d, %d runs each, one %dx%d image, threshold %g (%zu detections):\n", threads, runs,
               image.cols, image.rows, threshold, detections);
-  std::printf("  optimised: median %.3f s (min %.3f) = %.0f GFLOP/s direct-equivalent (108.0 GFLOP)\n",
+  std::printf("  detector:  median %.3f s (min %.3f) = %.0f GFLOP/s direct-equivalent (108.0 GFLOP)\n",
               fast_median, fast_min, 108.0 / fast_median);
-  std::printf("  eager:     median %.3f s (min %.3f) = %.0f GFLOP/s (126.2 GFLOP)\n", plain_median,
+  std::printf("  eager LibTorch: median %.3f s (min %.3f) = %.0f GFLOP/s (126.2 GFLOP)\n", plain_median,
               plain_min, 126.2 / plain_median);
   std::printf("  speed-up %.2fx of the medians, %.2fx of the fastest runs; peak RSS %.0f MiB (both detectors loaded)\n",
               plain_median / fast_median, plain_min / fast_min, usage.ru_maxrss / 1024.0);

@@ -19,11 +19,11 @@
 #include "bench/bench_timing.h"
 #include "core/calibration.h"
 #include "core/kitti_root.h"
-#include "nn/detect_net.h"
-#include "nn/losses.h"
-#include "nn/official_init.h"
-#include "nn/train_batch.h"
-#include "nn/train_checkpoint.h"
+#include "nn/train/detect_net.h"
+#include "nn/train/losses.h"
+#include "nn/train/official_init.h"
+#include "nn/train/train_batch.h"
+#include "nn/train/train_checkpoint.h"
 
 using monolss::bench::Median;
 using monolss::bench::Seconds;
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   std::vector<double> forward_s, backward_s, step_s, total_s, detect_s;
   const cv::Mat image = cv::imread(root.ImagePath("000003"));
   const monolss::Calibration calib = monolss::ReadCalibrationFile(root.CalibPath("000003"));
-  monolss::DetectorOptions detect_options;
+  monolss::detect::DetectorOptions detect_options;
   detect_options.weights_path = "(in memory)";
   detect_options.input_width = width;
   detect_options.input_height = height;

@@ -1,52 +1,74 @@
-# monolss_nn: the torch-free half of the MonoLSS network and its training: torch.save files (zip
-# and legacy formats), preprocessing, target encoding, augmentation, HTL, the schedule, configs.
-# monolss_nn_torch: the LibTorch half (network, RoIAlign, decoding, Detector, losses, trainer).
-add_library(monolss_nn
-  htl.cc
-  lr_schedule.cc
-  pickle_reader.cc
-  preprocess.cc
-  torch_file.cc
-  torch_file_writer.cc
-  augment.cc
-  batch_loader.cc
-  train_config.cc
-  train_frame.cc
-  target_drawing.cc
-  train_targets.cc
+# nn: the MonoLSS network, in three libraries by what they need.
+#   torchio/      monolss_torchio      torch.save files and state_dicts (no LibTorch)
+#   detect/       monolss_detect       the inference engine and Detector (oneDNN, no LibTorch)
+#   train/data/   monolss_train_data   training's torch-free half: frames, targets, augmentation,
+#                                      batches, config, schedule, HTL
+#   train/        monolss_train        the LibTorch network, losses, LSS, trainer, checkpoints,
+#                                      distributed training (the only part that needs LibTorch)
+add_library(monolss_torchio
+  torchio/pickle_reader.cc
+  torchio/state_dict.cc
+  torchio/torch_file.cc
+  torchio/torch_file_writer.cc
 )
-target_include_directories(monolss_nn PUBLIC ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_nn PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP yaml-cpp)
+target_include_directories(monolss_torchio PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_torchio PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
 
-# The LibTorch half. Torch headers stay in these .cc files and nn-internal headers.
+# oneDNN (Debian's libdnnl, the library LibTorch itself runs on), linked directly: Debian's CMake
+# package of it also demands OpenCL.
+find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
+find_library(DNNL_LIBRARY dnnl REQUIRED)
+
+add_library(monolss_detect
+  detect/decode.cc
+  detect/dense_graph.cc
+  detect/detector.cc
+  detect/heads.cc
+  detect/network.cc
+  detect/network_weights.cc
+  detect/peaks.cc
+  detect/preprocess.cc
+  detect/roi_align.cc
+  detect/roi_stage.cc
+)
+target_include_directories(monolss_detect PUBLIC ${MONOLSS_INCLUDE_ROOT} PRIVATE ${DNNL_INCLUDE_DIR})
+target_link_libraries(monolss_detect PUBLIC monolss_core
+                      PRIVATE monolss_torchio ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgproc)
+
+add_library(monolss_train_data
+  train/data/augment.cc
+  train/data/batch_loader.cc
+  train/data/htl.cc
+  train/data/lr_schedule.cc
+  train/data/target_drawing.cc
+  train/data/train_config.cc
+  train/data/train_frame.cc
+  train/data/train_targets.cc
+)
+target_include_directories(monolss_train_data PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_train_data PUBLIC monolss_core monolss_detect PRIVATE yaml-cpp)
+
 if(MONOLSS_WITH_TORCH)
-  add_library(monolss_nn_torch
-    bn_folding.cc
-    decode.cc
-    detect_net.cc
-    detector.cc
-    distributed.cc
-    dnnl_dense.cc
-    dla34.cc
-    dla_up.cc
-    losses.cc
-    lss.cc
-    monolss_net.cc
-    official_init.cc
-    roi_align.cc
-    state_dict.cc
-    torch_tensors.cc
-    train_batch.cc
-    train_checkpoint.cc
-    trainer.cc
+  # Torch headers stay in these files; nothing outside nn/train includes them.
+  add_library(monolss_train
+    train/decode.cc
+    train/detect_net.cc
+    train/distributed.cc
+    train/dla34.cc
+    train/dla_up.cc
+    train/losses.cc
+    train/lss.cc
+    train/monolss_net.cc
+    train/official_init.cc
+    train/roi_align.cc
+    train/state_dict.cc
+    train/torch_tensors.cc
+    train/train_batch.cc
+    train/train_checkpoint.cc
+    train/trainer.cc
   )
-  target_include_directories(monolss_nn_torch PUBLIC ${MONOLSS_INCLUDE_ROOT})
-  # oneDNN (the library LibTorch itself runs on) for the inference graph; linked directly, as
-  # Debian's CMake package of it also demands OpenCL.
-  find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
-  find_library(DNNL_LIBRARY dnnl REQUIRED)
-  target_include_directories(monolss_nn_torch PRIVATE ${DNNL_INCLUDE_DIR})
-  target_link_libraries(monolss_nn_torch PUBLIC monolss_nn torch PRIVATE ${DNNL_LIBRARY})
+  target_include_directories(monolss_train PUBLIC ${MONOLSS_INCLUDE_ROOT})
+  target_link_libraries(monolss_train PUBLIC monolss_train_data monolss_detect monolss_torchio torch)
   # c10d's Gloo process group (compiled into Debian's LibTorch) needs its flag and Gloo's headers.
-  set_source_files_properties(distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+  set_source_files_properties(train/distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
 endif()

@@ -25,10 +25,10 @@ target_link_libraries(monolss_core_tests PRIVATE monolss_core GTest::gtest_main 
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(monolss_cli_tests apps/cli_test.cc apps/cli_support.cc core/test_support.cc)
+add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/cli_support.cc core/test_support.cc)
+target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
 if(MONOLSS_WITH_TORCH)
-  target_sources(monolss_cli_tests PRIVATE apps/submit_cli_test.cc apps/train_cli_test.cc)
-  target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
+  target_sources(monolss_cli_tests PRIVATE apps/train_cli_test.cc)
 endif()
 target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -38,19 +38,32 @@ target_compile_definitions(monolss_cli_tests PRIVATE
 add_dependencies(monolss_cli_tests monolss)
 gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(monolss_nn_tests nn/preprocess_test.cc nn/torch_file_test.cc nn/training_parts_test.cc nn/augment_test.cc core/test_support.cc)
+# Everything of nn that needs no LibTorch (so the sanitizer build runs it): torch.save files,
+# the inference engine against the official tensors, and training's torch-free half.
+add_executable(monolss_nn_tests
+  nn/detect_parity_test.cc
+  nn/detector_test.cc
+  nn/fixture_tensors.cc
+  nn/preprocess_test.cc
+  nn/torch_file_test.cc
+  nn/training_parts_test.cc
+  nn/augment_test.cc
+  core/test_support.cc
+)
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_nn_tests PRIVATE monolss_nn GTest::gtest_main)
+target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data
+                      OpenMP::OpenMP_CXX GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 if(MONOLSS_WITH_TORCH)
-  # One binary for everything torch-linked: each LibTorch process takes ~1 s to start.
-  add_executable(monolss_nn_torch_tests nn/network_parity_test.cc nn/train_parity_test.cc nn/trainer_test.cc core/test_support.cc)
-  target_include_directories(monolss_nn_torch_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_nn_torch_tests PRIVATE monolss_nn_torch GTest::gtest_main)
-  target_compile_definitions(monolss_nn_torch_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
-  gtest_discover_tests(monolss_nn_torch_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+  # One binary for everything torch-linked (the LibTorch network, training): each LibTorch
+  # process takes ~1 s to start.
+  add_executable(monolss_train_tests nn/network_parity_test.cc nn/train_parity_test.cc nn/trainer_test.cc core/test_support.cc)
+  target_include_directories(monolss_train_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
+  target_link_libraries(monolss_train_tests PRIVATE monolss_train GTest::gtest_main)
+  target_compile_definitions(monolss_train_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+  gtest_discover_tests(monolss_train_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 endif()
 
 add_executable(monolss_geometry_tests

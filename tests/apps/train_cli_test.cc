@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/split.h"
-#include "nn/torch_file.h"
+#include "nn/torchio/torch_file.h"
 #include "tests/apps/cli_support.h"
 #include "tests/core/test_support.h"
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "nn/torch_file.h"
+#include "nn/torchio/torch_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

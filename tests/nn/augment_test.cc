@@ -13,8 +13,8 @@
 #include "core/kitti_label.h"
 #include "core/kitti_root.h"
 #include "core/synth_dataset.h"
-#include "nn/augment.h"
-#include "nn/train_frame.h"
+#include "nn/train/data/augment.h"
+#include "nn/train/data/train_frame.h"
 #include "tests/core/test_support.h"
 
 namespace monolss::nn {

@@ -9,12 +9,12 @@
 
 #include "core/calibration.h"
 #include "core/kitti_label.h"
-#include "nn/decode.h"
-#include "nn/detector.h"
-#include "nn/monolss_net.h"
-#include "nn/roi_align.h"
-#include "nn/state_dict.h"
-#include "nn/torch_tensors.h"
+#include "nn/train/decode.h"
+#include "nn/detect/detector.h"
+#include "nn/train/monolss_net.h"
+#include "nn/train/roi_align.h"
+#include "nn/train/state_dict.h"
+#include "nn/train/torch_tensors.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

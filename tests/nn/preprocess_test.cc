@@ -1,11 +1,11 @@
 // The preprocessing reproduces the official (PIL) network input byte for byte.
-#include "nn/preprocess.h"
+#include "nn/detect/preprocess.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "nn/torch_file.h"
+#include "nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {
@@ -25,7 +25,7 @@ TEST(Preprocess, MatchesPilByteForByteOnRealImages) {
     const TorchFile ref = ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_" +
                                         std::string(id) + ".pt");
     const pickle::TensorRef& want = ref.root->Get("input_uint8_hwc")->tensor;
-    const nn::Preprocessed p = nn::PreprocessForTest(ReadRgb(id));
+    const detect::Preprocessed p = detect::PreprocessForTest(ReadRgb(id));
     ASSERT_EQ(want.sizes, (std::vector<int64_t>{384, 1280, 3}));
     int64_t differing = 0, index = 0;
     for (int y = 0; y < 384; ++y) {
@@ -47,7 +47,7 @@ TEST(Preprocess, NormalisedInputIsBitExact) {
   const TorchFile ref =
       ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_000001.pt");
   const pickle::TensorRef& want = ref.root->Get("input")->tensor;
-  const nn::Preprocessed p = nn::PreprocessForTest(ReadRgb("000001"));
+  const detect::Preprocessed p = detect::PreprocessForTest(ReadRgb("000001"));
   ASSERT_EQ(static_cast<int64_t>(p.chw.size()), want.NumElements());
   int64_t differing = 0;
   for (int64_t i = 0; i < want.NumElements(); ++i) {
@@ -59,7 +59,7 @@ TEST(Preprocess, NormalisedInputIsBitExact) {
 TEST(Preprocess, OutsideTheSourceIsBlack) {
   // A 100x20 image scaled to 1280 wide is 256 rows tall, centred: rows above 64 are outside.
   cv::Mat image(20, 100, CV_8UC3, cv::Scalar(200, 100, 50));
-  const nn::Preprocessed p = nn::PreprocessForTest(image);
+  const detect::Preprocessed p = detect::PreprocessForTest(image);
   EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(383, 640), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(10, 640), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(192, 640), cv::Vec3b(200, 100, 50));

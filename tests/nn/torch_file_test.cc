@@ -1,6 +1,6 @@
 // Reading torch.save files: the fixture's checkpoint and the pickle-feature files in both
 // formats, compared with the expected tensors; corrupt and truncated files.
-#include "nn/torch_file.h"
+#include "nn/torchio/torch_file.h"
 
 #include <cmath>
 
@@ -8,8 +8,8 @@
 
 #include "core/error.h"
 #include "core/text_fields.h"
-#include "nn/pickle_reader.h"
-#include "nn/torch_file_writer.h"
+#include "nn/torchio/pickle_reader.h"
+#include "nn/torchio/torch_file_writer.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

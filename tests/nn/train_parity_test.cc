@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 
 #include "core/kitti_root.h"
-#include "nn/losses.h"
-#include "nn/lss.h"
-#include "nn/state_dict.h"
-#include "nn/torch_tensors.h"
-#include "nn/train_batch.h"
+#include "nn/train/losses.h"
+#include "nn/train/lss.h"
+#include "nn/train/state_dict.h"
+#include "nn/train/torch_tensors.h"
+#include "nn/train/train_batch.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

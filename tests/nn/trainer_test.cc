@@ -9,11 +9,11 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "nn/official_init.h"
-#include "nn/state_dict.h"
-#include "nn/torch_tensors.h"
-#include "nn/train_checkpoint.h"
-#include "nn/trainer.h"
+#include "nn/train/official_init.h"
+#include "nn/train/state_dict.h"
+#include "nn/train/torch_tensors.h"
+#include "nn/train/train_checkpoint.h"
+#include "nn/train/trainer.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

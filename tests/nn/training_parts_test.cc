@@ -6,11 +6,11 @@
 
 #include "core/error.h"
 #include "core/kitti_label.h"
-#include "nn/htl.h"
-#include "nn/lr_schedule.h"
-#include "nn/preprocess.h"
-#include "nn/train_config.h"
-#include "nn/train_targets.h"
+#include "nn/train/data/htl.h"
+#include "nn/train/data/lr_schedule.h"
+#include "nn/detect/preprocess.h"
+#include "nn/train/data/train_config.h"
+#include "nn/train/data/train_targets.h"
 
 namespace monolss::nn {
 namespace {
@@ -160,7 +160,7 @@ KittiObject Object(const std::string& type, double z, double x1 = 500, double x2
 TEST(TargetEncoding, SlotsFollowLabelLinesAndFiltersSkipObjects) {
   ProjectionMatrix p2;
   p2 << 721.5377, 0, 609.5593, 44.85728, 0, 721.5377, 172.854, 0.2163791, 0, 0, 1, 0.002745884;
-  const std::array<double, 6> affine = ForwardAffine(621, 187.5, 1242);
+  const std::array<double, 6> affine = detect::ForwardAffine(621, 187.5, 1242);
   TargetOptions options;
   FrameTargets t = EmptyTargets(options);
   std::vector<KittiObject> objects = {Object("DontCare", 20), Object("Car", 20), Object("Car", 1.5),

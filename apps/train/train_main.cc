@@ -1,0 +1,109 @@
+// monolss-train: trains MonoLSS on a KITTI root (nn/train/trainer.h, docs/training.md). The one
+// program that links LibTorch; `monolss train ARGS` runs it.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <functional>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "nn/train/data/train_config.h"
+#include "nn/train/trainer.h"
+
+namespace monolss::apps {
+namespace {
+
+using CommandRunner = std::function<int()>;
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) { g_stop = true; }
+
+struct TrainArgs {
+  TrainRun run;
+  std::string config;
+  std::vector<std::string> overrides;
+  int epochs = 0, batch_size = 0, threads = -1;
+  bool print_config = false;
+};
+
+int RunTrain(TrainArgs& a) {
+  nn::TrainConfig config = a.config.empty() ? nn::TrainConfig{} : nn::LoadTrainConfig(a.config);
+  for (const std::string& o : a.overrides) nn::ApplyOverride(o, &config);
+  if (a.epochs > 0) config.max_epoch = a.epochs;
+  if (a.batch_size > 0) config.batch_size = a.batch_size;
+  if (a.threads >= 0) config.threads = a.threads;
+  if (const std::string problem = config.Validate(); !problem.empty()) {
+    throw Error("train config: " + problem);
+  }
+  if (a.print_config) {
+    std::fputs(config.ToYaml().c_str(), stdout);
+    return 0;
+  }
+  if (a.run.kitti_root.empty() || a.run.train_split.empty() ||
+      (a.run.out_dir.empty() && a.run.dump_batch_dir.empty())) {
+    throw Error("train: --kitti-root, --train-split and --out (or --dump-batch) are required");
+  }
+  if (config.threads > 0) torch::set_num_threads(config.threads);  // the program's choice
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+  a.run.stop = &g_stop;
+  const TrainSummary s = Train(config, a.run);
+  if (!a.run.dump_batch_dir.empty()) {
+    std::fprintf(stderr, "wrote the first batch to %s\n", a.run.dump_batch_dir.c_str());
+    return 0;
+  }
+  if (s.interrupted) {
+    std::fprintf(stderr, "interrupted: state saved to %s (continue with --resume)\n", s.last_checkpoint.c_str());
+    return 130;
+  }
+  std::fprintf(stderr, "trained %d epochs at %.2f images/s; last checkpoint %s\n", s.epochs_done,
+               s.images_per_second, s.last_checkpoint.c_str());
+  return 0;
+}
+
+CommandRunner SetupTrainCommand(CLI::App* command) {
+  auto args = std::make_shared<TrainArgs>();
+  command->add_option("--kitti-root", args->run.kitti_root, "KITTI root (training/image_2, calib, label_2, ImageSets)");
+  command->add_option("--train-split", args->run.train_split, "Training split: a name in ROOT/ImageSets or a file");
+  command->add_option("--val-split", args->run.val_split, "Validation split, evaluated every trainer.eval_frequency epochs");
+  command->add_option("--out", args->run.out_dir, "Output directory (logs, curves, checkpoints)");
+  command->add_option("--config", args->config, "YAML config laid out like the official kitti.yaml");
+  command->add_option("--set", args->overrides, "Override a setting: section.key=value (repeatable)");
+  command->add_option("--epochs", args->epochs, "Shortcut for trainer.max_epoch");
+  command->add_option("--batch-size", args->batch_size, "Shortcut for dataset.batch_size");
+  command->add_option("--threads", args->threads, "Shortcut for trainer.threads");
+  command->add_option("--resume", args->run.resume, "Continue from a checkpoint (ours or the official code's)");
+  command->add_option("--init-weights", args->run.init_weights, "Start from these weights instead of the official init");
+  command->add_option("--dump-batch", args->run.dump_batch_dir,
+                      "Write the first training batch, augmented, with its targets drawn, to this directory and exit");
+  command->add_flag("--print-config", args->print_config, "Print the effective config as YAML and exit");
+  command->add_flag("--quiet", args->run.quiet, "No progress bars");
+  return [args] { return RunTrain(*args); };
+}
+
+}  // namespace
+}  // namespace monolss::apps
+
+int main(int argc, char** argv) {
+  CLI::App app{"monolss train: train MonoLSS (LSS, HTL, official losses and schedule; checkpoints in the official format)",
+               "monolss train"};
+  const monolss::apps::CommandRunner run = monolss::apps::SetupTrainCommand(&app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : monolss::kInputErrorExitCode;
+  }
+  try {
+    return run();
+  } catch (const monolss::Error& e) {
+    std::fprintf(stderr, "monolss: error: %s\n", e.what());
+    return monolss::kInputErrorExitCode;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "monolss: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,322 @@
+#include "nn/detect/dense_graph.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+#include <unordered_map>
+
+#include <oneapi/dnnl/dnnl.hpp>
+
+namespace monolss::detect {
+
+using dnnl::memory;
+using Tag = memory::format_tag;
+constexpr auto kF32 = memory::data_type::f32;
+
+namespace {
+
+// oneDNN's native blocking: 16 channels with AVX-512 (where its Winograd convolutions exist),
+// 8 with AVX2.
+Tag BlockedLayout() {
+  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
+  return avx512 ? Tag::nChw16c : Tag::nChw8c;
+}
+
+}  // namespace
+
+struct DenseGraph::Graph {
+  dnnl::engine engine{dnnl::engine::kind::cpu, 0};
+  dnnl::stream stream{engine};
+  struct Step {
+    dnnl::primitive primitive;
+    std::unordered_map<int, memory> args;
+  };
+  std::vector<Step> steps;
+  std::vector<memory> activations;  // the intermediate tensors, placed by PlaceActivations
+  std::vector<std::unique_ptr<void, void (*)(void*)>> buffers;
+  int64_t batch = 0, height = 0, width = 0;
+  memory input;                     // the caller's NCHW image
+  memory level5, feature, heatmap;  // NCHW outputs, set per run
+};
+
+namespace {
+
+// Builds the graph by walking the network in the order of the official forward.
+struct Builder {
+  DenseGraph::Graph& g;
+  NetworkWeights& weights;
+  bool winograd;
+  Tag layout = BlockedLayout();
+
+  memory Activation(int64_t channels, int64_t height, int64_t width) const {
+    const memory m({{g.batch, channels, height, width}, kF32, layout}, g.engine, DNNL_MEMORY_NONE);
+    g.activations.push_back(m);
+    return m;
+  }
+
+  void Reorder(const memory& from, const memory& to) const {
+    g.steps.push_back({dnnl::reorder(from, to), {{DNNL_ARG_FROM, from}, {DNNL_ARG_TO, to}}});
+  }
+
+  // relu?(conv(concat(inputs)) + bias [+ residual]): one convolution per input on its slice
+  // of the weights, each after the first accumulating into the output.
+  memory Conv(const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
+              const memory* residual = nullptr) const {
+    const int64_t out_channels = conv.out_channels, k = conv.kernel, stride = conv.stride, pad = conv.padding;
+    const memory::dims in = inputs[0].get_desc().dims();
+    const int64_t oh = (in[2] + 2 * pad - k) / stride + 1, ow = (in[3] + 2 * pad - k) / stride + 1;
+    const memory out = Activation(out_channels, oh, ow);
+    if (residual) Reorder(*residual, out);
+    int64_t offset = 0;
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      const int64_t channels = inputs[i].get_desc().dims()[1];
+      std::vector<float> part(out_channels * channels * k * k);  // the weights of this input's channels
+      for (int64_t o = 0; o < out_channels; ++o) {
+        std::memcpy(part.data() + o * channels * k * k,
+                    conv.weight.data() + (o * conv.in_channels + offset) * k * k, channels * k * k * sizeof(float));
+      }
+      offset += channels;
+      dnnl::post_ops ops;
+      if (i > 0 || residual) ops.append_sum(1.f);
+      if (relu && i + 1 == inputs.size()) ops.append_eltwise(1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);
+      dnnl::primitive_attr attr;
+      attr.set_post_ops(ops);
+      const memory::desc weights_any({out_channels, channels, k, k}, kF32, Tag::any);
+      const memory::desc bias_desc({out_channels}, kF32, Tag::x);
+      const auto describe = [&](dnnl::algorithm algorithm) {
+        const memory::dims strides = {stride, stride}, padding = {pad, pad};
+        const auto d = i == 0 ? dnnl::convolution_forward::desc(
+                                    dnnl::prop_kind::forward_inference, algorithm, inputs[i].get_desc(),
+                                    weights_any, bias_desc, out.get_desc(), strides, padding, padding)
+                              : dnnl::convolution_forward::desc(
+                                    dnnl::prop_kind::forward_inference, algorithm, inputs[i].get_desc(),
+                                    weights_any, out.get_desc(), strides, padding, padding);
+        return dnnl::convolution_forward::primitive_desc(d, attr, g.engine);
+      };
+      dnnl::convolution_forward::primitive_desc pd;
+      bool chosen = false;
+      if (winograd && k == 3 && stride == 1 && channels % 16 == 0 && out_channels % 16 == 0) {
+        try {
+          pd = describe(dnnl::algorithm::convolution_winograd);
+          chosen = true;
+        } catch (const dnnl::error&) {  // not on this CPU: direct
+        }
+      }
+      if (!chosen) pd = describe(dnnl::algorithm::convolution_direct);
+      memory weights_memory(pd.weights_desc(), g.engine);
+      memory user({{out_channels, channels, k, k}, kF32, Tag::oihw}, g.engine, part.data());
+      dnnl::reorder(user, weights_memory).execute(g.stream, user, weights_memory);
+      g.stream.wait();  // before `part` goes
+      DenseGraph::Graph::Step step{dnnl::convolution_forward(pd),
+                                   {{DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}}};
+      if (i == 0) {
+        const memory b(bias_desc, g.engine);
+        std::memcpy(b.get_data_handle(), conv.bias.data(), out_channels * sizeof(float));
+        step.args[DNNL_ARG_BIAS] = b;
+      }
+      g.steps.push_back(std::move(step));
+    }
+    return out;
+  }
+
+  // conv + BatchNorm [+ ReLU] of an input of `in` channels.
+  memory ConvBn(const memory& x, const std::string& conv, const std::string& bn, int64_t out,
+                int64_t kernel, int64_t stride, bool relu, const memory* residual = nullptr) const {
+    const int64_t in = x.get_desc().dims()[1];
+    return Conv({x}, weights.Conv(conv, bn, out, in, kernel, stride, false), relu, residual);
+  }
+
+  memory MaxPool(const memory& x, int64_t k) const {
+    const memory::dims d = x.get_desc().dims();
+    const memory out = Activation(d[1], d[2] / k, d[3] / k);
+    const dnnl::pooling_forward::desc desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::pooling_max,
+                                           x.get_desc(), out.get_desc(), {k, k}, {k, k}, {0, 0}, {0, 0});
+    g.steps.push_back({dnnl::pooling_forward({desc, g.engine}), {{DNNL_ARG_SRC, x}, {DNNL_ARG_DST, out}}});
+    return out;
+  }
+
+  // The neck's depthwise ConvTranspose2d (every IdaUp of MonoLSS upsamples by 2: kernel 4,
+  // stride 2, padding 1, no bias).
+  memory Upsample(const memory& x, const std::string& name) const {
+    const memory::dims d = x.get_desc().dims();
+    const memory out = Activation(d[1], 2 * d[2], 2 * d[3]);
+    const dnnl::deconvolution_forward::desc desc(
+        dnnl::prop_kind::forward_inference, dnnl::algorithm::deconvolution_direct, x.get_desc(),
+        {{d[1], 1, 1, 4, 4}, kF32, Tag::any}, out.get_desc(), {2, 2}, {1, 1}, {1, 1});
+    const dnnl::deconvolution_forward::primitive_desc pd(desc, g.engine);
+    std::vector<float> w = weights.Depthwise(name, d[1], 4);
+    memory weights_memory(pd.weights_desc(), g.engine);
+    memory user({{d[1], 1, 1, 4, 4}, kF32, Tag::goihw}, g.engine, w.data());
+    dnnl::reorder(user, weights_memory).execute(g.stream, user, weights_memory);
+    g.stream.wait();
+    g.steps.push_back({dnnl::deconvolution_forward(pd),
+                       {{DNNL_ARG_SRC, x}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}}});
+    return out;
+  }
+
+  // BasicBlock: relu(bn2(conv2(relu(bn1(conv1(x))))) + residual).
+  memory Block(const std::string& name, const memory& x, const memory& residual, int64_t out,
+               int64_t stride) const {
+    const memory mid = ConvBn(x, name + ".conv1", name + ".bn1", out, 3, stride, true);
+    return ConvBn(mid, name + ".conv2", name + ".bn2", out, 3, 1, true, &residual);
+  }
+
+  // A DLA tree of 1 or 2 levels (two levels are a tree of trees), as its constructor and
+  // forward in the official dla.py.
+  memory Tree(const std::string& name, int levels, const memory& x, int64_t out, int64_t stride,
+              bool level_root, int64_t root_dim, std::vector<memory> children = {}) const {
+    const int64_t in = x.get_desc().dims()[1];
+    if (root_dim == 0) root_dim = 2 * out;
+    if (level_root) root_dim += in;
+    const memory bottom = stride > 1 ? MaxPool(x, stride) : x;
+    if (level_root) children.push_back(bottom);
+    if (levels == 1) {
+      const memory res = in != out ? ConvBn(bottom, name + ".project.0", name + ".project.1", out, 1, 1, false) : bottom;
+      const memory x1 = Block(name + ".tree1", x, res, out, stride);
+      const memory x2 = Block(name + ".tree2", x1, x1, out, 1);
+      std::vector<memory> inputs = {x2, x1};
+      inputs.insert(inputs.end(), children.begin(), children.end());
+      return Conv(inputs, weights.Conv(name + ".root.conv", name + ".root.bn", out, root_dim, 1, 1, false), true);
+    }
+    if (in != out) {  // a two-level tree's own projection: in the checkpoint, never run
+      weights.Conv(name + ".project.0", name + ".project.1", out, in, 1, 1, false);
+    }
+    const memory x1 = Tree(name + ".tree1", levels - 1, x, out, stride, false, 0);
+    children.push_back(x1);
+    return Tree(name + ".tree2", levels - 1, x1, out, 1, false, root_dim + out, children);
+  }
+
+  // DLA-34: levels [1,1,1,2,2,1], channels [16,32,64,128,256,512]; the outputs of levels 0..5.
+  std::vector<memory> Backbone(const memory& image) const {
+    std::vector<memory> levels;
+    memory x = ConvBn(image, "backbone.base_layer.0", "backbone.base_layer.1", 16, 7, 1, true);
+    levels.push_back(x = ConvBn(x, "backbone.level0.0", "backbone.level0.1", 16, 3, 1, true));
+    levels.push_back(x = ConvBn(x, "backbone.level1.0", "backbone.level1.1", 32, 3, 2, true));
+    levels.push_back(x = Tree("backbone.level2", 1, x, 64, 2, false, 0));
+    levels.push_back(x = Tree("backbone.level3", 2, x, 128, 2, true, 0));
+    levels.push_back(x = Tree("backbone.level4", 2, x, 256, 2, true, 0));
+    levels.push_back(Tree("backbone.level5", 1, x, 512, 2, true, 0));
+    return levels;
+  }
+
+  // DLAUp over levels 2..5 (channels [64,128,256,512]): IdaUp i fuses the last i + 2 layers
+  // left to right into the channels of layer n - i - 2 (3x3 projection, upsampling, 3x3 node).
+  memory Neck(std::vector<memory> layers) const {
+    const int n = static_cast<int>(layers.size());
+    for (int i = 0; i < n - 1; ++i) {
+      const int first = n - i - 2;
+      const int64_t channels = layers[first].get_desc().dims()[1];
+      const std::string ida = "feat_up.ida_" + std::to_string(i);
+      for (int j = first + 1; j < n; ++j) {
+        const std::string m = std::to_string(j - first);
+        const memory projected = ConvBn(layers[j], ida + ".proj_" + m + ".conv", ida + ".proj_" + m + ".bn", channels, 3, 1, true);
+        const memory upsampled = Upsample(projected, ida + ".up_" + m);
+        layers[j] = Conv({layers[j - 1], upsampled},
+                         weights.Conv(ida + ".node_" + m + ".conv", ida + ".node_" + m + ".bn", channels, 2 * channels, 3, 1, false),
+                         true);
+      }
+    }
+    return layers.back();
+  }
+
+  // Intermediate tensors share buffers: each takes the smallest free buffer that fits at its
+  // first step and gives it back after its last, so memory follows the widest point of the graph.
+  void PlaceActivations() const {
+    std::unordered_map<dnnl_memory_t, std::pair<size_t, size_t>> span;  // first and last step
+    for (size_t s = 0; s < g.steps.size(); ++s) {
+      for (const auto& [arg, m] : g.steps[s].args) span.try_emplace(m.get(), s, s).first->second.second = s;
+    }
+    std::vector<memory> order = g.activations;
+    std::sort(order.begin(), order.end(),
+              [&](const memory& a, const memory& b) { return span.at(a.get()).first < span.at(b.get()).first; });
+    struct Buffer {
+      size_t bytes;
+      void* data;
+      bool free;
+    };
+    std::vector<Buffer> pool;
+    std::vector<std::pair<size_t, size_t>> in_use;  // (last step, pool index)
+    for (memory& m : order) {
+      const auto [first, last] = span.at(m.get());
+      for (auto it = in_use.begin(); it != in_use.end();) {
+        if (it->first < first) {
+          pool[it->second].free = true;
+          it = in_use.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      const size_t bytes = m.get_desc().get_size();
+      size_t best = pool.size();
+      for (size_t i = 0; i < pool.size(); ++i) {
+        if (pool[i].free && pool[i].bytes >= bytes && (best == pool.size() || pool[i].bytes < pool[best].bytes)) best = i;
+      }
+      if (best == pool.size()) {
+        void* data = std::aligned_alloc(64, (bytes + 63) / 64 * 64);
+        if (!data) throw std::bad_alloc();
+        g.buffers.emplace_back(data, std::free);
+        pool.push_back({bytes, data, false});
+      }
+      pool[best].free = false;
+      in_use.emplace_back(last, best);
+      m.set_data_handle(pool[best].data);
+    }
+  }
+
+  // The caller's NCHW array behind the returned memory receives `from`.
+  memory Output(const memory& from) const {
+    memory user({from.get_desc().dims(), kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
+    Reorder(from, user);
+    return user;
+  }
+};
+
+}  // namespace
+
+DenseGraph::DenseGraph(NetworkWeights& weights, int64_t batch, int64_t height, int64_t width, bool winograd)
+    : graph_(std::make_unique<Graph>()) {
+  Graph& g = *graph_;
+  g.batch = batch, g.height = height, g.width = width;
+  const Builder b{g, weights, winograd};
+  g.input = memory({{batch, 3, height, width}, kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
+  const std::vector<memory> levels = b.Backbone(g.input);
+  const memory feature = b.Neck(std::vector<memory>(levels.begin() + 2, levels.end()));
+  const memory hidden = b.Conv({feature}, weights.Conv("heatmap.0", "", 256, 64, 3, 1, true), true);
+  const memory heat = b.Conv({hidden}, weights.Conv("heatmap.2", "", 3, 256, 1, 1, true), false);
+  g.level5 = b.Output(levels[5]);
+  g.feature = b.Output(feature);
+  g.heatmap = b.Output(heat);
+  b.PlaceActivations();
+}
+
+DenseGraph::~DenseGraph() = default;
+
+bool DenseGraph::Accepts(int64_t batch, int64_t height, int64_t width) const {
+  return batch == graph_->batch && height == graph_->height && width == graph_->width;
+}
+
+DenseMaps DenseGraph::Run(const float* input) {
+  Graph& g = *graph_;
+  const auto numel = [](const memory& m) {
+    const memory::dims d = m.get_desc().dims();
+    return static_cast<size_t>(d[0] * d[1] * d[2] * d[3]);
+  };
+  DenseMaps out;
+  out.level5.resize(numel(g.level5));
+  out.feature.resize(numel(g.feature));
+  out.heatmap.resize(numel(g.heatmap));
+  const memory::dims fd = g.feature.get_desc().dims();
+  out.batch = fd[0], out.height = fd[2], out.width = fd[3];
+  g.input.set_data_handle(const_cast<float*>(input));
+  g.level5.set_data_handle(out.level5.data());
+  g.feature.set_data_handle(out.feature.data());
+  g.heatmap.set_data_handle(out.heatmap.data());
+  for (Graph::Step& step : g.steps) step.primitive.execute(g.stream, step.args);
+  g.stream.wait();
+  return out;
+}
+
+}  // namespace monolss::detect

@@ -1,0 +1,48 @@
+// Internal: the dense part of the network (DLA-34 backbone, DLAUp neck, heatmap head) as one
+// chain of oneDNN primitives in a blocked layout (nChw16c with AVX-512, nChw8c without), built
+// for one input shape from the BatchNorm-folded weights. What it gains over layer-by-layer
+// convolutions: Winograd F(4x4,3x3) for the stride-1 3x3 convolutions, ReLU and residual
+// additions fused into the convolutions, channel concatenations never built (a convolution of a
+// concatenation is the sum of convolutions of its parts), and buffers allocated once, shared by
+// tensors whose lifetimes do not overlap.
+//
+// Module names are the official state_dict's ("backbone.level3.tree1.tree2.conv1", ...).
+// oneDNN primitives keep the thread count they were created with: build and run a graph under
+// the same count (see ThreadScope).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "nn/detect/network_weights.h"
+
+namespace monolss::detect {
+
+struct DenseMaps {
+  std::vector<float> level5;   // (B,512,H/32,W/32), the last backbone level (a parity tap)
+  std::vector<float> feature;  // (B,64,H/4,W/4), the neck's output
+  std::vector<float> heatmap;  // (B,3,H/4,W/4) logits: Pedestrian, Car, Cyclist
+  int64_t batch = 0, height = 0, width = 0;  // of the feature and heatmap
+};
+
+class DenseGraph {
+ public:
+  // Asks `weights` for every layer of the dense part; winograd = false uses direct
+  // convolutions only.
+  DenseGraph(NetworkWeights& weights, int64_t batch, int64_t height, int64_t width, bool winograd);
+  ~DenseGraph();
+  DenseGraph(const DenseGraph&) = delete;
+  DenseGraph& operator=(const DenseGraph&) = delete;
+
+  bool Accepts(int64_t batch, int64_t height, int64_t width) const;
+  // `input`: (B,3,H,W) NCHW floats of the shape the graph was built for.
+  DenseMaps Run(const float* input);
+
+  struct Graph;
+
+ private:
+  std::unique_ptr<Graph> graph_;
+};
+
+}  // namespace monolss::detect

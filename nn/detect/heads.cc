@@ -1,0 +1,146 @@
+#include "nn/detect/heads.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include <oneapi/dnnl/dnnl.h>
+
+namespace monolss::detect {
+namespace {
+
+constexpr int kHidden = 256;
+
+// C (m x n) = A (m x k) * B^T, B (n x k), all row-major.
+void MultiplyTransposed(const float* a, const float* b, int64_t m, int64_t n, int64_t k, float* c) {
+  if (m == 0) return;
+  if (dnnl_sgemm('N', 'T', m, n, k, 1.f, a, k, b, k, 0.f, c, n) != dnnl_success) {
+    throw std::runtime_error("oneDNN sgemm failed");
+  }
+}
+
+// Appends a layer's weights and bias (rows) to a stacked matrix.
+void Stack(const ConvLayer& layer, std::vector<float>* weight, std::vector<float>* bias) {
+  weight->insert(weight->end(), layer.weight.begin(), layer.weight.end());
+  bias->insert(bias->end(), layer.bias.begin(), layer.bias.end());
+}
+
+float Dot(const float* a, const float* b, int n) {
+  float sum = 0;
+  for (int i = 0; i < n; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+}  // namespace
+
+BoxHeads::BoxHeads(NetworkWeights& weights) {
+  Stack(weights.Conv("offset_2d.0", "", kHidden, 64, 3, 1, true), &hidden_weight_, &hidden_bias_);
+  Stack(weights.Conv("size_2d.0", "", kHidden, 64, 3, 1, true), &hidden_weight_, &hidden_bias_);
+  offset_out_ = weights.Conv("offset_2d.2", "", 2, kHidden, 1, 1, true);
+  size_out_ = weights.Conv("size_2d.2", "", 2, kHidden, 1, 1, true);
+}
+
+std::vector<BoxAtPeak> BoxHeads::At(const float* feature, int64_t height, int64_t width,
+                                    const std::vector<int64_t>& cells) const {
+  constexpr int kChannels = 64, kPatch = kChannels * 9;
+  const int64_t n = static_cast<int64_t>(cells.size());
+  std::vector<float> patches(n * kPatch, 0.f);  // (c, dy, dx), as the OIHW weights
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t y = cells[i] / width, x = cells[i] % width;
+    for (int c = 0; c < kChannels; ++c) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (y + dy < 0 || y + dy >= height || x + dx < 0 || x + dx >= width) continue;
+          patches[i * kPatch + c * 9 + (dy + 1) * 3 + dx + 1] = feature[(c * height + y + dy) * width + x + dx];
+        }
+      }
+    }
+  }
+  std::vector<float> hidden(n * 2 * kHidden);
+  MultiplyTransposed(patches.data(), hidden_weight_.data(), n, 2 * kHidden, kPatch, hidden.data());
+  std::vector<BoxAtPeak> out(n);
+  for (int64_t i = 0; i < n; ++i) {
+    float* h = hidden.data() + i * 2 * kHidden;
+    for (int j = 0; j < 2 * kHidden; ++j) h[j] = std::max(h[j] + hidden_bias_[j], 0.f);
+    for (int o = 0; o < 2; ++o) {
+      out[i].offset[o] = Dot(h, offset_out_.weight.data() + o * kHidden, kHidden) + offset_out_.bias[o];
+      out[i].size[o] = Dot(h + kHidden, size_out_.weight.data() + o * kHidden, kHidden) + size_out_.bias[o];
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Head order in the stacked matrix: the three pooled heads, then the three per-cell maps.
+const char* const kHeads[6] = {"offset_3d", "size_3d", "heading", "vis_depth", "vis_depth_uncer", "attention"};
+constexpr int kOutputs[6] = {2, 3, 24, 1, 1, 1};
+
+}  // namespace
+
+RoiHeads::RoiHeads(NetworkWeights& weights) {
+  for (int h = 0; h < 6; ++h) {
+    const std::string name = kHeads[h];
+    const bool pooled = h < 3;
+    Stack(weights.Conv(name + ".0", pooled ? name + ".1" : "", kHidden, kRoiChannels, 3, 1, true),
+          &hidden_weight_, &hidden_bias_);
+    out_[h] = weights.Conv(name + (pooled ? ".4" : ".2"), "", kOutputs[h], kHidden, 1, 1, true);
+  }
+}
+
+std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
+  constexpr int kColumns = kRoiChannels * 9, kStacked = 6 * kHidden;
+  // im2col of each 7x7 RoI with zero padding 1: (n * 49 cells) x (69 * 9).
+  std::vector<float> columns(n * kRoiCells * kColumns, 0.f);
+  for (int64_t r = 0; r < n; ++r) {
+    for (int c = 0; c < kRoiChannels; ++c) {
+      const float* plane = rois + (r * kRoiChannels + c) * kRoiCells;
+      for (int y = 0; y < kRoiSize; ++y) {
+        for (int x = 0; x < kRoiSize; ++x) {
+          float* row = columns.data() + (r * kRoiCells + y * kRoiSize + x) * kColumns + c * 9;
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int yy = y + dy, xx = x + dx;
+              if (yy >= 0 && yy < kRoiSize && xx >= 0 && xx < kRoiSize) row[(dy + 1) * 3 + dx + 1] = plane[yy * kRoiSize + xx];
+            }
+          }
+        }
+      }
+    }
+  }
+  std::vector<float> hidden(n * kRoiCells * kStacked);
+  MultiplyTransposed(columns.data(), hidden_weight_.data(), n * kRoiCells, kStacked, kColumns, hidden.data());
+
+  std::vector<RoiHeadOutputs> out(n);
+  for (int64_t r = 0; r < n; ++r) {
+    RoiHeadOutputs& o = out[r];
+    float* const pooled_outputs[3] = {o.offset_3d.data(), o.size_3d.data(), o.heading.data()};
+    float* const maps[3] = {o.vis_depth_raw.data(), o.vis_depth_uncer.data(), o.attention.data()};
+    for (int h = 0; h < 6; ++h) {
+      const ConvLayer& last = out_[h];
+      if (h < 3) {  // ReLU, average over the 49 cells, 1x1 conv
+        std::array<float, kHidden> mean{};
+        for (int cell = 0; cell < kRoiCells; ++cell) {
+          const float* v = hidden.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
+          for (int j = 0; j < kHidden; ++j) mean[j] += std::max(v[j] + hidden_bias_[h * kHidden + j], 0.f);
+        }
+        for (float& m : mean) m /= kRoiCells;
+        for (int k = 0; k < kOutputs[h]; ++k) {
+          pooled_outputs[h][k] = Dot(mean.data(), last.weight.data() + k * kHidden, kHidden) + last.bias[k];
+        }
+      } else {  // LeakyReLU, 1x1 conv per cell
+        for (int cell = 0; cell < kRoiCells; ++cell) {
+          float* v = hidden.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
+          for (int j = 0; j < kHidden; ++j) {
+            const float a = v[j] + hidden_bias_[h * kHidden + j];
+            v[j] = a > 0 ? a : 0.01f * a;
+          }
+          maps[h - 3][cell] = Dot(v, last.weight.data(), kHidden) + last.bias[0];
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace monolss::detect

@@ -1,0 +1,55 @@
+// Internal: the network's heads that run per detection rather than per pixel, as matrix
+// products (oneDNN's sgemm):
+//   - BoxHeads: offset_2d and size_2d (3x3 conv 64->256, ReLU, 1x1 conv 256->2) evaluated only
+//     at the heatmap peaks, on each peak's zero-padded 3x3 neighbourhood: the values the dense
+//     maps would hold at those cells, for 2 x 9 GFLOP less at 1280x384;
+//   - RoiHeads: the six 3D heads on the 69x7x7 RoI tensor: offset_3d, size_3d, heading (3x3 conv
+//     69->256, BatchNorm, ReLU, average pool, 1x1 conv) and vis_depth, vis_depth_uncer,
+//     attention (3x3 conv 69->256, LeakyReLU 0.01, 1x1 conv 256->1 per cell).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "nn/detect/network_weights.h"
+
+namespace monolss::detect {
+
+inline constexpr int kRoiSize = 7, kRoiCells = kRoiSize * kRoiSize, kRoiChannels = 69;
+
+struct BoxAtPeak {
+  std::array<float, 2> offset{}, size{};  // feature pixels
+};
+
+class BoxHeads {
+ public:
+  explicit BoxHeads(NetworkWeights& weights);
+  // `feature`: (64, height, width) of one image; `cells`: y * width + x.
+  std::vector<BoxAtPeak> At(const float* feature, int64_t height, int64_t width,
+                            const std::vector<int64_t>& cells) const;
+
+ private:
+  std::vector<float> hidden_weight_, hidden_bias_;  // both heads' 3x3 convs: 512 x 576
+  ConvLayer offset_out_, size_out_;                 // the 1x1 convs
+};
+
+struct RoiHeadOutputs {
+  std::array<float, 2> offset_3d{};
+  std::array<float, 3> size_3d{};
+  std::array<float, 24> heading{};
+  std::array<float, kRoiCells> vis_depth_raw{}, vis_depth_uncer{}, attention{};
+};
+
+class RoiHeads {
+ public:
+  explicit RoiHeads(NetworkWeights& weights);
+  // `rois`: (n, 69, 7, 7).
+  std::vector<RoiHeadOutputs> Run(const float* rois, int64_t n) const;
+
+ private:
+  std::vector<float> hidden_weight_, hidden_bias_;  // the six 3x3 convs: 1536 x 621
+  std::array<ConvLayer, 6> out_;                    // their 1x1 convs
+};
+
+}  // namespace monolss::detect

@@ -1,0 +1,59 @@
+// Internal: the MonoLSS weights for inference, taken from a checkpoint's state_dict by the
+// official names, each BatchNorm folded into the convolution before it (in double, so that the
+// folded weights are the float32 values nearest the exact products).
+//
+// The network's builders ask for every layer by name and expected shape; the first request
+// reads and folds the tensors, later ones (a graph rebuilt for another input size) get the
+// folded copy. Names the builders never asked for, missing ones and mis-shaped ones are
+// collected and reported together by Check().
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nn/torchio/state_dict.h"
+
+namespace monolss::detect {
+
+// A 2D convolution ready for inference: OIHW weights, a bias (zeros where the layer has none).
+struct ConvLayer {
+  int64_t out_channels = 0, in_channels = 0, kernel = 1, stride = 1, padding = 0;
+  std::vector<float> weight;  // out x in x kernel x kernel
+  std::vector<float> bias;    // out
+};
+
+class NetworkWeights {
+ public:
+  // Reads the state_dict of `file` (see FindStateDict); `source` names it in errors.
+  NetworkWeights(const TorchFile& file, const std::string& source);
+  ~NetworkWeights();
+
+  // `conv` + ".weight" (out, in, k, k) [+ ".bias"], then the BatchNorm `bn` (weight, bias,
+  // running_mean, running_var, num_batches_tracked) folded in when `bn` is not empty.
+  // Padding k / 2, as every convolution of MonoLSS.
+  const ConvLayer& Conv(const std::string& conv, const std::string& bn, int64_t out, int64_t in,
+                        int64_t kernel, int64_t stride, bool bias);
+  // A depthwise ConvTranspose2d weight (channels, 1, k, k), no bias.
+  const std::vector<float>& Depthwise(const std::string& name, int64_t channels, int64_t kernel);
+  // A tensor the checkpoint must hold but inference does not run (the ImageNet classifier, the
+  // unused projections, att_depth, mean_size, ...).
+  void Expect(const std::string& name, const std::vector<int64_t>& shape);
+
+  // Throws monolss::Error listing every missing, unexpected and mis-shaped tensor. Afterwards
+  // the checkpoint's tensors are released; only folded layers stay.
+  void Check();
+
+ private:
+  std::vector<float> Take(const std::string& name, const std::vector<int64_t>& shape);
+
+  struct Source;
+  std::unique_ptr<Source> source_;  // the file's tensors until Check()
+  std::map<std::string, ConvLayer> convs_;
+  std::map<std::string, std::vector<float>> depthwise_;
+  StateDictMismatch mismatch_;
+};
+
+}  // namespace monolss::detect

@@ -1,0 +1,83 @@
+#include "nn/train/detect_net.h"
+
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "nn/detect/preprocess.h"
+#include "nn/train/decode.h"
+
+namespace monolss::nn {
+
+std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const detect::DetectorOptions& o,
+                                                     const std::vector<cv::Mat>& images,
+                                                     const std::vector<Calibration>& calibs) {
+  if (images.size() != calibs.size()) throw Error("DetectBatch: one calibration per image");
+  if (images.empty()) return {};
+  const int64_t batch = static_cast<int64_t>(images.size());
+  const int k = o.top_k;
+
+  torch::Tensor input = torch::empty({batch, 3, o.input_height, o.input_width});
+  torch::Tensor calib_t = torch::empty({batch, 3, 4});
+  torch::Tensor ranges = torch::empty({batch, 2, 2});
+  std::vector<detect::Preprocessed> pre(batch);
+  for (int64_t b = 0; b < batch; ++b) {
+    if (images[b].empty() || images[b].depth() != CV_8U || images[b].channels() != 3) {
+      throw Error("Detect: expected an 8-bit 3-channel BGR image");
+    }
+    cv::Mat rgb;
+    cv::cvtColor(images[b], rgb, cv::COLOR_BGR2RGB);
+    pre[b] = detect::PreprocessForTest(rgb, o.input_width, o.input_height);
+    std::memcpy(input[b].data_ptr<float>(), pre[b].chw.data(), pre[b].chw.size() * sizeof(float));
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) calib_t[b][r][c] = static_cast<float>(calibs[b].P2()(r, c));
+    const auto& cr = pre[b].coord_range;
+    ranges[b] = torch::tensor({{cr[0], cr[1]}, {cr[2], cr[3]}});
+  }
+
+  torch::NoGradGuard no_grad;
+  const DenseOutputs dense = net.ForwardDense(input);
+  const Peaks peaks = TopKPeaks(dense.heatmap_logits, k);
+  const BoxesAtPeaks boxes = BoxHeadsAt(dense, peaks.inds);
+  const RoiOutputs rois = RoiStage(net, dense.feature, boxes, peaks.inds, peaks.cls_ids, calib_t, ranges);
+  const torch::Tensor dets = ExtractDets(peaks, boxes, rois, k);
+  const torch::Tensor depth = rois.vis_depth.reshape({batch * k, 49}).contiguous();
+  const torch::Tensor sigma = (0.5 * rois.heads.vis_depth_uncer).exp().reshape({batch * k, 49}).contiguous();
+  const torch::Tensor logits = rois.heads.attention.reshape({batch * k, 49});
+  const torch::Tensor selection = torch::softmax(logits, 1).contiguous();
+  const torch::Tensor picked = logits.argmax(1).contiguous();
+
+  const auto depth_a = depth.accessor<float, 2>(), sigma_a = sigma.accessor<float, 2>();
+  const auto selection_a = selection.accessor<float, 2>();
+  const auto picked_a = picked.accessor<int64_t, 1>();
+  std::vector<std::vector<Detection>> results(batch);
+  for (int64_t b = 0; b < batch; ++b) {
+    for (const auto& [roi, box] : DecodeDetections(dets[b], calib_t[b], pre[b].ratio_x, pre[b].ratio_y,
+                                                   o.score_threshold, o.class_mean_sizes)) {
+      Detection d;
+      KittiObject& obj = d.object;
+      obj.type = o.class_names[box.cls];
+      obj.truncated = 0;
+      obj.occluded = 0;
+      obj.alpha = box.alpha;
+      obj.box = Box2D{box.x1, box.y1, box.x2, box.y2};
+      obj.box3d = Box3D{box.h, box.w, box.l, box.x, box.y, box.z, box.ry};
+      obj.score = box.score;
+      const int64_t row = b * k + roi;
+      DepthSamples s;
+      for (int i = 0; i < 49; ++i) {
+        s.depth[i] = depth_a[row][i];
+        s.sigma[i] = sigma_a[row][i];
+        s.selection[i] = selection_a[row][i];
+      }
+      d.depth = box.z;
+      d.depth_sigma = s.sigma[picked_a[row]];
+      d.samples = s;
+      results[b].push_back(std::move(d));
+    }
+  }
+  return results;
+}
+
+}  // namespace monolss::nn

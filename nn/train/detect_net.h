@@ -1,0 +1,22 @@
+// Internal (torch): detection with the LibTorch network in memory, eager (the trainer's
+// in-process evaluation): the official test-time preprocessing, the network in eval mode,
+// decoding, and the per-sample depth extras of each detection. The caller sets eval mode and
+// serialises calls.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/calibration.h"
+#include "core/detection.h"
+#include "nn/detect/detector.h"  // DetectorOptions
+#include "nn/train/monolss_net.h"
+
+namespace monolss::nn {
+
+std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const detect::DetectorOptions& options,
+                                                     const std::vector<cv::Mat>& images,
+                                                     const std::vector<Calibration>& calibs);
+
+}  // namespace monolss::nn
