@@ -35,6 +35,9 @@ struct DenseGraph::Graph {
     std::unordered_map<int, memory> args;
   };
   std::vector<Step> steps;
+  // Each step's scratchpad: user-managed, so that graphs (Detectors) may run at once in several
+  // threads (oneDNN's library-managed scratchpad is shared by all primitives of the process).
+  std::vector<memory::desc> scratchpads;
   std::vector<memory> activations;  // the intermediate tensors, placed by PlaceActivations
   std::vector<std::unique_ptr<void, void (*)(void*)>> buffers;
   int64_t batch = 0, height = 0, width = 0;
@@ -43,6 +46,11 @@ struct DenseGraph::Graph {
 };
 
 namespace {
+
+dnnl::primitive_attr UserScratchpad(dnnl::primitive_attr attr = {}) {
+  attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
+  return attr;
+}
 
 // Builds the graph by walking the network in the order of the official forward.
 struct Builder {
@@ -57,8 +65,22 @@ struct Builder {
     return m;
   }
 
+  template <typename Primitive, typename PrimitiveDesc>
+  void Add(const PrimitiveDesc& pd, std::unordered_map<int, memory> args) const {
+    g.steps.push_back({Primitive(pd), std::move(args)});
+    g.scratchpads.push_back(pd.scratchpad_desc());
+  }
+
   void Reorder(const memory& from, const memory& to) const {
-    g.steps.push_back({dnnl::reorder(from, to), {{DNNL_ARG_FROM, from}, {DNNL_ARG_TO, to}}});
+    Add<dnnl::reorder>(dnnl::reorder::primitive_desc(from, to, UserScratchpad()), {{DNNL_ARG_FROM, from}, {DNNL_ARG_TO, to}});
+  }
+
+  // Weights into the layout a primitive chose, once, at build time.
+  void ReorderNow(memory& from, memory& to) const {
+    const dnnl::reorder::primitive_desc pd(from, to, UserScratchpad());
+    const memory scratch(pd.scratchpad_desc(), g.engine);
+    dnnl::reorder(pd).execute(g.stream, {{DNNL_ARG_FROM, from}, {DNNL_ARG_TO, to}, {DNNL_ARG_SCRATCHPAD, scratch}});
+    g.stream.wait();
   }
 
   // relu?(conv(concat(inputs)) + bias [+ residual]): one convolution per input on its slice
@@ -82,7 +104,7 @@ struct Builder {
       dnnl::post_ops ops;
       if (i > 0 || residual) ops.append_sum(1.f);
       if (relu && i + 1 == inputs.size()) ops.append_eltwise(1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);
-      dnnl::primitive_attr attr;
+      dnnl::primitive_attr attr = UserScratchpad();
       attr.set_post_ops(ops);
       const memory::desc weights_any({out_channels, channels, k, k}, kF32, Tag::any);
       const memory::desc bias_desc({out_channels}, kF32, Tag::x);
@@ -108,16 +130,15 @@ struct Builder {
       if (!chosen) pd = describe(dnnl::algorithm::convolution_direct);
       memory weights_memory(pd.weights_desc(), g.engine);
       memory user({{out_channels, channels, k, k}, kF32, Tag::oihw}, g.engine, part.data());
-      dnnl::reorder(user, weights_memory).execute(g.stream, user, weights_memory);
-      g.stream.wait();  // before `part` goes
-      DenseGraph::Graph::Step step{dnnl::convolution_forward(pd),
-                                   {{DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}}};
+      ReorderNow(user, weights_memory);  // before `part` goes
+      std::unordered_map<int, memory> args = {
+          {DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}};
       if (i == 0) {
         const memory b(bias_desc, g.engine);
         std::memcpy(b.get_data_handle(), conv.bias.data(), out_channels * sizeof(float));
-        step.args[DNNL_ARG_BIAS] = b;
+        args[DNNL_ARG_BIAS] = b;
       }
-      g.steps.push_back(std::move(step));
+      Add<dnnl::convolution_forward>(pd, std::move(args));
     }
     return out;
   }
@@ -134,7 +155,7 @@ struct Builder {
     const memory out = Activation(d[1], d[2] / k, d[3] / k);
     const dnnl::pooling_forward::desc desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::pooling_max,
                                            x.get_desc(), out.get_desc(), {k, k}, {k, k}, {0, 0}, {0, 0});
-    g.steps.push_back({dnnl::pooling_forward({desc, g.engine}), {{DNNL_ARG_SRC, x}, {DNNL_ARG_DST, out}}});
+    Add<dnnl::pooling_forward>(dnnl::pooling_forward::primitive_desc(desc, UserScratchpad(), g.engine), {{DNNL_ARG_SRC, x}, {DNNL_ARG_DST, out}});
     return out;
   }
 
@@ -146,14 +167,12 @@ struct Builder {
     const dnnl::deconvolution_forward::desc desc(
         dnnl::prop_kind::forward_inference, dnnl::algorithm::deconvolution_direct, x.get_desc(),
         {{d[1], 1, 1, 4, 4}, kF32, Tag::any}, out.get_desc(), {2, 2}, {1, 1}, {1, 1});
-    const dnnl::deconvolution_forward::primitive_desc pd(desc, g.engine);
+    const dnnl::deconvolution_forward::primitive_desc pd(desc, UserScratchpad(), g.engine);
     std::vector<float> w = weights.Depthwise(name, d[1], 4);
     memory weights_memory(pd.weights_desc(), g.engine);
     memory user({{d[1], 1, 1, 4, 4}, kF32, Tag::goihw}, g.engine, w.data());
-    dnnl::reorder(user, weights_memory).execute(g.stream, user, weights_memory);
-    g.stream.wait();
-    g.steps.push_back({dnnl::deconvolution_forward(pd),
-                       {{DNNL_ARG_SRC, x}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}}});
+    ReorderNow(user, weights_memory);
+    Add<dnnl::deconvolution_forward>(pd, {{DNNL_ARG_SRC, x}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}});
     return out;
   }
 
@@ -263,6 +282,16 @@ struct Builder {
       pool[best].free = false;
       in_use.emplace_back(last, best);
       m.set_data_handle(pool[best].data);
+    }
+    // Steps run one after another: one scratchpad buffer, as large as the largest, serves all.
+    size_t scratch_bytes = 0;
+    for (const memory::desc& d : g.scratchpads) scratch_bytes = std::max(scratch_bytes, d.get_size());
+    if (scratch_bytes == 0) return;
+    void* scratch = std::aligned_alloc(64, (scratch_bytes + 63) / 64 * 64);
+    if (!scratch) throw std::bad_alloc();
+    g.buffers.emplace_back(scratch, std::free);
+    for (size_t s = 0; s < g.steps.size(); ++s) {
+      if (g.scratchpads[s].get_size() > 0) g.steps[s].args[DNNL_ARG_SCRATCHPAD] = memory(g.scratchpads[s], g.engine, scratch);
     }
   }
 

@@ -1,0 +1,297 @@
+// Parity of the torch-free inference engine (nn/detect) with the official implementation's
+// tensors (the fixture's infer_000001.pt and roi_align_case.pt), stage by stage, from the
+// fixture checkpoint. Tolerances: the fixture README's (float32 maps rtol/atol 1e-4, 3D heads
+// and decoding atol 1e-4, integer taps exact).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.h"
+#include "nn/detect/decode.h"
+#include "nn/detect/detector.h"
+#include "nn/detect/network.h"
+#include "nn/detect/peaks.h"
+#include "nn/detect/roi_align.h"
+#include "nn/detect/roi_stage.h"
+#include "nn/torchio/torch_file.h"
+#include "tests/core/test_support.h"
+#include "tests/nn/fixture_tensors.h"
+
+namespace monolss::detect {
+namespace {
+
+using testing::AllClose;
+using testing::FixtureFile;
+using testing::FixturePath;
+using testing::FixtureTensor;
+
+constexpr int64_t kH = 96, kW = 320;
+
+class EngineParity : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (testing::SharedDir().empty()) return;
+    checkpoint_ = new TorchFile(ReadTorchFile(FixturePath("checkpoint_zip.pth")));
+    network_ = new Network(*checkpoint_, "checkpoint_zip.pth", 1, 384, 1280);
+    reference_ = new FixtureFile("infer_000001.pt");
+  }
+  static void TearDownTestSuite() {
+    delete network_;
+    delete checkpoint_;
+    delete reference_;
+  }
+  static FixtureTensor Ref(const std::string& key) { return reference_->Get(key); }
+  static std::vector<float> Values(const std::string& key) { return Ref(key).values; }
+  static std::vector<Peak> OfficialPeaks() {
+    const auto inds = Values("topk_inds"), cls = Values("topk_cls_ids"), scores = Values("topk_scores");
+    std::vector<Peak> peaks(50);
+    for (int i = 0; i < 50; ++i) {
+      peaks[i].cell = static_cast<int64_t>(inds[i]);
+      peaks[i].cls = static_cast<int>(cls[i]);
+      peaks[i].score = scores[i];
+      peaks[i].x = static_cast<float>(peaks[i].cell % kW);
+      peaks[i].y = static_cast<float>(peaks[i].cell / kW);
+    }
+    return peaks;
+  }
+
+  static TorchFile* checkpoint_;
+  static Network* network_;
+  static FixtureFile* reference_;
+};
+TorchFile* EngineParity::checkpoint_ = nullptr;
+Network* EngineParity::network_ = nullptr;
+FixtureFile* EngineParity::reference_ = nullptr;
+
+// The dense graph (BatchNorm folded, oneDNN, with and without Winograd) against the official
+// taps. Folding and another summation order leave 1.2e-4 on level 5 (values up to 6.3), so that
+// one tap gets atol 2e-4; the neck feature and the heatmap meet 1e-4.
+TEST_F(EngineParity, DenseTapsMatchTheOfficialTensors) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::vector<float> input = Values("input");
+  for (const bool winograd : {true, false}) {
+    SCOPED_TRACE(winograd ? "winograd" : "direct");
+    Network net(*checkpoint_, "checkpoint_zip.pth", 1, 384, 1280, winograd);
+    const DenseMaps maps = net.Dense(input.data(), 1, 384, 1280);
+    EXPECT_EQ(maps.height, kH);
+    EXPECT_EQ(maps.width, kW);
+    EXPECT_TRUE(AllClose(maps.level5, Values("backbone_level5"), 1e-4, 2e-4));
+    EXPECT_TRUE(AllClose(maps.feature, Values("neck_feature"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(maps.heatmap, Values("heatmap_logits"), 1e-4, 1e-4));
+  }
+}
+
+TEST_F(EngineParity, PeaksMatchTheOfficialTopK) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::vector<float> logits = Values("heatmap_logits");
+  const std::vector<Peak> got = TopKPeaks(logits.data(), 3, kH, kW, 50);
+  const std::vector<Peak> want = OfficialPeaks();
+  const std::vector<float> xs = Values("topk_xs"), ys = Values("topk_ys");
+  ASSERT_EQ(got.size(), 50u);
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_EQ(got[i].cell, want[i].cell) << i;
+    EXPECT_EQ(got[i].cls, want[i].cls) << i;
+    EXPECT_EQ(got[i].x, xs[i]) << i;
+    EXPECT_EQ(got[i].y, ys[i]) << i;
+    EXPECT_NEAR(got[i].score, want[i].score, 1e-7 + 1e-6 * want[i].score) << i;
+  }
+}
+
+// Equal scores come in a deterministic order: by score, then class-major, then cell.
+TEST(Peaks, TiesAreOrderedByClassThenCell) {
+  std::vector<float> logits(2 * 3 * 3, -20.f);  // two classes on a 3x3 map: all clamp to 1e-4
+  logits[4] = 3.f;      // class 0, the centre: a peak that suppresses all its neighbours (to 0)
+  logits[9 + 8] = 3.f;  // class 1, a corner: suppresses 4, 5, 7; cells 0-3 and 6 stay at 1e-4
+  const std::vector<Peak> peaks = TopKPeaks(logits.data(), 2, 3, 3, 8);
+  const std::vector<std::pair<int, int64_t>> want = {{0, 4}, {1, 8}, {1, 0}, {1, 1}, {1, 2}, {1, 3}, {1, 6}, {0, 0}};
+  ASSERT_EQ(peaks.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(peaks[i].cls, want[i].first) << i;
+    EXPECT_EQ(peaks[i].cell, want[i].second) << i;
+  }
+  EXPECT_FLOAT_EQ(peaks[2].score, 1e-4f);
+  EXPECT_EQ(peaks[7].score, 0.f);
+  EXPECT_EQ(peaks[1].x, 2.f);
+  EXPECT_EQ(peaks[1].y, 2.f);
+}
+
+// The 2D-box heads at the peaks give the official dense maps' values there, also at the map's
+// corners and edges, where the 3x3 neighbourhood is zero-padded.
+TEST_F(EngineParity, BoxHeadsAtPeaksEqualTheOfficialDenseMaps) {
+  MONOLSS_REQUIRE_SHARED();
+  std::vector<int64_t> cells;
+  for (const Peak& p : OfficialPeaks()) cells.push_back(p.cell);
+  for (int64_t c : {int64_t{0}, kW - 1, (kH - 1) * kW, kH * kW - 1, 5 * kW, 7 * kW - 1, kW / 2}) cells.push_back(c);
+  const std::vector<float> feature = Values("neck_feature");
+  const std::vector<BoxAtPeak> got = network_->box_heads().At(feature.data(), kH, kW, cells);
+  const std::vector<float> offset = Values("offset_2d"), size = Values("size_2d");
+  std::vector<float> got_v, want_v;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    for (int c = 0; c < 2; ++c) {
+      got_v.push_back(got[i].offset[c]);
+      want_v.push_back(offset[c * kH * kW + cells[i]]);
+      got_v.push_back(got[i].size[c]);
+      want_v.push_back(size[c * kH * kW + cells[i]]);
+    }
+  }
+  EXPECT_TRUE(AllClose(got_v, want_v, 1e-4, 1e-5));
+}
+
+TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
+  MONOLSS_REQUIRE_SHARED();
+  for (const std::string prefix : {"", "synth_"}) {
+    SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
+    const std::vector<float> rois = Values(prefix + "roi_feature");
+    const std::vector<RoiHeadOutputs> out = network_->roi_heads().Run(rois.data(), 50);
+    std::vector<float> offset, size, heading, raw, uncer, attention;
+    for (const RoiHeadOutputs& o : out) {
+      offset.insert(offset.end(), o.offset_3d.begin(), o.offset_3d.end());
+      size.insert(size.end(), o.size_3d.begin(), o.size_3d.end());
+      heading.insert(heading.end(), o.heading.begin(), o.heading.end());
+      raw.insert(raw.end(), o.vis_depth_raw.begin(), o.vis_depth_raw.end());
+      uncer.insert(uncer.end(), o.vis_depth_uncer.begin(), o.vis_depth_uncer.end());
+      attention.insert(attention.end(), o.attention.begin(), o.attention.end());
+    }
+    EXPECT_TRUE(AllClose(offset, Values(prefix + "offset_3d"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(size, Values(prefix + "size_3d"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(heading, Values(prefix + "heading"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(uncer, Values(prefix + "vis_depth_uncer"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(attention, Values(prefix + "attention_map"), 1e-4, 1e-4));
+  }
+}
+
+// The RoI stage and decoding from the official dense outputs, for the real 2D maps and for the
+// synthetic-RoI case (realistic box sizes: unclamped RoIs, boxes leaving the map, scale_depth
+// 1.024, varying coordinate maps).
+TEST_F(EngineParity, RoiStageAndDecodingMatch) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::vector<Peak> peaks = OfficialPeaks();
+  const std::vector<float> feature = Values("neck_feature"), calib = Values("calib_P2");
+  const std::vector<float> range = Values("coord_range"), ratio = Values("bbox_downsample_ratio");
+  ImageFrame frame;
+  std::copy_n(calib.begin(), 12, frame.p2.begin());
+  frame.coord_range = {range[0], range[1], range[2], range[3]};
+  for (const std::string prefix : {"", "synth_"}) {
+    SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
+    const std::vector<float> offset = Values(prefix + "offset_2d"), size = Values(prefix + "size_2d");
+    std::vector<RoiCandidate> candidates;
+    for (const Peak& p : peaks) {
+      candidates.push_back({0, p.cell, p.cls, {offset[p.cell], offset[kH * kW + p.cell]},
+                            {size[p.cell], size[kH * kW + p.cell]}});
+    }
+    const RoiTensors rois = BuildRoiTensors(feature.data(), {1, 64, kH, kW}, candidates, {frame});
+    EXPECT_TRUE(AllClose(rois.boxes, Values(prefix + "roi_boxes"), 1e-6, 1e-6));
+    EXPECT_TRUE(AllClose(rois.features, Values(prefix + "roi_feature"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(rois.scale_depth, Values(prefix + "scale_depth_recomputed"), 1e-6, 1e-6));
+    const std::vector<RoiHeadOutputs> heads = network_->roi_heads().Run(rois.features.data(), 50);
+    std::vector<float> depth_all, rows;
+    std::vector<float> argmax;
+    for (size_t i = 0; i < heads.size(); ++i) {
+      std::array<float, kRoiCells> depth;
+      for (int j = 0; j < kRoiCells; ++j) depth[j] = std::exp(-heads[i].vis_depth_raw[j]) * rois.scale_depth[i];
+      depth_all.insert(depth_all.end(), depth.begin(), depth.end());
+      argmax.push_back(static_cast<float>(AttentionArgmax(heads[i].attention.data())));
+      DetRowInputs in{peaks[i].cls, peaks[i].score, peaks[i].x, peaks[i].y, candidates[i].offset_2d.data(),
+                      candidates[i].size_2d.data(), heads[i].heading.data(), heads[i].size_3d.data(),
+                      heads[i].offset_3d.data(), depth.data(), heads[i].vis_depth_uncer.data(),
+                      heads[i].attention.data()};
+      const DetRow row = ExtractDetRow(in);
+      rows.insert(rows.end(), row.begin(), row.end());
+    }
+    EXPECT_TRUE(AllClose(depth_all, Values(prefix + "vis_depth"), 1e-4, 1e-4));
+    if (prefix.empty()) EXPECT_EQ(argmax, Values("attention_argmax"));
+    EXPECT_TRUE(AllClose(rows, Values(prefix + "dets_raw"), 1e-4, 1e-4));
+
+    const FixtureTensor want = Ref(prefix + "decoded_thr0");
+    std::vector<float> got_decoded;
+    for (int i = 0; i < 50; ++i) {
+      DetRow row;
+      std::copy_n(rows.begin() + i * 37, 37, row.begin());
+      const auto b = DecodeDetRow(row, frame.p2, ratio[0], ratio[1], 0.0, DetectorOptions().class_mean_sizes);
+      ASSERT_TRUE(b.has_value()) << i;
+      const double values[14] = {double(b->cls), b->alpha, b->x1, b->y1, b->x2, b->y2, b->h, b->w, b->l,
+                                 b->x, b->y, b->z, b->ry, b->score};
+      for (double v : values) got_decoded.push_back(static_cast<float>(v));
+    }
+    EXPECT_TRUE(AllClose(got_decoded, want.values, 2e-7, 1e-4));  // both rounded to float here
+  }
+}
+
+TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
+  MONOLSS_REQUIRE_SHARED();
+  const FixtureFile file("roi_align_case.pt");
+  const FixtureTensor feature = file.Get("feature"), boxes = file.Get("boxes"), want = file.Get("output");
+  const std::vector<float> kind = file.Get("box_kind").values;
+  const FeatureShape shape{feature.sizes[0], feature.sizes[1], feature.sizes[2], feature.sizes[3]};
+  std::vector<float> out(want.values.size());
+  RoiAlignForward<float>(feature.values.data(), shape, boxes.values.data(), boxes.sizes[0], 7, out.data());
+  const size_t per_box = out.size() / boxes.sizes[0];
+  for (int64_t i = 0; i < boxes.sizes[0]; ++i) {
+    const std::vector<float> got(out.begin() + i * per_box, out.begin() + (i + 1) * per_box);
+    const std::vector<float> exp(want.values.begin() + i * per_box, want.values.begin() + (i + 1) * per_box);
+    EXPECT_TRUE(AllClose(got, exp, 1e-5, 1e-6)) << "box " << i << " kind " << kind[i];
+  }
+}
+
+TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  const FeatureShape shape{2, 3, 9, 11};
+  std::vector<double> feature(2 * 3 * 9 * 11), weights(5 * 3 * 49);
+  for (double& v : feature) v = normal(rng);
+  for (double& v : weights) v = normal(rng);
+  const std::vector<double> boxes = {0.0, 1.2, 0.7, 8.9, 6.1,    // inside
+                                     1.0, -2.0, -1.5, 4.0, 3.0,  // partly outside
+                                     1.0, 3.3, 2.2, 3.5, 2.4,    // tiny
+                                     0.0, 6.0, 5.0, 2.0, 1.0,    // inverted
+                                     0.0, 0.5, 0.5, 10.8, 8.9};  // overlapping the first
+  const auto loss = [&](const std::vector<double>& f) {
+    std::vector<double> out(weights.size());
+    RoiAlignForward<double>(f.data(), shape, boxes.data(), 5, 7, out.data());
+    double sum = 0;
+    for (size_t i = 0; i < out.size(); ++i) sum += out[i] * weights[i];
+    return sum;
+  };
+  std::vector<double> grad(feature.size(), 0.0);
+  RoiAlignBackward<double>(weights.data(), shape, boxes.data(), 5, 7, grad.data());
+  double total = 0;
+  for (double g : grad) total += std::abs(g);
+  EXPECT_GT(total, 1.0);
+  // RoIAlign is linear in the feature: central differences are exact up to rounding.
+  for (int k = 0; k < 60; ++k) {
+    const size_t at = (k * 37) % feature.size();
+    std::vector<double> plus = feature, minus = feature;
+    plus[at] += 1e-3;
+    minus[at] -= 1e-3;
+    EXPECT_NEAR(grad[at], (loss(plus) - loss(minus)) / 2e-3, 1e-8) << at;
+  }
+}
+
+TEST(RoiAlign, DegenerateBoxesSampleNothing) {
+  const std::vector<float> feature(1 * 2 * 4 * 4, 1.f);
+  const float nan = std::nanf("");
+  const std::vector<float> boxes = {0, nan, 0, 2, 2, 0, 0, 0, INFINITY, 2};
+  std::vector<float> out(2 * 2 * 49, -1.f);
+  RoiAlignForward<float>(feature.data(), {1, 2, 4, 4}, boxes.data(), 2, 7, out.data());
+  for (float v : out) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST_F(EngineParity, ForeignCheckpointsAreReportedByName) {
+  MONOLSS_REQUIRE_SHARED();
+  const TorchFile wrong = ReadTorchFile(FixturePath("pickle_features_zip.pth"));
+  try {
+    Network net(wrong, "pickle_features_zip.pth", 1, 64, 64);
+    FAIL() << "loaded a foreign checkpoint";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("pickle_features_zip.pth: the checkpoint does not match"), std::string::npos) << what;
+    EXPECT_NE(what.find("missing (374)"), std::string::npos) << what;  // every tensor of MonoLSS
+    EXPECT_NE(what.find("unexpected"), std::string::npos) << what;
+    EXPECT_NE(what.find("conv.weight"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace monolss::detect

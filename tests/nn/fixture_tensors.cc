@@ -1,0 +1,39 @@
+#include "tests/nn/fixture_tensors.h"
+
+#include <cmath>
+
+#include "nn/torchio/state_dict.h"
+#include "tests/core/test_support.h"
+
+namespace monolss::testing {
+
+std::string FixturePath(const std::string& name) {
+  return SharedDir() + "/fixtures/monolss_reference/" + name;
+}
+
+FixtureFile::FixtureFile(const std::string& name) : file_(ReadTorchFile(FixturePath(name))) {}
+
+FixtureTensor FixtureFile::Get(const std::string& key) const {
+  const pickle::ValuePtr v = file_.root->Get(key);
+  if (!v || v->kind != pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
+  return {v->tensor.sizes, TensorAsFloats(file_, v->tensor)};
+}
+
+::testing::AssertionResult AllClose(const std::vector<float>& got, const std::vector<float>& want,
+                                    double rtol, double atol) {
+  if (got.size() != want.size()) {
+    return ::testing::AssertionFailure() << "sizes differ: " << got.size() << " vs " << want.size();
+  }
+  double worst = 0;
+  size_t at = 0, bad = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const double diff = std::abs(static_cast<double>(got[i]) - want[i]);
+    if (!(diff <= atol + rtol * std::abs(want[i]))) ++bad;
+    if (!(diff <= worst)) worst = diff, at = i;
+  }
+  if (bad == 0) return ::testing::AssertionSuccess() << "max abs diff " << worst;
+  return ::testing::AssertionFailure() << bad << " of " << got.size() << " elements differ; worst at " << at
+                                       << ": " << got[at] << " vs " << want[at] << " (diff " << worst << ")";
+}
+
+}  // namespace monolss::testing

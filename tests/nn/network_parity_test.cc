@@ -1,5 +1,6 @@
-// Parity of the LibTorch network with the official implementation's tensors (the fixture's
-// infer_000001.pt), from the fixture checkpoint.
+// Parity of the LibTorch network (training's, eager) with the official implementation's tensors
+// (the fixture's infer_000001.pt), from the fixture checkpoint: the second reference beside the
+// torch-free engine (tests/nn/detect_parity_test.cc), and the network that training runs.
 #include <map>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include "core/kitti_label.h"
 #include "nn/train/decode.h"
 #include "nn/detect/detector.h"
+#include "nn/train/detect_net.h"
 #include "nn/train/monolss_net.h"
 #include "nn/train/roi_align.h"
 #include "nn/train/state_dict.h"
@@ -75,42 +77,6 @@ TEST_F(NetworkParity, DenseTapsMatchTheOfficialTensors) {
   ExpectDenseTapsClose((*net_)->ForwardDense(Reference("input")));
 }
 
-// The inference graph (BatchNorm folded into the convolutions, oneDNN primitives, with and
-// without Winograd convolutions) against the same official taps. The unfused network above
-// meets 1e-4 exactly; folding and another summation order leave 1.2e-4 on level 5 (values up
-// to 6.3), Winograd no more than direct, so that one tap gets atol 2e-4. Everything after it,
-// down to the detections (below), stays within the README's tolerances.
-TEST_F(NetworkParity, InferenceGraphMatchesTheOfficialTensors) {
-  MONOLSS_REQUIRE_SHARED();
-  torch::NoGradGuard no_grad;
-  for (const bool winograd : {true, false}) {
-    SCOPED_TRACE(winograd ? "winograd" : "direct");
-    nn::MonoLssNet net;
-    nn::LoadStateDict(*net, ReadTorchFile(Fixture("checkpoint_zip.pth")), "checkpoint_zip.pth");
-    net->FuseForInference(winograd);
-    ExpectDenseTapsClose(net->ForwardDense(Reference("input")), 2e-4);
-  }
-}
-
-// The optimised detection path skips the dense 2D-box maps and runs the two heads at the peaks:
-// the same values, also at the map's corners and edges, where the 3x3 neighbourhood is padded.
-TEST_F(NetworkParity, BoxHeadsAtPeaksEqualTheDenseMaps) {
-  MONOLSS_REQUIRE_SHARED();
-  torch::NoGradGuard no_grad;
-  const nn::DenseOutputs dense = (*net_)->ForwardDense(Reference("input"));
-  nn::DenseOutputs sparse = dense;
-  sparse.offset_2d = sparse.size_2d = torch::Tensor();
-  const int64_t h = dense.feature.size(2), w = dense.feature.size(3);
-  const torch::Tensor inds = torch::cat(
-      {Reference("topk_inds"), torch::tensor({{int64_t{0}, w - 1, (h - 1) * w, h * w - 1, 5 * w, 7 * w - 1, w / 2}})}, 1);
-  const nn::BoxesAtPeaks want = nn::BoxHeadsAt(**net_, dense, inds);
-  const nn::BoxesAtPeaks got = nn::BoxHeadsAt(**net_, sparse, inds);
-  ASSERT_EQ(got.offset.sizes(), want.offset.sizes());
-  EXPECT_TRUE(torch::allclose(got.offset, want.offset, 1e-5, 1e-5)) << (got.offset - want.offset).abs().max().item<double>();
-  EXPECT_TRUE(torch::allclose(got.size, want.size, 1e-5, 1e-5)) << (got.size - want.size).abs().max().item<double>();
-  EXPECT_FALSE((*net_)->ForwardDense(Reference("input"), /*box_maps=*/false).offset_2d.defined());
-}
-
 TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
   MONOLSS_REQUIRE_SHARED();
   torch::NoGradGuard no_grad;
@@ -162,13 +128,13 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
     }
     const torch::Tensor dets = nn::ExtractDets(peaks, at_peaks, r, 50);
     ExpectClose(dets, prefix + "dets_raw");
-    const std::vector<nn::DecodedBox> boxes = nn::DecodeDetections(
+    const auto boxes = nn::DecodeDetections(
         dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0,
-        DetectorOptions().class_mean_sizes);
+        detect::DetectorOptions().class_mean_sizes);
     const torch::Tensor want = Reference(prefix + "decoded_thr0");
     ASSERT_EQ(static_cast<int64_t>(boxes.size()), want.size(0));
     for (size_t i = 0; i < boxes.size(); ++i) {
-      const nn::DecodedBox& b = boxes[i];
+      const detect::DecodedBox& b = boxes[i].second;
       const double got[14] = {double(b.cls), b.alpha, b.x1, b.y1, b.x2, b.y2, b.h, b.w, b.l,
                               b.x, b.y, b.z, b.ry, b.score};
       for (int c = 0; c < 14; ++c) {
@@ -219,108 +185,22 @@ TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
   EXPECT_GT(grad.abs().sum().item<double>(), 1.0);
 }
 
-// From the PNG and calib files to detections: our preprocessing, network and decoding give the
-// official detection files (the %.6f ones) and the official threshold counts.
-TEST(Detector, ReproducesTheOfficialDetectionsFromThePng) {
+// Training's eager detection path (its in-process evaluation) gives the official detections too.
+TEST_F(NetworkParity, EagerDetectionReproducesTheOfficialDetections) {
   MONOLSS_REQUIRE_SHARED();
-  DetectorOptions options;
-  options.weights_path = Fixture("checkpoint_zip.pth");
-  options.num_threads = 2;
+  detect::DetectorOptions options;
   options.score_threshold = 0;
-  const Detector detector(options);
   const std::string kitti = testing::SharedDir() + "/kitti/training/";
-  const std::map<std::string, size_t> counts_at_0065 = {{"000001", 6}, {"000002", 9}, {"000004", 18}};
-  for (const auto& [id, count_0065] : counts_at_0065) {
-    const cv::Mat image = cv::imread(kitti + "image_2/" + id + ".png");
-    const Calibration calib = ReadCalibrationFile(kitti + "calib/" + id + ".txt");
-    const std::vector<Detection> dets = detector.Detect(image, calib);
-    const std::vector<KittiObject> want =
-        ReadLabelFile(Fixture("dets_" + id + "_thr0.txt"), {LabelFormat::kResult, false});
-    ASSERT_EQ(dets.size(), want.size()) << id;
-    for (size_t i = 0; i < want.size(); ++i) {
-      const KittiObject& g = dets[i].object;
-      const KittiObject& w = want[i];
-      EXPECT_EQ(g.type, w.type) << id << " " << i;
-      const double got[14] = {g.alpha, g.box.x1, g.box.y1, g.box.x2, g.box.y2, g.box3d.h, g.box3d.w,
-                              g.box3d.l, g.box3d.x, g.box3d.y, g.box3d.z, g.box3d.ry, *g.score, 0};
-      const double exp[14] = {w.alpha, w.box.x1, w.box.y1, w.box.x2, w.box.y2, w.box3d.h, w.box3d.w,
-                              w.box3d.l, w.box3d.x, w.box3d.y, w.box3d.z, w.box3d.ry, *w.score, 0};
-      for (int c = 0; c < 13; ++c) EXPECT_NEAR(got[c], exp[c], 2e-4) << id << " row " << i << " col " << c;
-      ASSERT_TRUE(dets[i].samples.has_value());
-      EXPECT_NEAR(dets[i].depth, g.box3d.z, 1e-9);
-      EXPECT_GT(dets[i].depth_sigma, 0);
-    }
-    const std::vector<KittiObject> at_0065 =
-        ReadLabelFile(Fixture("dets_" + id + "_thr0.065.txt"), {LabelFormat::kResult, false});
-    EXPECT_EQ(at_0065.size(), count_0065);
-    // Above a threshold the RoI stage runs on the passing peaks only: the same detections, with
-    // the same per-sample extras, as the rows of the unthresholded run that pass it.
-    DetectorOptions strict = options;
-    strict.score_threshold = 0.065;
-    const std::vector<Detection> passing = Detector(strict).Detect(image, calib);
-    ASSERT_EQ(passing.size(), count_0065) << id;
-    size_t i = 0;  // the passing detections come in the order of the full run's rows
-    for (const Detection& p : passing) {
-      while (i < dets.size() && std::abs(*dets[i].object.score - *p.object.score) > 1e-6) ++i;
-      ASSERT_LT(i, dets.size()) << id << ": a detection above the threshold that the full run lacks";
-      const Detection& d = dets[i++];
-      EXPECT_NEAR(p.object.box3d.z, d.object.box3d.z, 1e-5) << id;
-      EXPECT_NEAR(p.object.box.x1, d.object.box.x1, 1e-4) << id;
-      EXPECT_NEAR(p.object.box3d.ry, d.object.box3d.ry, 1e-5) << id;
-      for (int s = 0; s < 49; ++s) {
-        EXPECT_NEAR(p.samples->depth[s], d.samples->depth[s], 1e-4) << id << " sample " << s;
-        EXPECT_NEAR(p.samples->sigma[s], d.samples->sigma[s], 1e-5) << id << " sample " << s;
-        EXPECT_NEAR(p.samples->selection[s], d.samples->selection[s], 1e-6) << id << " sample " << s;
-      }
-    }
+  const cv::Mat image = cv::imread(kitti + "image_2/000001.png");
+  const Calibration calib = ReadCalibrationFile(kitti + "calib/000001.txt");
+  const std::vector<Detection> dets = nn::DetectWithNetwork(**net_, options, {image}, {calib})[0];
+  const std::vector<KittiObject> want = ReadLabelFile(Fixture("dets_000001_thr0.txt"), {LabelFormat::kResult, false});
+  ASSERT_EQ(dets.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_NEAR(dets[i].object.box3d.z, want[i].box3d.z, 2e-4) << i;
+    EXPECT_NEAR(dets[i].object.box.x1, want[i].box.x1, 2e-4) << i;
+    EXPECT_NEAR(*dets[i].object.score, *want[i].score, 2e-4) << i;
   }
-  // Batched: each image's passing peaks sit at other slots of the (2*50) rows.
-  DetectorOptions strict = options;
-  strict.score_threshold = 0.065;
-  const Detector batched(strict);
-  std::vector<cv::Mat> images;
-  std::vector<Calibration> calibs;
-  for (const std::string id : {"000004", "000001"}) {
-    images.push_back(cv::imread(kitti + "image_2/" + id + ".png"));
-    calibs.push_back(ReadCalibrationFile(kitti + "calib/" + id + ".txt"));
-  }
-  const std::vector<std::vector<Detection>> together = batched.DetectBatch(images, calibs);
-  ASSERT_EQ(together.size(), 2u);
-  for (size_t b = 0; b < 2; ++b) {
-    const std::vector<Detection> alone = batched.Detect(images[b], calibs[b]);
-    ASSERT_EQ(together[b].size(), alone.size()) << b;
-    for (size_t i = 0; i < alone.size(); ++i) {
-      EXPECT_NEAR(together[b][i].object.box3d.z, alone[i].object.box3d.z, 1e-5) << b << " " << i;
-      EXPECT_NEAR(*together[b][i].object.score, *alone[i].object.score, 1e-6) << b << " " << i;
-      EXPECT_NEAR(together[b][i].samples->depth[24], alone[i].samples->depth[24], 1e-4) << b << " " << i;
-    }
-  }
-  DetectorOptions none = options;
-  none.score_threshold = 1.0;  // no peak reaches it: the RoI stage keeps one slot, decodes none
-  const std::string id = "000001";
-  EXPECT_TRUE(Detector(none).Detect(cv::imread(kitti + "image_2/" + id + ".png"),
-                                    ReadCalibrationFile(kitti + "calib/" + id + ".txt")).empty());
-}
-
-TEST(Detector, RejectsBadOptionsAndWeights) {
-  MONOLSS_REQUIRE_SHARED();
-  DetectorOptions options;
-  EXPECT_THROW(Detector{options}, Error);  // no weights
-  options.weights_path = Fixture("pickle_features_zip.pth");
-  EXPECT_THROW(Detector{options}, Error);  // not MonoLSS weights
-  options.weights_path = Fixture("README.md");
-  EXPECT_THROW(Detector{options}, Error);  // not a checkpoint
-  options.weights_path = Fixture("checkpoint_zip.pth");
-  options.input_width = 640;  // a model trained at another size
-  EXPECT_EQ(options.Validate(), "");
-  options.input_width = 650;
-  EXPECT_NE(options.Validate().find("multiples of 32"), std::string::npos);
-  options.input_width = 1280;
-  options.roi_size = 5;
-  EXPECT_NE(options.Validate().find("7x7"), std::string::npos);
-  options.roi_size = 7;
-  options.class_mean_sizes[1][2] = -3.9;
-  EXPECT_NE(options.Validate().find("mean sizes"), std::string::npos);
 }
 
 TEST_F(NetworkParity, SavedCheckpointsLoadBackIdentically) {

@@ -1,0 +1,36 @@
+// Test helper: the official implementation's tensors in ../shared/fixtures/monolss_reference,
+// read without LibTorch, and float comparisons with the fixture README's tolerances.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "nn/torchio/torch_file.h"
+
+namespace monolss::testing {
+
+std::string FixturePath(const std::string& name);
+
+struct FixtureTensor {
+  std::vector<int64_t> sizes;
+  std::vector<float> values;  // row-major
+};
+
+class FixtureFile {
+ public:
+  explicit FixtureFile(const std::string& name);
+  FixtureTensor Get(const std::string& key) const;
+
+ private:
+  TorchFile file_;
+};
+
+// Fails (naming `what`, the worst element and its difference) unless every |got - want| <=
+// atol + rtol * |want|.
+::testing::AssertionResult AllClose(const std::vector<float>& got, const std::vector<float>& want,
+                                    double rtol, double atol);
+
+}  // namespace monolss::testing
