@@ -15,7 +15,7 @@ add_library(monolss_apps_lib STATIC
   train_forwarding.cc
 )
 target_include_directories(monolss_apps_lib PUBLIC ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_geometry monolss_detect CLI11::CLI11
+target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_eval monolss_synth monolss_geometry monolss_detect CLI11::CLI11
                       PRIVATE fmt::fmt)
 
 add_executable(monolss main.cc)

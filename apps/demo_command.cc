@@ -13,14 +13,14 @@
 #include "apps/refine_report.h"
 #include "core/label_drawing.h"
 #include "core/error.h"
-#include "core/eval_input.h"
-#include "core/eval_report.h"
-#include "core/evaluation.h"
+#include "core/eval/eval_input.h"
+#include "core/eval/eval_report.h"
+#include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
-#include "core/depth_error_model.h"
-#include "core/pr_plot.h"
-#include "core/synth_dataset.h"
-#include "core/synth_predictions.h"
+#include "core/eval/depth_error_model.h"
+#include "core/eval/pr_plot.h"
+#include "core/synth/synth_dataset.h"
+#include "core/synth/synth_predictions.h"
 
 namespace monolss::apps {
 namespace {

@@ -5,11 +5,11 @@
 #include "apps/command.h"
 #include "apps/eval_options_parsing.h"
 #include "core/error.h"
-#include "core/eval_input.h"
-#include "core/eval_report.h"
-#include "core/evaluation.h"
+#include "core/eval/eval_input.h"
+#include "core/eval/eval_report.h"
+#include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
-#include "core/pr_plot.h"
+#include "core/eval/pr_plot.h"
 #include "core/split.h"
 
 namespace monolss::apps {

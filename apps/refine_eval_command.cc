@@ -11,12 +11,12 @@
 #include "apps/refine_inputs.h"
 #include "apps/refine_report.h"
 #include "core/atomic_file.h"
-#include "core/depth_error_model.h"
-#include "core/eval_report.h"
-#include "core/evaluation.h"
+#include "core/eval/depth_error_model.h"
+#include "core/eval/eval_report.h"
+#include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
 #include "core/parallel.h"
-#include "core/pr_plot.h"
+#include "core/eval/pr_plot.h"
 
 namespace monolss::apps {
 namespace {

@@ -9,11 +9,11 @@
 
 #include "apps/command.h"
 #include "core/error.h"
-#include "core/depth_error_model.h"
-#include "core/eval_input.h"
+#include "core/eval/depth_error_model.h"
+#include "core/eval/eval_input.h"
 #include "core/kitti_root.h"
-#include "core/synth_dataset.h"
-#include "core/synth_predictions.h"
+#include "core/synth/synth_dataset.h"
+#include "core/synth/synth_predictions.h"
 
 namespace monolss::apps {
 namespace {

@@ -1,10 +1,10 @@
 add_executable(monolss_eval_bench eval_bench.cc)
 target_include_directories(monolss_eval_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_eval_bench PRIVATE monolss_core)
+target_link_libraries(monolss_eval_bench PRIVATE monolss_eval)
 
 add_executable(monolss_synth_bench synth_bench.cc)
 target_include_directories(monolss_synth_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_synth_bench PRIVATE monolss_core)
+target_link_libraries(monolss_synth_bench PRIVATE monolss_synth)
 
 if(MONOLSS_WITH_TORCH)
   add_executable(monolss_detect_bench detect_bench.cc)
@@ -21,3 +21,6 @@ if(MONOLSS_WITH_TORCH)
   target_include_directories(monolss_train_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_train_bench PRIVATE monolss_train)
 endif()
+
+add_executable(monolss_process_bench process_bench.cc)
+target_include_directories(monolss_process_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "core/eval_input.h"
-#include "core/evaluation.h"
+#include "core/eval/eval_input.h"
+#include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
 
 namespace {

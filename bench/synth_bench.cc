@@ -13,8 +13,8 @@
 
 #include "core/kitti_label.h"
 #include "core/png_encoder.h"
-#include "core/synth_render.h"
-#include "core/synth_scene.h"
+#include "core/synth/synth_render.h"
+#include "core/synth/synth_scene.h"
 
 namespace {
 

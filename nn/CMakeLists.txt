@@ -68,7 +68,7 @@ if(MONOLSS_WITH_TORCH)
     train/trainer.cc
   )
   target_include_directories(monolss_train PUBLIC ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_train PUBLIC monolss_train_data monolss_detect monolss_torchio torch)
+  target_link_libraries(monolss_train PUBLIC monolss_train_data monolss_detect monolss_torchio monolss_eval torch)
   # c10d's Gloo process group (compiled into Debian's LibTorch) needs its flag and Gloo's headers.
   set_source_files_properties(train/distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
 endif()

@@ -21,7 +21,7 @@ add_executable(monolss_core_tests
   core/test_support.cc
 )
 target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_core_tests PRIVATE monolss_core GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP)
+target_link_libraries(monolss_core_tests PRIVATE monolss_core monolss_eval monolss_synth GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP)
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
@@ -51,7 +51,7 @@ add_executable(monolss_nn_tests
   core/test_support.cc
 )
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data
+target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data monolss_synth
                       OpenMP::OpenMP_CXX GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -73,6 +73,6 @@ add_executable(monolss_geometry_tests
   core/test_support.cc
 )
 target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry Ceres::ceres GTest::gtest_main)
+target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry monolss_synth Ceres::ceres GTest::gtest_main)
 target_compile_definitions(monolss_geometry_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

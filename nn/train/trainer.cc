@@ -13,7 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/calibration.h"
 #include "core/error.h"
-#include "core/evaluation.h"
+#include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
 #include "core/line_plot.h"
 #include "core/progress.h"

@@ -6,8 +6,10 @@
 
 namespace monolss::testing {
 
-RunResult RunMonolss(const std::string& args) {
-  const std::string command = std::string(MONOLSS_BINARY) + " " + args + " 2>&1";
+RunResult RunMonolss(const std::string& args) { return RunCommand(std::string(MONOLSS_BINARY) + " " + args); }
+
+RunResult RunCommand(const std::string& command_line) {
+  const std::string command = command_line + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   RunResult result{-1, ""};
   if (!pipe) return result;

@@ -12,5 +12,7 @@ struct RunResult {
 
 // Runs `monolss ARGS` through the shell and collects its output and exit code.
 RunResult RunMonolss(const std::string& args);
+// Runs a shell command line the same way.
+RunResult RunCommand(const std::string& command_line);
 
 }  // namespace monolss::testing

@@ -19,6 +19,7 @@ namespace monolss {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::RunCommand;
 using testing::RunMonolss;
 using testing::RunResult;
 using testing::ScratchDir;
@@ -315,7 +316,6 @@ TEST(Cli, SynthScenesPredictionsAndFit) {
   EXPECT_EQ(RunMonolss("synth --help").exit_code, 0);
 }
 
-#ifdef MONOLSS_HAVE_TORCH
 TEST(Cli, DetectOnTheSixRealImages) {
   MONOLSS_REQUIRE_SHARED();
   ScratchDir dir;
@@ -366,7 +366,31 @@ TEST(Cli, DetectOnTheSixRealImages) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("does not match the MonoLSS network"), std::string::npos) << r.output;
 }
-#endif
+
+// The monolss program never loads LibTorch (training is the separate monolss-train).
+TEST(Cli, TheMainProgramLinksNoLibTorch) {
+  ScratchDir dir;
+  ASSERT_EQ(std::system(("ldd " MONOLSS_BINARY " > " + dir.path() + "/ldd.txt").c_str()), 0);
+  const std::string libraries = testing::ReadFile(dir.path() + "/ldd.txt");
+  EXPECT_NE(libraries.find("libdnnl"), std::string::npos) << libraries;  // the engine is there
+  EXPECT_EQ(libraries.find("libtorch"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("libc10"), std::string::npos) << libraries;
+}
+
+// `monolss train` runs monolss-train from beside the executable, and says so when it is not there.
+TEST(Cli, TrainWithoutTheTrainingProgramIsAClearError) {
+  ScratchDir dir;
+  const std::string copy = dir.path() + "/monolss";
+  fs::copy_file(MONOLSS_BINARY, copy);
+  fs::permissions(copy, fs::perms::owner_all);
+  const RunResult r = RunCommand(copy + " train --help");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(dir.path() + "/monolss-train is missing"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("MONOLSS_WITH_TORCH"), std::string::npos) << r.output;
+  const RunResult help = RunCommand(copy + " --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("train"), std::string::npos) << help.output;
+}
 
 }  // namespace
 }  // namespace monolss

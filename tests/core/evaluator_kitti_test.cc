@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/eval_input.h"
-#include "core/eval_report.h"
-#include "core/evaluation.h"
+#include "core/eval/eval_input.h"
+#include "core/eval/eval_report.h"
+#include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
 #include "tests/core/test_support.h"
 

@@ -1,5 +1,5 @@
 // The devkit's rules on small hand-made frames, each test isolating one rule.
-#include "core/evaluation.h"
+#include "core/eval/evaluation.h"
 
 #include <gtest/gtest.h>
 

@@ -7,16 +7,16 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/depth_error_model.h"
+#include "core/eval/depth_error_model.h"
 #include "core/detection.h"
-#include "core/eval_input.h"
-#include "core/evaluation.h"
+#include "core/eval/eval_input.h"
+#include "core/eval/evaluation.h"
 #include "core/iou.h"
 #include "core/kitti_root.h"
-#include "core/synth_dataset.h"
-#include "core/synth_predictions.h"
-#include "core/synth_render.h"
-#include "core/synth_scene.h"
+#include "core/synth/synth_dataset.h"
+#include "core/synth/synth_predictions.h"
+#include "core/synth/synth_render.h"
+#include "core/synth/synth_scene.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

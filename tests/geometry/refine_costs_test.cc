@@ -8,7 +8,7 @@
 
 #include "core/box3d.h"
 #include "core/error.h"
-#include "core/kitti_cameras.h"
+#include "core/synth/kitti_cameras.h"
 
 namespace monolss::geometry {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "core/error.h"
 #include "core/iou.h"
-#include "core/kitti_cameras.h"
+#include "core/synth/kitti_cameras.h"
 
 namespace monolss::geometry {
 namespace {

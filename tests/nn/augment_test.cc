@@ -12,7 +12,7 @@
 #include "core/calibration.h"
 #include "core/kitti_label.h"
 #include "core/kitti_root.h"
-#include "core/synth_dataset.h"
+#include "core/synth/synth_dataset.h"
 #include "nn/train/data/augment.h"
 #include "nn/train/data/train_frame.h"
 #include "tests/core/test_support.h"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/calibration.h"
-#include "core/depth_error_model.h"
+#include "core/eval/depth_error_model.h"
 #include "core/detection.h"
 
 namespace monolss {

@@ -1,4 +1,4 @@
-#include "core/depth_error_model.h"
+#include "core/eval/depth_error_model.h"
 
 #include <algorithm>
 #include <cmath>

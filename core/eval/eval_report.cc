@@ -1,4 +1,4 @@
-#include "core/eval_report.h"
+#include "core/eval/eval_report.h"
 
 #include <cctype>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "core/pr_plot.h"
+#include "core/eval/pr_plot.h"
 
 #include <cstdio>
 #include <vector>

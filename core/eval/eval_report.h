@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "core/evaluation.h"
+#include "core/eval/evaluation.h"
 
 namespace monolss {
 

@@ -1,4 +1,4 @@
-#include "core/eval_input.h"
+#include "core/eval/eval_input.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "core/synth_dataset.h"
+#include "core/synth/synth_dataset.h"
 
 #include <atomic>
 #include <chrono>
@@ -13,7 +13,7 @@
 #include "core/label_drawing.h"
 #include "core/parallel.h"
 #include "core/png_encoder.h"
-#include "core/synth_render.h"
+#include "core/synth/synth_render.h"
 
 namespace monolss {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/synth_render.h"
+#include "core/synth/synth_render.h"
 
 #include <algorithm>
 #include <cmath>

@@ -11,7 +11,7 @@
 #include <limits>
 
 #include "core/error.h"
-#include "core/evaluation.h"
+#include "core/eval/evaluation.h"
 #include "core/iou.h"
 #include "core/parallel.h"
 

@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 
-#include "core/kitti_cameras.h"
+#include "core/synth/kitti_cameras.h"
 #include "core/kitti_label.h"
 
 namespace monolss {

@@ -1,4 +1,4 @@
-#include "core/synth_scene.h"
+#include "core/synth/synth_scene.h"
 
 #include <algorithm>
 #include <cmath>

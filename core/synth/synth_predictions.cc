@@ -1,4 +1,4 @@
-#include "core/synth_predictions.h"
+#include "core/synth/synth_predictions.h"
 
 #include <algorithm>
 #include <atomic>
@@ -13,7 +13,7 @@
 #include "core/error.h"
 #include "core/kitti_root.h"
 #include "core/parallel.h"
-#include "core/synth_scene.h"
+#include "core/synth/synth_scene.h"
 
 namespace monolss {
 namespace {

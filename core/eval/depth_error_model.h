@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/evaluation.h"
+#include "core/eval/evaluation.h"
 
 namespace monolss {
 

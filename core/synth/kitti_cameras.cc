@@ -1,4 +1,4 @@
-#include "core/kitti_cameras.h"
+#include "core/synth/kitti_cameras.h"
 
 namespace monolss {
 namespace {
