@@ -9,6 +9,7 @@
 #include <string>
 
 #include "apps/command.h"
+#include "apps/run_command.h"
 #include "core/error.h"
 
 namespace {
@@ -44,12 +45,7 @@ const CommandEntry kCommands[] = {
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "train") {
-    try {
-      return monolss::apps::RunTrainProgram(argc - 1, argv + 1);
-    } catch (const monolss::Error& e) {
-      std::fprintf(stderr, "monolss: error: %s\n", e.what());
-      return monolss::kInputErrorExitCode;
-    }
+    return monolss::apps::RunReportingErrors([&] { return monolss::apps::RunTrainProgram(argc - 1, argv + 1); });
   }
   // Fresh memory is slow on these machines (page faults): keep large buffers mapped.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
@@ -63,20 +59,8 @@ int main(int argc, char** argv) {
     CLI::App* command = app.add_subcommand(entry.name, entry.summary);
     if (entry.setup) runners[command] = entry.setup(command);
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : monolss::kInputErrorExitCode;
-  }
-  try {
-    for (CLI::App* command : app.get_subcommands()) return runners.at(command)();
-  } catch (const monolss::Error& e) {
-    std::fprintf(stderr, "monolss: error: %s\n", e.what());
-    return monolss::kInputErrorExitCode;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "monolss: internal error: %s\n", e.what());
-    return 1;
-  }
+  int exit_code = 0;
+  if (!monolss::apps::ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+  for (CLI::App* command : app.get_subcommands()) return monolss::apps::RunReportingErrors(runners.at(command));
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <torch/torch.h>
 
+#include "apps/run_command.h"
 #include "core/error.h"
 #include "nn/train/data/train_config.h"
 #include "nn/train/trainer.h"
@@ -91,19 +92,7 @@ int main(int argc, char** argv) {
   CLI::App app{"monolss train: train MonoLSS (LSS, HTL, official losses and schedule; checkpoints in the official format)",
                "monolss train"};
   const monolss::apps::CommandRunner run = monolss::apps::SetupTrainCommand(&app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : monolss::kInputErrorExitCode;
-  }
-  try {
-    return run();
-  } catch (const monolss::Error& e) {
-    std::fprintf(stderr, "monolss: error: %s\n", e.what());
-    return monolss::kInputErrorExitCode;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "monolss: internal error: %s\n", e.what());
-    return 1;
-  }
+  int exit_code = 0;
+  if (!monolss::apps::ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+  return monolss::apps::RunReportingErrors(run);
 }

@@ -77,4 +77,16 @@ std::optional<DecodedBox> DecodeDetRow(const DetRow& d, const std::array<float, 
   return box;
 }
 
+KittiObject ToKittiObject(const DecodedBox& box, const std::string& type) {
+  KittiObject obj;
+  obj.type = type;
+  obj.truncated = 0;
+  obj.occluded = 0;
+  obj.alpha = box.alpha;
+  obj.box = Box2D{box.x1, box.y1, box.x2, box.y2};
+  obj.box3d = Box3D{box.h, box.w, box.l, box.x, box.y, box.z, box.ry};
+  obj.score = box.score;
+  return obj;
+}
+
 }  // namespace monolss::detect

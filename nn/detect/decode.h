@@ -5,6 +5,9 @@
 
 #include <array>
 #include <optional>
+#include <string>
+
+#include "core/kitti_label.h"
 
 namespace monolss::detect {
 
@@ -42,5 +45,9 @@ struct DecodedBox {
 std::optional<DecodedBox> DecodeDetRow(const DetRow& row, const std::array<float, 12>& p2, double ratio_x,
                                        double ratio_y, double threshold,
                                        const std::array<std::array<double, 3>, 3>& mean_sizes);
+
+// The KITTI result object of a decoded box, truncation and occlusion 0 as the official tester
+// writes them.
+KittiObject ToKittiObject(const DecodedBox& box, const std::string& type);
 
 }  // namespace monolss::detect

@@ -68,14 +68,7 @@ namespace {
 Detection MakeDetection(const DecodedBox& box, const RoiHeadOutputs& heads, float scale_depth,
                         const DetectorOptions& o) {
   Detection d;
-  KittiObject& obj = d.object;
-  obj.type = o.class_names[box.cls];
-  obj.truncated = 0;
-  obj.occluded = 0;
-  obj.alpha = box.alpha;
-  obj.box = Box2D{box.x1, box.y1, box.x2, box.y2};
-  obj.box3d = Box3D{box.h, box.w, box.l, box.x, box.y, box.z, box.ry};
-  obj.score = box.score;
+  d.object = ToKittiObject(box, o.class_names[box.cls]);
   DepthSamples s;
   const float max_logit = *std::max_element(heads.attention.begin(), heads.attention.end());
   float sum = 0;

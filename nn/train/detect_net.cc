@@ -56,14 +56,7 @@ std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const
     for (const auto& [roi, box] : DecodeDetections(dets[b], calib_t[b], pre[b].ratio_x, pre[b].ratio_y,
                                                    o.score_threshold, o.class_mean_sizes)) {
       Detection d;
-      KittiObject& obj = d.object;
-      obj.type = o.class_names[box.cls];
-      obj.truncated = 0;
-      obj.occluded = 0;
-      obj.alpha = box.alpha;
-      obj.box = Box2D{box.x1, box.y1, box.x2, box.y2};
-      obj.box3d = Box3D{box.h, box.w, box.l, box.x, box.y, box.z, box.ry};
-      obj.score = box.score;
+      d.object = detect::ToKittiObject(box, o.class_names[box.cls]);
       const int64_t row = b * k + roi;
       DepthSamples s;
       for (int i = 0; i < 49; ++i) {

@@ -19,7 +19,7 @@ struct TrainConfig {
   bool class_merging = false;
   double random_flip = 0.5, random_crop = 0.5, scale = 0.4, shift = 0.1;
   double mixup = 0.5;  // MixUp3D probability
-  std::string flip_camera = "exact";  // or "official" (see nn/augment.h)
+  std::string flip_camera = "exact";  // or "official" (see nn/train/data/augment.h)
   double mixup_beta_alpha = 0;        // > 0: MixUp3D weight from Beta(a, a) instead of 0.5
   // model
   int input_width = 1280, input_height = 384;
