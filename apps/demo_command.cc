@@ -40,16 +40,16 @@ int RunDemo(const DemoArgs& args) {
     out = pattern;
   }
   const std::string root = out + "/kitti", predictions = out + "/predictions";
-  SynthDatasetOptions scenes;
+  synth::SynthDatasetOptions scenes;
   scenes.num_frames = args.frames;
   scenes.seed = args.seed;
   scenes.num_threads = args.threads;
   scenes.preview_path = out + "/preview.png";
-  const SynthDatasetSummary summary = WriteSynthDataset(root, scenes);
-  SynthPredictionOptions detector;
+  const synth::SynthDatasetSummary summary = synth::WriteSynthDataset(root, scenes);
+  synth::SynthPredictionOptions detector;
   detector.seed = args.seed;
   detector.num_threads = args.threads;
-  WriteSynthPredictions(root, "val", predictions, detector);
+  synth::WriteSynthPredictions(root, "val", predictions, detector);
 
   RefineArgs refine_args;
   refine_args.kitti_root = root;
@@ -63,26 +63,26 @@ int RunDemo(const DemoArgs& args) {
   WriteRefined(refined_dir, inputs, run);
 
   const KittiRoot kitti(root);
-  EvalInputOptions input;
+  eval::EvalInputOptions input;
   input.num_threads = args.threads;
   const std::vector<std::string> ids = kitti.ReadSplit("val");
-  const std::vector<EvalFrame> before = LoadEvalFrames(kitti.LabelDir(), predictions, ids, input);
-  const std::vector<EvalFrame> after = LoadEvalFrames(kitti.LabelDir(), refined_dir, ids, input);
-  EvalOptions options;
+  const std::vector<eval::EvalFrame> before = eval::LoadEvalFrames(kitti.LabelDir(), predictions, ids, input);
+  const std::vector<eval::EvalFrame> after = eval::LoadEvalFrames(kitti.LabelDir(), refined_dir, ids, input);
+  eval::EvalOptions options;
   options.num_threads = args.threads;
-  const EvalResult before_result = Evaluate(before, options);
-  const EvalResult after_result = Evaluate(after, options);
+  const eval::EvalResult before_result = eval::Evaluate(before, options);
+  const eval::EvalResult after_result = eval::Evaluate(after, options);
   std::printf("Synthetic KITTI scenes: %d frames (%d objects) in %.1f s; val split: %zu frames\n\n",
               summary.frames, summary.objects, summary.seconds, ids.size());
   std::fputs(FormatSideBySide(before_result, after_result).c_str(), stdout);
-  std::fputs(FormatDepthMae("Car", DepthMaeByDistance(before, "Car"), DepthMaeByDistance(after, "Car"))
+  std::fputs(FormatDepthMae("Car", eval::DepthMaeByDistance(before, "Car"), eval::DepthMaeByDistance(after, "Car"))
                  .c_str(),
              stdout);
   std::printf("refinement: %s\n", FormatRefineCounts(run, inputs.size()).c_str());
   const std::string eval_dir = out + "/eval";
-  WriteEvalJson(before_result, eval_dir + "/before.json");
-  WriteEvalJson(after_result, eval_dir + "/refined.json");
-  WritePrecisionPlots(after_result, eval_dir + "/plots");
+  eval::WriteEvalJson(before_result, eval_dir + "/before.json");
+  eval::WriteEvalJson(after_result, eval_dir + "/refined.json");
+  eval::WritePrecisionPlots(after_result, eval_dir + "/plots");
 
   // Before/after on the first val frames with cars.
   std::vector<cv::Mat> panels;

@@ -39,15 +39,15 @@ int RunEval(const EvalArgs& args) {
   }
   if (ids.empty()) throw Error(gt_dir + ": no frames to evaluate");
 
-  EvalOptions options;
+  eval::EvalOptions options;
   options.classes = ParseEvalClasses(args.classes, args.overlaps);
   options.num_threads = args.threads;
   if (const std::string problem = options.Validate(); !problem.empty()) throw Error(problem);
 
-  EvalInputOptions input_options{args.missing_as_empty, args.lenient, args.threads};
-  EvalInputStats input_stats;
-  const std::vector<EvalFrame> frames =
-      LoadEvalFrames(gt_dir, args.det_dir, ids, input_options, &input_stats);
+  eval::EvalInputOptions input_options{args.missing_as_empty, args.lenient, args.threads};
+  eval::EvalInputStats input_stats;
+  const std::vector<eval::EvalFrame> frames =
+      eval::LoadEvalFrames(gt_dir, args.det_dir, ids, input_options, &input_stats);
   if (input_stats.skipped_lines > 0) {
     std::fprintf(stderr, "monolss eval: skipped %d malformed line(s); first: %s\n",
                  input_stats.skipped_lines, input_stats.first_problem.c_str());
@@ -57,11 +57,11 @@ int RunEval(const EvalArgs& args) {
                  input_stats.missing_result_files);
   }
 
-  const EvalResult result = Evaluate(frames, options);
-  if (!args.quiet) std::fputs(FormatEvalTable(result).c_str(), stdout);
-  if (!args.json_path.empty()) WriteEvalJson(result, args.json_path);
-  if (!args.stats_dir.empty()) WriteDevkitStats(result, args.stats_dir);
-  if (!args.plots_dir.empty()) WritePrecisionPlots(result, args.plots_dir);
+  const eval::EvalResult result = eval::Evaluate(frames, options);
+  if (!args.quiet) std::fputs(eval::FormatEvalTable(result).c_str(), stdout);
+  if (!args.json_path.empty()) eval::WriteEvalJson(result, args.json_path);
+  if (!args.stats_dir.empty()) eval::WriteDevkitStats(result, args.stats_dir);
+  if (!args.plots_dir.empty()) eval::WritePrecisionPlots(result, args.plots_dir);
   return 0;
 }
 

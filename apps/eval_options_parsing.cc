@@ -35,15 +35,15 @@ std::array<double, 3> ParseTriple(const std::string& text) {
 
 }  // namespace
 
-std::vector<EvalClass> ParseEvalClasses(const std::string& classes, const std::string& overlaps) {
-  const OverlapSet set = overlaps == "loose" ? OverlapSet::kLoose : OverlapSet::kOfficial;
-  std::vector<EvalClass> result;
-  for (const std::string& name : Split(classes, ',')) result.push_back(MakeEvalClass(name, set));
+std::vector<eval::EvalClass> ParseEvalClasses(const std::string& classes, const std::string& overlaps) {
+  const eval::OverlapSet set = overlaps == "loose" ? eval::OverlapSet::kLoose : eval::OverlapSet::kOfficial;
+  std::vector<eval::EvalClass> result;
+  for (const std::string& name : Split(classes, ',')) result.push_back(eval::MakeEvalClass(name, set));
   if (overlaps == "official" || overlaps == "loose") return result;
 
   if (overlaps.find(':') == std::string::npos) {
     const std::array<double, 3> all = ParseTriple(overlaps);
-    for (EvalClass& c : result) c.min_overlap = all;
+    for (eval::EvalClass& c : result) c.min_overlap = all;
     return result;
   }
   for (const std::string& entry : Split(overlaps, ';')) {
@@ -51,7 +51,7 @@ std::vector<EvalClass> ParseEvalClasses(const std::string& classes, const std::s
     if (colon == std::string::npos) throw Error("--overlaps '" + entry + "': expected Class:A,B,C");
     const std::string name = entry.substr(0, colon);
     bool found = false;
-    for (EvalClass& c : result) {
+    for (eval::EvalClass& c : result) {
       if (strcasecmp(c.name.c_str(), name.c_str()) == 0) {
         c.min_overlap = ParseTriple(entry.substr(colon + 1));
         found = true;

@@ -31,10 +31,10 @@ struct RefineEvalArgs {
 
 // Detections are evaluated as `monolss refine` writes them, so that the table is what
 // `monolss eval` gives on its output.
-std::vector<EvalFrame> MakeFrames(const std::vector<geometry::RefineInput>& inputs,
+std::vector<eval::EvalFrame> MakeFrames(const std::vector<geometry::RefineInput>& inputs,
                                   const std::vector<std::vector<KittiObject>>& gt,
                                   const std::vector<std::vector<Detection>>& detections) {
-  std::vector<EvalFrame> frames(inputs.size());
+  std::vector<eval::EvalFrame> frames(inputs.size());
   for (size_t i = 0; i < inputs.size(); ++i) {
     frames[i].id = inputs[i].id;
     frames[i].gt = gt[i];
@@ -56,16 +56,16 @@ struct AblationRow {
   std::array<double, 3> bev{}, ap3d{};
 };
 
-AblationRow MakeRow(const std::string& name, const EvalResult& r, size_t cls) {
+AblationRow MakeRow(const std::string& name, const eval::EvalResult& r, size_t cls) {
   AblationRow row{name};
-  row.bev = r.classes[cls].curves[static_cast<int>(EvalCurve::kBev)].ap_r40;
-  row.ap3d = r.classes[cls].curves[static_cast<int>(EvalCurve::k3D)].ap_r40;
+  row.bev = r.classes[cls].curves[static_cast<int>(eval::EvalCurve::kBev)].ap_r40;
+  row.ap3d = r.classes[cls].curves[static_cast<int>(eval::EvalCurve::k3D)].ap_r40;
   return row;
 }
 
 int RunRefineEval(const RefineEvalArgs& args) {
   const geometry::RefineOptions options = MakeRefineOptions(args.refine);
-  EvalOptions eval_options;
+  eval::EvalOptions eval_options;
   eval_options.classes = ParseEvalClasses(args.classes, args.overlaps);
   eval_options.num_threads = args.refine.threads;
 
@@ -79,17 +79,17 @@ int RunRefineEval(const RefineEvalArgs& args) {
   const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence);
   if (!args.out_dir.empty()) WriteRefined(args.out_dir, inputs, run);
 
-  const std::vector<EvalFrame> before_frames = MakeFrames(inputs, gt, InputDetections(inputs));
-  const std::vector<EvalFrame> after_frames = MakeFrames(inputs, gt, run.refined);
-  const EvalResult before = Evaluate(before_frames, eval_options);
-  const EvalResult after = Evaluate(after_frames, eval_options);
+  const std::vector<eval::EvalFrame> before_frames = MakeFrames(inputs, gt, InputDetections(inputs));
+  const std::vector<eval::EvalFrame> after_frames = MakeFrames(inputs, gt, run.refined);
+  const eval::EvalResult before = eval::Evaluate(before_frames, eval_options);
+  const eval::EvalResult after = eval::Evaluate(after_frames, eval_options);
 
   std::string report = FormatSideBySide(before, after);
   nlohmann::json depth_json = nlohmann::json::object();
-  for (const ClassEvaluation& c : before.classes) {
+  for (const eval::ClassEvaluation& c : before.classes) {
     if (c.num_det == 0) continue;
-    const auto mae_before = DepthMaeByDistance(before_frames, c.spec.name);
-    const auto mae_after = DepthMaeByDistance(after_frames, c.spec.name);
+    const auto mae_before = eval::DepthMaeByDistance(before_frames, c.spec.name);
+    const auto mae_after = eval::DepthMaeByDistance(after_frames, c.spec.name);
     report += FormatDepthMae(c.spec.name, mae_before, mae_after);
     depth_json[c.spec.name] = DepthMaeJson(mae_before, mae_after);
   }
@@ -109,7 +109,7 @@ int RunRefineEval(const RefineEvalArgs& args) {
       without.term(term).enabled = false;
       const RefineRun r = RunRefiner(geometry::Refiner(without), inputs, args.refine.sequence);
       ablation.push_back(MakeRow(std::string("without ") + geometry::RefineTermName(term),
-                                 Evaluate(MakeFrames(inputs, gt, r.refined), eval_options), cls));
+                                 eval::Evaluate(MakeFrames(inputs, gt, r.refined), eval_options), cls));
     }
     report += fmt::format("\nablation, {} AP R40{:>14}{:>24}\n", before.classes[cls].spec.name,
                           "BEV", "3D");
@@ -130,8 +130,8 @@ int RunRefineEval(const RefineEvalArgs& args) {
   if (!args.json_path.empty()) {
     nlohmann::json doc = {{"schema", "monolss.refine_eval/1"},
                           {"num_frames", inputs.size()},
-                          {"before", nlohmann::json::parse(EvalResultToJson(before))},
-                          {"after", nlohmann::json::parse(EvalResultToJson(after))},
+                          {"before", nlohmann::json::parse(eval::EvalResultToJson(before))},
+                          {"after", nlohmann::json::parse(eval::EvalResultToJson(after))},
                           {"depth_mae", depth_json},
                           {"seconds", run.seconds}};
     nlohmann::json rows = nlohmann::json::array();
@@ -142,8 +142,8 @@ int RunRefineEval(const RefineEvalArgs& args) {
     WriteFileAtomically(args.json_path, doc.dump(1) + "\n");
   }
   if (!args.plots_dir.empty()) {
-    WritePrecisionPlots(before, args.plots_dir + "/before");
-    WritePrecisionPlots(after, args.plots_dir + "/refined");
+    eval::WritePrecisionPlots(before, args.plots_dir + "/before");
+    eval::WritePrecisionPlots(after, args.plots_dir + "/refined");
   }
   return 0;
 }

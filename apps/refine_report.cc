@@ -6,11 +6,11 @@
 
 namespace monolss::apps {
 
-std::string FormatSideBySide(const EvalResult& before, const EvalResult& after) {
+std::string FormatSideBySide(const eval::EvalResult& before, const eval::EvalResult& after) {
   std::string out;
   for (size_t c = 0; c < before.classes.size(); ++c) {
-    const ClassEvaluation& b = before.classes[c];
-    const ClassEvaluation& a = after.classes[c];
+    const eval::ClassEvaluation& b = before.classes[c];
+    const eval::ClassEvaluation& a = after.classes[c];
     if (b.num_det == 0) continue;
     out += fmt::format("{} (AP R40, min overlap {:.2f} / {:.2f} / {:.2f})\n", b.spec.name,
                        b.spec.min_overlap[0], b.spec.min_overlap[1], b.spec.min_overlap[2]);
@@ -20,11 +20,11 @@ std::string FormatSideBySide(const EvalResult& before, const EvalResult& after) 
       for (const char* d : kDifficulties) out += fmt::format("{:>8}", d);
     }
     out += "\n";
-    for (EvalCurve curve : {EvalCurve::kImage, EvalCurve::kAos, EvalCurve::kBev, EvalCurve::k3D}) {
-      const MetricCurves& mb = b.curves[static_cast<int>(curve)];
-      const MetricCurves& ma = a.curves[static_cast<int>(curve)];
+    for (eval::EvalCurve curve : {eval::EvalCurve::kImage, eval::EvalCurve::kAos, eval::EvalCurve::kBev, eval::EvalCurve::k3D}) {
+      const eval::MetricCurves& mb = b.curves[static_cast<int>(curve)];
+      const eval::MetricCurves& ma = a.curves[static_cast<int>(curve)];
       if (!mb.evaluated || !ma.evaluated) continue;
-      out += fmt::format("{:<6}", CurveName(curve));
+      out += fmt::format("{:<6}", eval::CurveName(curve));
       for (int d = 0; d < 3; ++d) out += fmt::format("{:>8.2f}", mb.ap_r40[d]);
       for (int d = 0; d < 3; ++d) out += fmt::format("{:>8.2f}", ma.ap_r40[d]);
       for (int d = 0; d < 3; ++d) out += fmt::format("{:>+8.2f}", ma.ap_r40[d] - mb.ap_r40[d]);
@@ -35,7 +35,7 @@ std::string FormatSideBySide(const EvalResult& before, const EvalResult& after) 
   return out;
 }
 
-nlohmann::json DepthMaeJson(const std::vector<DepthMaeBin>& before, const std::vector<DepthMaeBin>& after) {
+nlohmann::json DepthMaeJson(const std::vector<eval::DepthMaeBin>& before, const std::vector<eval::DepthMaeBin>& after) {
   nlohmann::json bins = nlohmann::json::array();
   for (size_t i = 0; i < before.size(); ++i) {
     bins.push_back({{"z_lo", before[i].z_lo},
@@ -47,8 +47,8 @@ nlohmann::json DepthMaeJson(const std::vector<DepthMaeBin>& before, const std::v
   return bins;
 }
 
-std::string FormatDepthMae(const std::string& type, const std::vector<DepthMaeBin>& before,
-                           const std::vector<DepthMaeBin>& after) {
+std::string FormatDepthMae(const std::string& type, const std::vector<eval::DepthMaeBin>& before,
+                           const std::vector<eval::DepthMaeBin>& after) {
   std::string out = fmt::format("{} depth MAE (m) of detections matched at 2D IoU > 0.5\n", type);
   out += fmt::format("{:<10}{:>8}{:>10}{:>10}{:>10}\n", "range", "matched", "before", "refined",
                      "change");

@@ -14,11 +14,11 @@ namespace monolss::apps {
 inline const char* const kDifficulties[3] = {"Easy", "Mod", "Hard"};
 
 // Classes with detections, side by side: before, after, change (R40).
-std::string FormatSideBySide(const EvalResult& before, const EvalResult& after);
+std::string FormatSideBySide(const eval::EvalResult& before, const eval::EvalResult& after);
 
-std::string FormatDepthMae(const std::string& type, const std::vector<DepthMaeBin>& before,
-                           const std::vector<DepthMaeBin>& after);
-nlohmann::json DepthMaeJson(const std::vector<DepthMaeBin>& before,
-                            const std::vector<DepthMaeBin>& after);
+std::string FormatDepthMae(const std::string& type, const std::vector<eval::DepthMaeBin>& before,
+                           const std::vector<eval::DepthMaeBin>& after);
+nlohmann::json DepthMaeJson(const std::vector<eval::DepthMaeBin>& before,
+                            const std::vector<eval::DepthMaeBin>& after);
 
 }  // namespace monolss::apps

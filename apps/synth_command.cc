@@ -34,7 +34,7 @@ std::vector<std::string> SplitList(const std::string& text) {
 }
 
 int RunScenes(const ScenesArgs& args) {
-  SynthDatasetOptions options;
+  synth::SynthDatasetOptions options;
   options.num_frames = args.frames;
   options.seed = args.seed;
   options.first_id = args.first_id;
@@ -50,7 +50,7 @@ int RunScenes(const ScenesArgs& args) {
     options.scene.width = w;
     options.scene.height = h;
   }
-  const SynthDatasetSummary s = WriteSynthDataset(args.out, options);
+  const synth::SynthDatasetSummary s = synth::WriteSynthDataset(args.out, options);
   std::printf("wrote %d frames (%d labelled objects, %d DontCare) to %s in %.2f s (%.1f frames/s)\n",
               s.frames, s.objects, s.dontcare, args.out.c_str(), s.seconds, s.frames / s.seconds);
   return 0;
@@ -64,14 +64,14 @@ struct PredictionArgs {
 };
 
 int RunPredictions(const PredictionArgs& args) {
-  SynthPredictionOptions options;
+  synth::SynthPredictionOptions options;
   options.seed = args.seed;
   options.num_threads = args.threads;
   options.false_positives_per_frame = args.false_positives;
   if (!(args.false_positives >= 0 && args.false_positives < 100)) {
     throw Error("--false-positives must be in [0, 100)");
   }
-  const SynthPredictionSummary s = WriteSynthPredictions(args.kitti_root, args.split, args.out, options);
+  const synth::SynthPredictionSummary s = synth::WriteSynthPredictions(args.kitti_root, args.split, args.out, options);
   std::printf("wrote %d detections for %d frames to %s (KITTI .txt + .json sidecars)\n",
               s.detections, s.frames, args.out.c_str());
   return 0;
@@ -83,27 +83,27 @@ struct FitArgs {
   std::string compare_root, compare_split, compare_det_dir;
 };
 
-DepthErrorFit FitOn(const std::string& root_path, const std::string& split,
+eval::DepthErrorFit FitOn(const std::string& root_path, const std::string& split,
                     const std::string& det_dir, const std::string& type) {
   const KittiRoot root(root_path);
-  EvalInputOptions input;
+  eval::EvalInputOptions input;
   input.missing_as_empty = true;
-  return FitDepthErrors(LoadEvalFrames(root.LabelDir(), det_dir, root.ReadSplit(split), input),
+  return eval::FitDepthErrors(eval::LoadEvalFrames(root.LabelDir(), det_dir, root.ReadSplit(split), input),
                         type);
 }
 
 int RunFit(const FitArgs& args) {
-  const DepthErrorFit fit = FitOn(args.kitti_root, args.split, args.det_dir, args.type);
-  std::printf("%s", FormatDepthErrorFit(fit).c_str());
-  std::optional<DepthErrorFit> other;
+  const eval::DepthErrorFit fit = FitOn(args.kitti_root, args.split, args.det_dir, args.type);
+  std::printf("%s", eval::FormatDepthErrorFit(fit).c_str());
+  std::optional<eval::DepthErrorFit> other;
   if (!args.compare_det_dir.empty()) {
     other = FitOn(args.compare_root.empty() ? args.kitti_root : args.compare_root,
                   args.compare_split.empty() ? args.split : args.compare_split,
                   args.compare_det_dir, args.type);
-    std::printf("\ncompared predictions:\n%s", FormatDepthErrorFit(*other).c_str());
+    std::printf("\ncompared predictions:\n%s", eval::FormatDepthErrorFit(*other).c_str());
   }
   if (!args.plot.empty()) {
-    PlotDepthErrorFit(fit, args.label, other ? &*other : nullptr, args.compare_label, args.plot);
+    eval::PlotDepthErrorFit(fit, args.label, other ? &*other : nullptr, args.compare_label, args.plot);
   }
   return 0;
 }

@@ -31,8 +31,8 @@
 #include "core/calibration.h"
 #include "nn/detect/detector.h"
 #include "nn/torchio/torch_file.h"
-#include "nn/train/detect_net.h"
-#include "nn/train/state_dict.h"
+#include "nn/train/internal/detect_net.h"
+#include "nn/train/internal/state_dict.h"
 
 int main(int argc, char** argv) {
   std::string weights, image_path, calib_path;
@@ -59,10 +59,10 @@ int main(int argc, char** argv) {
   options.score_threshold = threshold;
   const monolss::detect::Detector optimised(options);
   torch::set_num_threads(threads);  // this program's setting, for the LibTorch baseline
-  monolss::nn::MonoLssNet net;
-  monolss::nn::LoadStateDict(*net, monolss::ReadTorchFile(weights), weights);
+  monolss::train::MonoLssNet net;
+  monolss::train::LoadStateDict(*net, monolss::torchio::ReadTorchFile(weights), weights);
   net->eval();
-  const auto eager = [&] { return monolss::nn::DetectWithNetwork(*net, options, {image}, {calib}); };
+  const auto eager = [&] { return monolss::train::DetectWithNetwork(*net, options, {image}, {calib}); };
   size_t detections = 0;
   for (int w = 0; w < 2; ++w) {  // warm-up
     detections = optimised.Detect(image, calib).size();

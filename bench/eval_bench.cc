@@ -28,14 +28,14 @@ struct Case {
 double RunOnce(const std::string& kitti, const Case& c, int threads) {
   const auto start = std::chrono::steady_clock::now();
   const monolss::KittiRoot root(kitti);
-  monolss::EvalInputOptions input;
+  monolss::eval::EvalInputOptions input;
   input.num_threads = threads;
-  const auto frames = monolss::LoadEvalFrames(
+  const auto frames = monolss::eval::LoadEvalFrames(
       root.LabelDir(), kitti + "/predictions/" + c.predictions + "/data", root.ReadSplit(c.split),
       input);
-  monolss::EvalOptions options;
+  monolss::eval::EvalOptions options;
   options.num_threads = threads;
-  const monolss::EvalResult result = monolss::Evaluate(frames, options);
+  const monolss::eval::EvalResult result = monolss::eval::Evaluate(frames, options);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (result.classes[0].curves[3].ap_r40[1] <= 0) std::abort();  // keep the work observable

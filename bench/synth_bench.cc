@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     if (flag == "--frames") frames = std::atoi(argv[i + 1]);
     if (flag == "--runs") runs = std::atoi(argv[i + 1]);
   }
-  monolss::SynthSceneOptions options;
+  monolss::synth::SynthSceneOptions options;
   options.width = 1242;
   options.height = 375;
   std::vector<double> scene_s, render_s, png_s, labels_s;
@@ -44,9 +44,9 @@ int main(int argc, char** argv) {
     double scene_t = 0, render_t = 0, png_t = 0, labels_t = 0;
     for (int f = 0; f < frames; ++f) {
       const auto t0 = Clock::now();
-      const monolss::SynthScene scene = monolss::GenerateScene(7, f, options);
+      const monolss::synth::SynthScene scene = monolss::synth::GenerateScene(7, f, options);
       const auto t1 = Clock::now();
-      const cv::Mat image = monolss::RenderScene(scene);
+      const cv::Mat image = monolss::synth::RenderScene(scene);
       const auto t2 = Clock::now();
       const std::string png = monolss::EncodePngFast(image);
       const auto t3 = Clock::now();

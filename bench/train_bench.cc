@@ -19,11 +19,11 @@
 #include "bench/bench_timing.h"
 #include "core/calibration.h"
 #include "core/kitti_root.h"
-#include "nn/train/detect_net.h"
-#include "nn/train/losses.h"
-#include "nn/train/official_init.h"
-#include "nn/train/train_batch.h"
-#include "nn/train/train_checkpoint.h"
+#include "nn/train/internal/detect_net.h"
+#include "nn/train/internal/losses.h"
+#include "nn/train/internal/official_init.h"
+#include "nn/train/internal/train_batch.h"
+#include "nn/train/internal/train_checkpoint.h"
 
 using monolss::bench::Median;
 using monolss::bench::Seconds;
@@ -49,21 +49,21 @@ int main(int argc, char** argv) {
   }
   torch::set_num_threads(threads);
   const monolss::KittiRoot root(kitti_root);
-  monolss::nn::FrameGeometry geometry;
+  monolss::train::FrameGeometry geometry;
   geometry.input_width = width;
   geometry.input_height = height;
   geometry.targets.out_width = width / 4;
   geometry.targets.out_height = height / 4;
   const std::string ids[2] = {"000000", "000003"};
-  std::vector<monolss::nn::TrainFrame> frames;
-  for (int i = 0; i < batch; ++i) frames.push_back(monolss::nn::LoadTrainFrame(root, ids[i % 2], geometry));
-  const monolss::nn::TrainBatch data = monolss::nn::Collate(frames);
+  std::vector<monolss::train::TrainFrame> frames;
+  for (int i = 0; i < batch; ++i) frames.push_back(monolss::train::LoadTrainFrame(root, ids[i % 2], geometry));
+  const monolss::train::TrainBatch data = monolss::train::Collate(frames);
 
   torch::manual_seed(0);
-  monolss::nn::MonoLssNet net;
-  monolss::nn::InitializeLikeOfficial(*net);
-  auto optimizer = monolss::nn::MakeOfficialAdam(*net, 1e-5, 1e-5);  // a small lr keeps the net sane
-  monolss::nn::LossOptions loss_options;
+  monolss::train::MonoLssNet net;
+  monolss::train::InitializeLikeOfficial(*net);
+  auto optimizer = monolss::train::MakeOfficialAdam(*net, 1e-5, 1e-5);  // a small lr keeps the net sane
+  monolss::train::LossOptions loss_options;
   loss_options.lss = true;
   const std::array<double, 7> weights = {1, 1, 1, 1, 1, 1, 1};
 
@@ -78,8 +78,8 @@ int main(int argc, char** argv) {
     net->train();
     const auto t0 = std::chrono::steady_clock::now();
     optimizer->zero_grad();
-    const monolss::nn::LossTerms terms =
-        monolss::nn::ComputeLosses(monolss::nn::ForwardTrain(*net, data), data, loss_options);
+    const monolss::train::LossTerms terms =
+        monolss::train::ComputeLosses(monolss::train::ForwardTrain(*net, data), data, loss_options);
     const torch::Tensor total = terms.Weighted(weights);
     total.item<double>();
     const double f = Seconds(t0);
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     const double s = Seconds(t2);
     net->eval();
     const auto t3 = std::chrono::steady_clock::now();
-    monolss::nn::DetectWithNetwork(*net, detect_options, {image}, {calib});
+    monolss::train::DetectWithNetwork(*net, detect_options, {image}, {calib});
     const double d = Seconds(t3);
     if (r == 0) continue;  // warm-up
     forward_s.push_back(f);

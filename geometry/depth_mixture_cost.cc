@@ -3,7 +3,7 @@
 #include <limits>
 
 #include "core/error.h"
-#include "geometry/refine_costs.h"
+#include "geometry/internal/refine_costs.h"
 
 namespace monolss::geometry {
 

@@ -10,7 +10,7 @@
 #include "core/error.h"
 #include "core/iou.h"
 #include "core/parallel.h"
-#include "geometry/refine_costs.h"
+#include "geometry/internal/refine_costs.h"
 
 namespace monolss::geometry {
 namespace {

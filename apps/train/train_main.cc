@@ -23,7 +23,7 @@ std::atomic<bool> g_stop{false};
 extern "C" void OnStopSignal(int) { g_stop = true; }
 
 struct TrainArgs {
-  TrainRun run;
+  train::TrainRun run;
   std::string config;
   std::vector<std::string> overrides;
   int epochs = 0, batch_size = 0, threads = -1;
@@ -31,8 +31,8 @@ struct TrainArgs {
 };
 
 int RunTrain(TrainArgs& a) {
-  nn::TrainConfig config = a.config.empty() ? nn::TrainConfig{} : nn::LoadTrainConfig(a.config);
-  for (const std::string& o : a.overrides) nn::ApplyOverride(o, &config);
+  train::TrainConfig config = a.config.empty() ? train::TrainConfig{} : train::LoadTrainConfig(a.config);
+  for (const std::string& o : a.overrides) train::ApplyOverride(o, &config);
   if (a.epochs > 0) config.max_epoch = a.epochs;
   if (a.batch_size > 0) config.batch_size = a.batch_size;
   if (a.threads >= 0) config.threads = a.threads;
@@ -51,7 +51,7 @@ int RunTrain(TrainArgs& a) {
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);
   a.run.stop = &g_stop;
-  const TrainSummary s = Train(config, a.run);
+  const train::TrainSummary s = train::Train(config, a.run);
   if (!a.run.dump_batch_dir.empty()) {
     std::fprintf(stderr, "wrote the first batch to %s\n", a.run.dump_batch_dir.c_str());
     return 0;

@@ -12,7 +12,7 @@
 #include "core/iou.h"
 #include "core/png_encoder.h"
 
-namespace monolss {
+namespace monolss::eval {
 namespace {
 
 double Median(std::vector<double> v) {
@@ -191,4 +191,4 @@ void PlotDepthErrorFit(const DepthErrorFit& fit, const std::string& label,
   WriteFileAtomically(path, EncodePngFast(image));
 }
 
-}  // namespace monolss
+}  // namespace monolss::eval

@@ -10,7 +10,7 @@
 
 #include "core/eval/evaluation.h"
 
-namespace monolss {
+namespace monolss::eval {
 
 struct DepthErrorModel {
   // Defaults: the fit to the MonoDLE-based predictions on val_dev (1885 frames) in the shared
@@ -67,4 +67,4 @@ void PlotDepthErrorFit(const DepthErrorFit& fit, const std::string& label,
 
 std::string FormatDepthErrorFit(const DepthErrorFit& fit);
 
-}  // namespace monolss
+}  // namespace monolss::eval

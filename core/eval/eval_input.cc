@@ -9,7 +9,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 
-namespace monolss {
+namespace monolss::eval {
 
 std::vector<EvalFrame> LoadEvalFrames(const std::string& gt_dir, const std::string& det_dir,
                                       const std::vector<std::string>& ids,
@@ -55,4 +55,4 @@ std::vector<EvalFrame> LoadEvalFrames(const std::string& gt_dir, const std::stri
   return frames;
 }
 
-}  // namespace monolss
+}  // namespace monolss::eval

@@ -6,7 +6,7 @@
 
 #include "core/eval/evaluation.h"
 
-namespace monolss {
+namespace monolss::eval {
 
 struct EvalInputOptions {
   bool missing_as_empty = false;  // a missing result file means "no detections" (else an error)
@@ -27,4 +27,4 @@ std::vector<EvalFrame> LoadEvalFrames(const std::string& gt_dir, const std::stri
                                       const EvalInputOptions& options = {},
                                       EvalInputStats* stats = nullptr);
 
-}  // namespace monolss
+}  // namespace monolss::eval

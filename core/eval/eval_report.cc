@@ -8,7 +8,7 @@
 
 #include "core/atomic_file.h"
 
-namespace monolss {
+namespace monolss::eval {
 namespace {
 
 std::string Lowercase(std::string s) {
@@ -124,4 +124,4 @@ void WriteDevkitStats(const EvalResult& result, const std::string& dir) {
   }
 }
 
-}  // namespace monolss
+}  // namespace monolss::eval

@@ -5,7 +5,7 @@
 
 #include "core/eval/evaluation.h"
 
-namespace monolss {
+namespace monolss::eval {
 
 // Per class: 2D, AOS, BEV and 3D rows, Easy / Moderate / Hard columns, R40 and R11.
 std::string FormatEvalTable(const EvalResult& result);
@@ -27,4 +27,4 @@ void WriteDevkitStats(const EvalResult& result, const std::string& dir);
 // The devkit's file name stem of a curve, e.g. "stats_car_detection_ground".
 std::string DevkitStatsName(const std::string& class_name, EvalCurve curve);
 
-}  // namespace monolss
+}  // namespace monolss::eval

@@ -10,7 +10,7 @@
 
 #include "core/kitti_label.h"
 
-namespace monolss {
+namespace monolss::eval {
 
 inline constexpr int kNumRecallPoints = 41;
 inline constexpr int kNumDifficulties = 3;  // Easy, Moderate, Hard (cumulative)
@@ -89,4 +89,4 @@ double AsWrittenByDevkit(double value);
 double AveragePrecisionR40(const std::array<double, kNumRecallPoints>& curve);
 double AveragePrecisionR11(const std::array<double, kNumRecallPoints>& curve);
 
-}  // namespace monolss
+}  // namespace monolss::eval

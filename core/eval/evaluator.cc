@@ -15,7 +15,7 @@
 #include "core/iou.h"
 #include "core/parallel.h"
 
-namespace monolss {
+namespace monolss::eval {
 namespace {
 
 constexpr int kMinHeight[kNumDifficulties] = {40, 25, 25};
@@ -469,4 +469,4 @@ EvalResult Evaluate(const std::vector<EvalFrame>& frames, const EvalOptions& opt
   return result;
 }
 
-}  // namespace monolss
+}  // namespace monolss::eval

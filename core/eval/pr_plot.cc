@@ -9,7 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 
-namespace monolss {
+namespace monolss::eval {
 namespace {
 
 constexpr int kWidth = 640, kHeight = 480;
@@ -84,4 +84,4 @@ int WritePrecisionPlots(const EvalResult& result, const std::string& dir) {
   return written;
 }
 
-}  // namespace monolss
+}  // namespace monolss::eval

@@ -6,9 +6,9 @@
 
 #include "core/eval/evaluation.h"
 
-namespace monolss {
+namespace monolss::eval {
 
 // Writes DIR/<class>_<2d|aos|bev|3d>.png for every evaluated curve; returns how many.
 int WritePrecisionPlots(const EvalResult& result, const std::string& dir);
 
-}  // namespace monolss
+}  // namespace monolss::eval

@@ -1,6 +1,6 @@
 #include "core/synth/kitti_cameras.h"
 
-namespace monolss {
+namespace monolss::synth {
 namespace {
 
 KittiCamera MakeCamera(const char* day, const double p2[12], const double r0[9],
@@ -74,4 +74,4 @@ const std::vector<KittiCamera>& KittiCameras() {
   return kCameras;
 }
 
-}  // namespace monolss
+}  // namespace monolss::synth

@@ -7,7 +7,7 @@
 
 #include "core/calibration.h"
 
-namespace monolss {
+namespace monolss::synth {
 
 struct KittiCamera {
   std::string day;  // "2011_09_26", ...
@@ -18,4 +18,4 @@ struct KittiCamera {
 
 const std::vector<KittiCamera>& KittiCameras();
 
-}  // namespace monolss
+}  // namespace monolss::synth

@@ -15,7 +15,7 @@
 #include "core/png_encoder.h"
 #include "core/synth/synth_render.h"
 
-namespace monolss {
+namespace monolss::synth {
 namespace {
 
 std::string FrameId(int index) {
@@ -96,4 +96,4 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
   return summary;
 }
 
-}  // namespace monolss
+}  // namespace monolss::synth

@@ -7,7 +7,7 @@
 
 #include "core/synth/synth_scene.h"
 
-namespace monolss {
+namespace monolss::synth {
 
 struct SynthDatasetOptions {
   int num_frames = 100;
@@ -30,4 +30,4 @@ struct SynthDatasetSummary {
 
 SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatasetOptions& options);
 
-}  // namespace monolss
+}  // namespace monolss::synth

@@ -15,7 +15,7 @@
 #include "core/parallel.h"
 #include "core/synth/synth_scene.h"
 
-namespace monolss {
+namespace monolss::synth {
 namespace {
 
 class Predictor {
@@ -56,7 +56,7 @@ class Predictor {
   }
 
   std::optional<Detection> Detect(const KittiObject& gt) {
-    const DepthErrorModel& model = options_.depth;
+    const eval::DepthErrorModel& model = options_.depth;
     const double z = gt.box3d.z;
     const double sigma = std::max(0.05, model.Sigma(z));
     // 10% outliers three times wider; the mixture's robust sigma (1.4826 x MAD) is 1.0815 times
@@ -198,4 +198,4 @@ SynthPredictionSummary WriteSynthPredictions(const std::string& kitti_root,
   return {static_cast<int>(ids.size()), detections};
 }
 
-}  // namespace monolss
+}  // namespace monolss::synth

@@ -18,11 +18,11 @@
 #include "core/eval/depth_error_model.h"
 #include "core/detection.h"
 
-namespace monolss {
+namespace monolss::synth {
 
 struct SynthPredictionOptions {
   uint64_t seed = 0;
-  DepthErrorModel depth;
+  eval::DepthErrorModel depth;
   double false_positives_per_frame = 0.6;
   int num_threads = 0;
 };
@@ -43,4 +43,4 @@ SynthPredictionSummary WriteSynthPredictions(const std::string& kitti_root,
                                              const std::string& split, const std::string& out_dir,
                                              const SynthPredictionOptions& options);
 
-}  // namespace monolss
+}  // namespace monolss::synth

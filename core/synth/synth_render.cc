@@ -7,7 +7,7 @@
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
-namespace monolss {
+namespace monolss::synth {
 namespace {
 
 using Colour = cv::Vec3d;  // BGR
@@ -286,4 +286,4 @@ cv::Mat RenderScene(const SynthScene& scene) {
   return image;
 }
 
-}  // namespace monolss
+}  // namespace monolss::synth

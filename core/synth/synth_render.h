@@ -8,9 +8,9 @@
 
 #include "core/synth/synth_scene.h"
 
-namespace monolss {
+namespace monolss::synth {
 
 // A BGR 8-bit image of scene.width x scene.height.
 cv::Mat RenderScene(const SynthScene& scene);
 
-}  // namespace monolss
+}  // namespace monolss::synth

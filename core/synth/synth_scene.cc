@@ -8,7 +8,7 @@
 
 #include "core/iou.h"
 
-namespace monolss {
+namespace monolss::synth {
 namespace {
 
 // Dimension statistics computed from the 7481 KITTI training label files (label_2): count,
@@ -278,4 +278,4 @@ SynthScene GenerateScene(uint64_t seed, int frame_index, const SynthSceneOptions
   return scene;
 }
 
-}  // namespace monolss
+}  // namespace monolss::synth

@@ -15,7 +15,7 @@
 #include "core/synth/kitti_cameras.h"
 #include "core/kitti_label.h"
 
-namespace monolss {
+namespace monolss::synth {
 
 // KITTI's object classes the generator can place, with their dimension statistics (mean and
 // standard deviation of h, w, l over all 7481 training labels).
@@ -82,4 +82,4 @@ int OcclusionLevel(double occluded_fraction);
 // A per-(seed, frame) random stream seed (SplitMix64 of both).
 uint64_t FrameSeed(uint64_t seed, int frame_index, uint64_t stream);
 
-}  // namespace monolss
+}  // namespace monolss::synth

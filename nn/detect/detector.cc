@@ -9,11 +9,11 @@
 
 #include "core/error.h"
 #include "nn/detect/decode.h"
-#include "nn/detect/network.h"
-#include "nn/detect/peaks.h"
+#include "nn/detect/internal/network.h"
+#include "nn/detect/internal/peaks.h"
 #include "nn/detect/preprocess.h"
-#include "nn/detect/roi_stage.h"
-#include "nn/detect/thread_scope.h"
+#include "nn/detect/internal/roi_stage.h"
+#include "nn/detect/internal/thread_scope.h"
 
 namespace monolss::detect {
 
@@ -49,7 +49,7 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
   }
   impl_->options = options;
   const ThreadScope threads(options.num_threads);  // oneDNN fixes its thread count at creation
-  const TorchFile file = ReadTorchFile(options.weights_path);
+  const torchio::TorchFile file = torchio::ReadTorchFile(options.weights_path);
   impl_->network = std::make_unique<Network>(file, options.weights_path, 1, options.input_height,
                                              options.input_width, options.winograd);
 }

@@ -1,4 +1,4 @@
-#include "nn/detect/heads.h"
+#include "nn/detect/internal/heads.h"
 
 #include <algorithm>
 #include <stdexcept>

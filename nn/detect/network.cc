@@ -1,4 +1,4 @@
-#include "nn/detect/network.h"
+#include "nn/detect/internal/network.h"
 
 namespace monolss::detect {
 namespace {
@@ -20,7 +20,7 @@ void ExpectUnusedTensors(NetworkWeights& weights) {
 
 }  // namespace
 
-Network::Network(const TorchFile& file, const std::string& source, int64_t batch, int64_t height,
+Network::Network(const torchio::TorchFile& file, const std::string& source, int64_t batch, int64_t height,
                  int64_t width, bool winograd)
     : weights_(std::make_unique<NetworkWeights>(file, source)), winograd_(winograd) {
   graph_ = std::make_unique<DenseGraph>(*weights_, batch, height, width, winograd);

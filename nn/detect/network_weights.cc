@@ -1,4 +1,4 @@
-#include "nn/detect/network_weights.h"
+#include "nn/detect/internal/network_weights.h"
 
 #include <cmath>
 #include <set>
@@ -8,15 +8,15 @@
 namespace monolss::detect {
 
 struct NetworkWeights::Source {
-  const TorchFile& file;
+  const torchio::TorchFile& file;
   std::string name;
-  std::map<std::string, pickle::TensorRef> tensors;
+  std::map<std::string, torchio::pickle::TensorRef> tensors;
   std::set<std::string> taken;
 };
 
-NetworkWeights::NetworkWeights(const TorchFile& file, const std::string& source)
+NetworkWeights::NetworkWeights(const torchio::TorchFile& file, const std::string& source)
     : source_(std::make_unique<Source>(Source{file, source, {}, {}})) {
-  for (auto& [name, ref] : StateDictTensors(file, source)) source_->tensors[name] = ref;
+  for (auto& [name, ref] : torchio::StateDictTensors(file, source)) source_->tensors[name] = ref;
 }
 
 NetworkWeights::~NetworkWeights() = default;
@@ -32,10 +32,10 @@ std::vector<float> NetworkWeights::Take(const std::string& name, const std::vect
     return std::vector<float>(numel, 0.f);
   }
   if (it->second.sizes != shape) {
-    mismatch_.mis_shaped.push_back(DescribeShape(name, it->second.sizes));
+    mismatch_.mis_shaped.push_back(torchio::DescribeShape(name, it->second.sizes));
     return std::vector<float>(numel, 0.f);
   }
-  return TensorAsFloats(source_->file, it->second);
+  return torchio::TensorAsFloats(source_->file, it->second);
 }
 
 void NetworkWeights::Expect(const std::string& name, const std::vector<int64_t>& shape) {

@@ -1,8 +1,8 @@
-#include "nn/detect/roi_stage.h"
+#include "nn/detect/internal/roi_stage.h"
 
 #include <algorithm>
 
-#include "nn/detect/heads.h"
+#include "nn/detect/internal/heads.h"
 
 namespace monolss::detect {
 

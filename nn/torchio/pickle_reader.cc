@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 
-namespace monolss::pickle {
+namespace monolss::torchio::pickle {
 namespace {
 
 ValuePtr Make(Value::Kind kind) {
@@ -428,4 +428,4 @@ Unpickled Unpickle(std::string_view data, const std::string& source,
   return Machine(data, source, persistent_load).Run();
 }
 
-}  // namespace monolss::pickle
+}  // namespace monolss::torchio::pickle

@@ -11,7 +11,7 @@
 
 #include "nn/torchio/pickle_value.h"
 
-namespace monolss::pickle {
+namespace monolss::torchio::pickle {
 
 // Receives a persistent id (the tuple of BINPERSID) and returns what stands for it (for torch
 // files: a kStorage Value).
@@ -26,4 +26,4 @@ struct Unpickled {
 Unpickled Unpickle(std::string_view data, const std::string& source,
                    const PersistentLoad& persistent_load = nullptr);
 
-}  // namespace monolss::pickle
+}  // namespace monolss::torchio::pickle

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace monolss::pickle {
+namespace monolss::torchio::pickle {
 
 // Element types of torch storages (torch.FloatStorage, ...).
 enum class DType { kFloat32, kFloat64, kFloat16, kBFloat16, kInt64, kInt32, kInt16, kInt8, kUInt8, kBool };
@@ -55,4 +55,4 @@ struct Value {
   std::string KindName() const;
 };
 
-}  // namespace monolss::pickle
+}  // namespace monolss::torchio::pickle

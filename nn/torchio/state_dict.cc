@@ -4,7 +4,7 @@
 
 #include "core/error.h"
 
-namespace monolss {
+namespace monolss::torchio {
 
 using pickle::Value;
 
@@ -74,4 +74,4 @@ std::string DescribeShape(const std::string& name, const std::vector<int64_t>& s
   return shape + "]";
 }
 
-}  // namespace monolss
+}  // namespace monolss::torchio

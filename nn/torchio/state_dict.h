@@ -7,7 +7,7 @@
 
 #include "nn/torchio/torch_file.h"
 
-namespace monolss {
+namespace monolss::torchio {
 
 // The model's state_dict in a torch.save file: {'model_state': ...} (official), {'state_dict':
 // ...}, {'model': ...}, or a bare state_dict. Throws monolss::Error naming `source` otherwise.
@@ -31,4 +31,4 @@ struct StateDictMismatch {
 // "name 2d [3,4,]": a mis-shaped tensor as StateDictMismatch lists it.
 std::string DescribeShape(const std::string& name, const std::vector<int64_t>& sizes);
 
-}  // namespace monolss
+}  // namespace monolss::torchio

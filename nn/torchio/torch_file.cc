@@ -10,7 +10,7 @@
 #include "core/text_fields.h"
 #include "nn/torchio/pickle_reader.h"
 
-namespace monolss {
+namespace monolss::torchio {
 namespace {
 
 using pickle::Value;
@@ -245,4 +245,4 @@ double TensorElement(const TorchFile& file, const pickle::TensorRef& tensor, int
   return 0;
 }
 
-}  // namespace monolss
+}  // namespace monolss::torchio

@@ -11,7 +11,7 @@
 
 #include "nn/torchio/pickle_value.h"
 
-namespace monolss {
+namespace monolss::torchio {
 
 struct TorchStorage {
   pickle::DType dtype = pickle::DType::kFloat32;
@@ -33,4 +33,4 @@ TorchFile ParseTorchFile(const std::string& bytes, const std::string& source);
 // Element `index` (row-major over sizes) of a tensor, converted to double.
 double TensorElement(const TorchFile& file, const pickle::TensorRef& tensor, int64_t index);
 
-}  // namespace monolss
+}  // namespace monolss::torchio

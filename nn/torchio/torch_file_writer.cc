@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/zip_writer.h"
 
-namespace monolss {
+namespace monolss::torchio {
 namespace {
 
 using pickle::Value;
@@ -172,11 +172,6 @@ class Pickler {
 
 }  // namespace
 
-std::string PickleValue(const pickle::ValuePtr& value) {
-  static const std::map<std::string, TorchStorage> kNoStorages;
-  return Pickler(kNoStorages).Run(value);
-}
-
 void WriteTorchFile(const std::string& path, const pickle::ValuePtr& root,
                     const std::map<std::string, TorchStorage>& storages) {
   const std::string data_pkl = Pickler(storages).Run(root);
@@ -187,4 +182,4 @@ void WriteTorchFile(const std::string& path, const pickle::ValuePtr& root,
   WriteZipAtomically(path, entries);
 }
 
-}  // namespace monolss
+}  // namespace monolss::torchio

@@ -10,12 +10,9 @@
 
 #include "nn/torchio/torch_file.h"
 
-namespace monolss {
-
-// The pickle of a value tree (protocol 2).
-std::string PickleValue(const pickle::ValuePtr& value);
+namespace monolss::torchio {
 
 void WriteTorchFile(const std::string& path, const pickle::ValuePtr& root,
                     const std::map<std::string, TorchStorage>& storages);
 
-}  // namespace monolss
+}  // namespace monolss::torchio

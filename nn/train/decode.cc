@@ -1,11 +1,11 @@
-#include "nn/train/decode.h"
+#include "nn/train/internal/decode.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "nn/train/roi_align.h"
+#include "nn/train/internal/roi_align.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 torch::Tensor GatherAtCells(const torch::Tensor& map, const torch::Tensor& inds) {
   const torch::Tensor flat = map.permute({0, 2, 3, 1}).contiguous().view({map.size(0), -1, map.size(1)});
@@ -147,4 +147,4 @@ std::vector<std::pair<int, detect::DecodedBox>> DecodeDetections(
   return out;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

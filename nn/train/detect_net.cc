@@ -1,4 +1,4 @@
-#include "nn/train/detect_net.h"
+#include "nn/train/internal/detect_net.h"
 
 #include <cstring>
 
@@ -6,9 +6,9 @@
 
 #include "core/error.h"
 #include "nn/detect/preprocess.h"
-#include "nn/train/decode.h"
+#include "nn/train/internal/decode.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const detect::DetectorOptions& o,
                                                      const std::vector<cv::Mat>& images,
@@ -73,4 +73,4 @@ std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const
   return results;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

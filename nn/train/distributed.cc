@@ -1,4 +1,4 @@
-#include "nn/train/distributed.h"
+#include "nn/train/internal/distributed.h"
 
 #include <cstdlib>
 #include <string>
@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 int EnvInt(const char* name, int fallback, int low, int high) {
@@ -120,4 +120,4 @@ bool Distributed::Any(bool flag) {
   return v[0].item<float>() > 0;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

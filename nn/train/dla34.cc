@@ -1,6 +1,6 @@
-#include "nn/train/dla34.h"
+#include "nn/train/internal/dla34.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 namespace tnn = torch::nn;
@@ -114,4 +114,4 @@ std::vector<torch::Tensor> Dla34Impl::forward(const torch::Tensor& image) {
 }
 
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -1,6 +1,6 @@
-#include "nn/train/dla_up.h"
+#include "nn/train/internal/dla_up.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 namespace tnn = torch::nn;
 
@@ -67,4 +67,4 @@ torch::Tensor DlaUpImpl::forward(std::vector<torch::Tensor> layers) {
   return layers.back();
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -1,6 +1,6 @@
-#include "nn/train/losses.h"
+#include "nn/train/internal/losses.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 // (B,C,H,W) at flat indices (B,K) -> (B,K,C), then the masked rows (M,C).
@@ -88,4 +88,4 @@ LossTerms ComputeLosses(const TrainOutputs& out, const TrainBatch& batch, const 
   return l;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -1,6 +1,6 @@
-#include "nn/train/lss.h"
+#include "nn/train/internal/lss.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 torch::Tensor LssMask(const torch::Tensor& logits, const LssOptions& o, const torch::Tensor& exponential) {
   const torch::Tensor e = exponential.defined() ? exponential : torch::empty_like(logits).exponential_();
@@ -24,4 +24,4 @@ torch::Tensor LssMask(const torch::Tensor& logits, const LssOptions& o, const to
   return (y_hard - y_soft).detach() + y_soft;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

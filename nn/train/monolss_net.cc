@@ -1,6 +1,6 @@
-#include "nn/train/monolss_net.h"
+#include "nn/train/internal/monolss_net.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 namespace tnn = torch::nn;
@@ -76,4 +76,4 @@ RoiHeadOutputs MonoLssNetImpl::ForwardRoiHeads(const torch::Tensor& roi) {
   return out;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -1,9 +1,9 @@
-#include "nn/train/official_init.h"
+#include "nn/train/internal/official_init.h"
 
 #include <cmath>
 #include <string>
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 bool StartsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
@@ -54,4 +54,4 @@ void InitializeLikeOfficial(MonoLssNetImpl& net) {
   }
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

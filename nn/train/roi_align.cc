@@ -1,8 +1,8 @@
-#include "nn/train/roi_align.h"
+#include "nn/train/internal/roi_align.h"
 
 #include "nn/detect/roi_align.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 detect::FeatureShape ShapeOf(const std::vector<int64_t>& sizes) {
@@ -49,4 +49,4 @@ torch::Tensor RoiAlign(const torch::Tensor& feature, const torch::Tensor& boxes,
   return RoiAlignFunction::apply(feature, boxes, static_cast<int64_t>(output));
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -1,28 +1,28 @@
-#include "nn/train/state_dict.h"
+#include "nn/train/internal/state_dict.h"
 
 #include <map>
 
 #include "core/error.h"
 #include "nn/torchio/torch_file_writer.h"
-#include "nn/train/torch_tensors.h"
+#include "nn/train/internal/torch_tensors.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
-using pickle::Value;
+using torchio::pickle::Value;
 
-pickle::ValuePtr NewValue(Value::Kind kind) {
+torchio::pickle::ValuePtr NewValue(Value::Kind kind) {
   auto v = std::make_shared<Value>();
   v->kind = kind;
   return v;
 }
 
-pickle::ValuePtr Str(const std::string& s) {
+torchio::pickle::ValuePtr Str(const std::string& s) {
   auto v = NewValue(Value::Kind::kString);
   v->s = s;
   return v;
 }
 
-pickle::ValuePtr IntValue(int64_t i) {
+torchio::pickle::ValuePtr IntValue(int64_t i) {
   auto v = NewValue(Value::Kind::kInt);
   v->i = i;
   return v;
@@ -30,28 +30,28 @@ pickle::ValuePtr IntValue(int64_t i) {
 
 namespace {
 
-pickle::DType FromTorch(torch::Dtype dtype) {
+torchio::pickle::DType FromTorch(torch::Dtype dtype) {
   switch (dtype) {
-    case torch::kFloat64: return pickle::DType::kFloat64;
-    case torch::kInt64: return pickle::DType::kInt64;
-    case torch::kInt32: return pickle::DType::kInt32;
-    case torch::kUInt8: return pickle::DType::kUInt8;
-    case torch::kBool: return pickle::DType::kBool;
-    default: return pickle::DType::kFloat32;
+    case torch::kFloat64: return torchio::pickle::DType::kFloat64;
+    case torch::kInt64: return torchio::pickle::DType::kInt64;
+    case torch::kInt32: return torchio::pickle::DType::kInt32;
+    case torch::kUInt8: return torchio::pickle::DType::kUInt8;
+    case torch::kBool: return torchio::pickle::DType::kBool;
+    default: return torchio::pickle::DType::kFloat32;
   }
 }
 
 }  // namespace
 
-void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::string& source) {
+void LoadStateDict(torch::nn::Module& module, const torchio::TorchFile& file, const std::string& source) {
   std::map<std::string, torch::Tensor> targets;
   for (const auto& item : module.named_parameters(true)) targets[item.key()] = item.value();
   for (const auto& item : module.named_buffers(true)) targets[item.key()] = item.value();
 
-  TorchTensors tensors(file);
-  StateDictMismatch mismatch;
+  train::TorchTensors tensors(file);
+  torchio::StateDictMismatch mismatch;
   std::map<std::string, torch::Tensor> found;
-  for (const auto& [name, ref] : StateDictTensors(file, source)) {
+  for (const auto& [name, ref] : torchio::StateDictTensors(file, source)) {
     auto it = targets.find(name);
     if (it == targets.end()) {
       mismatch.unexpected.push_back(name);
@@ -59,7 +59,7 @@ void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::
     }
     const torch::Tensor t = tensors.Get(ref);
     if (t.sizes() != it->second.sizes()) {
-      mismatch.mis_shaped.push_back(DescribeShape(name, t.sizes().vec()));
+      mismatch.mis_shaped.push_back(torchio::DescribeShape(name, t.sizes().vec()));
       continue;
     }
     found[name] = t;
@@ -74,10 +74,10 @@ void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::
   for (auto& [name, target] : targets) target.copy_(found.at(name).to(target.dtype()));
 }
 
-pickle::ValuePtr TensorValue(const torch::Tensor& tensor, std::map<std::string, TorchStorage>* storages) {
+torchio::pickle::ValuePtr TensorValue(const torch::Tensor& tensor, std::map<std::string, torchio::TorchStorage>* storages) {
   const torch::Tensor t = tensor.detach().contiguous().cpu();
   const std::string key = std::to_string(storages->size());
-  TorchStorage& st = (*storages)[key];
+  torchio::TorchStorage& st = (*storages)[key];
   st.dtype = FromTorch(t.scalar_type());
   st.numel = t.numel();
   st.bytes.assign(static_cast<const char*>(t.data_ptr()), t.numel() * t.element_size());
@@ -89,7 +89,7 @@ pickle::ValuePtr TensorValue(const torch::Tensor& tensor, std::map<std::string, 
   return v;
 }
 
-pickle::ValuePtr ModelStateValue(torch::nn::Module& module, std::map<std::string, TorchStorage>* storages) {
+torchio::pickle::ValuePtr ModelStateValue(torch::nn::Module& module, std::map<std::string, torchio::TorchStorage>* storages) {
   auto state = NewValue(Value::Kind::kDict);
   auto metadata = NewValue(Value::Kind::kDict);
   for (const auto& item : module.named_modules("", /*include_self=*/true)) {
@@ -111,11 +111,11 @@ pickle::ValuePtr ModelStateValue(torch::nn::Module& module, std::map<std::string
 }
 
 void SaveCheckpoint(torch::nn::Module& module, int64_t epoch, const std::string& path) {
-  std::map<std::string, TorchStorage> storages;
+  std::map<std::string, torchio::TorchStorage> storages;
   auto root = NewValue(Value::Kind::kDict);
   root->dict.emplace_back(Str("epoch"), IntValue(epoch));
   root->dict.emplace_back(Str("model_state"), ModelStateValue(module, &storages));
-  WriteTorchFile(path, root, storages);
+  torchio::WriteTorchFile(path, root, storages);
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -1,10 +1,10 @@
-#include "nn/train/train_batch.h"
+#include "nn/train/internal/train_batch.h"
 
 #include <cstring>
 
 #include "core/error.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 template <typename T, size_t N>
@@ -84,4 +84,4 @@ TrainOutputs ForwardTrain(MonoLssNetImpl& net, const TrainBatch& batch) {
   return out;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

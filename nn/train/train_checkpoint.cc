@@ -1,15 +1,15 @@
-#include "nn/train/train_checkpoint.h"
+#include "nn/train/internal/train_checkpoint.h"
 
 #include "core/error.h"
-#include "nn/train/state_dict.h"
+#include "nn/train/internal/state_dict.h"
 #include "nn/torchio/torch_file_writer.h"
-#include "nn/train/torch_tensors.h"
+#include "nn/train/internal/torch_tensors.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
-using pickle::Value;
-using pickle::ValuePtr;
+using torchio::pickle::Value;
+using torchio::pickle::ValuePtr;
 
 ValuePtr Float(double f) {
   ValuePtr v = NewValue(Value::Kind::kFloat);
@@ -64,7 +64,7 @@ std::unique_ptr<torch::optim::Adam> MakeOfficialAdam(MonoLssNetImpl& net, double
 
 void SaveTrainCheckpoint(const std::string& path, MonoLssNetImpl& net, torch::optim::Adam& opt,
                          const TrainerState& s) {
-  std::map<std::string, TorchStorage> storages;
+  std::map<std::string, torchio::TorchStorage> storages;
   ValuePtr root = NewValue(Value::Kind::kDict);
   Put(root, "epoch", IntValue(s.epoch));
   Put(root, "model_state", ModelStateValue(net, &storages));
@@ -119,15 +119,15 @@ void SaveTrainCheckpoint(const std::string& path, MonoLssNetImpl& net, torch::op
   if (s.rng_state.defined()) Put(ours, "rng_state", TensorValue(s.rng_state, &storages));
   Put(ours, "config", Str(s.config_yaml));
   Put(root, "monolss", ours);
-  WriteTorchFile(path, root, storages);
+  torchio::WriteTorchFile(path, root, storages);
 }
 
 void LoadTrainCheckpoint(const std::string& path, MonoLssNetImpl& net, torch::optim::Adam* opt,
                          TrainerState* s) {
-  const TorchFile file = ReadTorchFile(path);
+  const torchio::TorchFile file = torchio::ReadTorchFile(path);
   LoadStateDict(net, file, path);
   if (!opt) return;
-  TorchTensors tensors(file);
+  train::TorchTensors tensors(file);
   s->epoch = static_cast<int64_t>(Number(file.root->Get("epoch"), "epoch", path));
   const ValuePtr optimizer = file.root->Get("optimizer_state");
   if (!optimizer || optimizer->kind != Value::Kind::kDict) throw Error(path + ": no optimizer_state to resume from");
@@ -192,4 +192,4 @@ void LoadTrainCheckpoint(const std::string& path, MonoLssNetImpl& net, torch::op
   if (const ValuePtr c = ours->Get("config"); c && c->kind == Value::Kind::kString) s->config_yaml = c->s;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -18,20 +18,20 @@
 #include "core/line_plot.h"
 #include "core/progress.h"
 #include "nn/train/data/batch_loader.h"
-#include "nn/train/detect_net.h"
-#include "nn/train/distributed.h"
-#include "nn/train/losses.h"
-#include "nn/train/official_init.h"
-#include "nn/train/state_dict.h"
+#include "nn/train/internal/detect_net.h"
+#include "nn/train/internal/distributed.h"
+#include "nn/train/internal/losses.h"
+#include "nn/train/internal/official_init.h"
+#include "nn/train/internal/state_dict.h"
 #include "nn/train/data/target_drawing.h"
-#include "nn/train/train_batch.h"
-#include "nn/train/train_checkpoint.h"
+#include "nn/train/internal/train_batch.h"
+#include "nn/train/internal/train_checkpoint.h"
 
-namespace monolss {
+namespace monolss::train {
 namespace {
 
 namespace fs = std::filesystem;
-using nn::TermValues;
+using train::TermValues;
 
 // Appends lines to a log file (a header first when the file is new).
 class LogFile {
@@ -53,9 +53,9 @@ class LogFile {
   std::FILE* file_;
 };
 
-TermValues ToValues(const nn::LossTerms& l) {
+TermValues ToValues(const train::LossTerms& l) {
   TermValues v{};
-  for (int k = 0; k < nn::kNumLossTerms; ++k) v[k] = l.terms[k].item<double>();
+  for (int k = 0; k < train::kNumLossTerms; ++k) v[k] = l.terms[k].item<double>();
   return v;
 }
 
@@ -67,13 +67,13 @@ std::string TermsCsv(const TermValues& t) {
 
 nlohmann::json TermsJson(const TermValues& t) {
   nlohmann::json j;
-  for (int k = 0; k < nn::kNumLossTerms; ++k) j[nn::LossTermName(static_cast<nn::LossTerm>(k))] = t[k];
+  for (int k = 0; k < train::kNumLossTerms; ++k) j[train::LossTermName(static_cast<train::LossTerm>(k))] = t[k];
   return j;
 }
 
 std::string TermHeader(const std::string& prefix) {
   std::string s;
-  for (int k = 0; k < nn::kNumLossTerms; ++k) s += "," + prefix + nn::LossTermName(static_cast<nn::LossTerm>(k));
+  for (int k = 0; k < train::kNumLossTerms; ++k) s += "," + prefix + train::LossTermName(static_cast<train::LossTerm>(k));
   return s;
 }
 
@@ -83,7 +83,7 @@ struct EvalRow {
 };
 
 // The in-process evaluation of the network on the validation frames (leaves it in eval mode).
-EvalRow EvaluateOnSplit(nn::MonoLssNetImpl& net, const nn::TrainConfig& c, const KittiRoot& root,
+EvalRow EvaluateOnSplit(train::MonoLssNetImpl& net, const train::TrainConfig& c, const KittiRoot& root,
                         const std::vector<std::string>& ids, int epoch, bool quiet) {
   net.eval();
   detect::DetectorOptions options;
@@ -91,7 +91,7 @@ EvalRow EvaluateOnSplit(nn::MonoLssNetImpl& net, const nn::TrainConfig& c, const
   options.score_threshold = c.threshold;
   options.input_width = c.input_width;
   options.input_height = c.input_height;
-  std::vector<EvalFrame> frames(ids.size());
+  std::vector<eval::EvalFrame> frames(ids.size());
   std::unique_ptr<Progress> progress = quiet ? nullptr : std::make_unique<Progress>("evaluating", ids.size());
   const int chunk = 4;
   for (size_t begin = 0; begin < ids.size(); begin += chunk) {
@@ -103,9 +103,9 @@ EvalRow EvaluateOnSplit(nn::MonoLssNetImpl& net, const nn::TrainConfig& c, const
       if (images.back().empty()) throw Error(root.ImagePath(ids[i]) + ": cannot read the image");
       calibs.push_back(ReadCalibrationFile(root.CalibPath(ids[i])));
     }
-    const auto detections = nn::DetectWithNetwork(net, options, images, calibs);
+    const auto detections = train::DetectWithNetwork(net, options, images, calibs);
     for (size_t i = begin; i < end; ++i) {
-      EvalFrame& f = frames[i];
+      eval::EvalFrame& f = frames[i];
       f.id = ids[i];
       f.gt = ReadLabelFile(root.LabelPath(ids[i]));
       for (const Detection& d : detections[i - begin]) f.det.push_back(AsWritten(d.object));
@@ -113,25 +113,25 @@ EvalRow EvaluateOnSplit(nn::MonoLssNetImpl& net, const nn::TrainConfig& c, const
     if (progress) progress->Advance(static_cast<int>(end - begin));
   }
   if (progress) progress->Finish();
-  EvalOptions eval_options;
+  eval::EvalOptions eval_options;
   eval_options.classes.clear();
-  for (const std::string& name : c.eval_classes) eval_options.classes.push_back(MakeEvalClass(name));
-  const EvalResult result = Evaluate(frames, eval_options);
+  for (const std::string& name : c.eval_classes) eval_options.classes.push_back(eval::MakeEvalClass(name));
+  const eval::EvalResult result = eval::Evaluate(frames, eval_options);
   EvalRow row;
   row.epoch = epoch;
-  for (const ClassEvaluation& ce : result.classes) {
-    row.ap_3d.push_back(ce.curves[static_cast<int>(EvalCurve::k3D)].ap_r40);
-    row.ap_bev.push_back(ce.curves[static_cast<int>(EvalCurve::kBev)].ap_r40);
-    row.ap_2d.push_back(ce.curves[static_cast<int>(EvalCurve::kImage)].ap_r40);
+  for (const eval::ClassEvaluation& ce : result.classes) {
+    row.ap_3d.push_back(ce.curves[static_cast<int>(eval::EvalCurve::k3D)].ap_r40);
+    row.ap_bev.push_back(ce.curves[static_cast<int>(eval::EvalCurve::kBev)].ap_r40);
+    row.ap_2d.push_back(ce.curves[static_cast<int>(eval::EvalCurve::kImage)].ap_r40);
   }
   return row;
 }
 
 void WriteCurves(const std::string& out, const std::vector<std::pair<int, TermValues>>& losses,
-                 const std::vector<EvalRow>& evals, const nn::TrainConfig& c) {
-  std::vector<PlotSeries> loss_series(nn::kNumLossTerms);
-  for (int k = 0; k < nn::kNumLossTerms; ++k) {
-    loss_series[k].name = nn::LossTermName(static_cast<nn::LossTerm>(k));
+                 const std::vector<EvalRow>& evals, const train::TrainConfig& c) {
+  std::vector<PlotSeries> loss_series(train::kNumLossTerms);
+  for (int k = 0; k < train::kNumLossTerms; ++k) {
+    loss_series[k].name = train::LossTermName(static_cast<train::LossTerm>(k));
     for (const auto& [epoch, t] : losses) {
       loss_series[k].x.push_back(epoch + 1);
       loss_series[k].y.push_back(t[k]);
@@ -160,7 +160,7 @@ void WriteCurves(const std::string& out, const std::vector<std::pair<int, TermVa
 namespace {
 
 // BatchNorm in train mode, or (trainer.freeze_bn) with its running statistics.
-void SetTrainMode(nn::MonoLssNetImpl& net, bool freeze_bn) {
+void SetTrainMode(train::MonoLssNetImpl& net, bool freeze_bn) {
   net.train();
   if (!freeze_bn) return;
   for (const auto& m : net.modules()) {
@@ -199,15 +199,15 @@ struct RunLogs {
 torch::Tensor ToTensor(const TermValues& v) { return torch::tensor(std::vector<double>(v.begin(), v.end()), torch::kFloat64); }
 TermValues FromTensor(const torch::Tensor& t) {
   TermValues v{};
-  for (int k = 0; k < nn::kNumLossTerms; ++k) v[k] = t[k].item<double>();
+  for (int k = 0; k < train::kNumLossTerms; ++k) v[k] = t[k].item<double>();
   return v;
 }
 
-void ThrowIfNotFinite(const nn::LossTerms& terms, const torch::Tensor& total, int epoch, int batch) {
+void ThrowIfNotFinite(const train::LossTerms& terms, const torch::Tensor& total, int epoch, int batch) {
   if (std::isfinite(total.item<double>())) return;
   std::string values;
-  for (int k = 0; k < nn::kNumLossTerms; ++k) {
-    values += fmt::format(" {}={:.4g}", nn::LossTermName(static_cast<nn::LossTerm>(k)), terms.terms[k].item<double>());
+  for (int k = 0; k < train::kNumLossTerms; ++k) {
+    values += fmt::format(" {}={:.4g}", train::LossTermName(static_cast<train::LossTerm>(k)), terms.terms[k].item<double>());
   }
   throw Error(fmt::format("epoch {} batch {}: the loss is not finite (weighted total {}):{}", epoch, batch,
                           total.item<double>(), values));
@@ -219,17 +219,17 @@ std::unique_ptr<Progress> MaybeProgress(bool show, const std::string& label, int
 
 }  // namespace
 
-TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
+TrainSummary Train(const train::TrainConfig& c, const TrainRun& run) {
   if (const std::string problem = c.Validate(); !problem.empty()) throw Error("train config: " + problem);
   const KittiRoot root(run.kitti_root);
   const std::vector<std::string> train_ids = root.ReadSplit(run.train_split);
   if (train_ids.empty()) throw Error(root.SplitPath(run.train_split) + ": the split is empty");
   const std::vector<std::string> val_ids = run.val_split.empty() ? std::vector<std::string>{} : root.ReadSplit(run.val_split);
-  for (const std::string& name : c.eval_classes) MakeEvalClass(name);  // unknown names fail now, not after an epoch
-  const std::unique_ptr<nn::Distributed> dist = nn::Distributed::FromEnvironment();
+  for (const std::string& name : c.eval_classes) eval::MakeEvalClass(name);  // unknown names fail now, not after an epoch
+  const std::unique_ptr<train::Distributed> dist = train::Distributed::FromEnvironment();
   const bool main = dist->is_main(), show = main && !run.quiet;
 
-  nn::FrameGeometry geometry;
+  train::FrameGeometry geometry;
   geometry.input_width = c.input_width;
   geometry.input_height = c.input_height;
   geometry.targets.out_width = c.input_width / 4;
@@ -237,28 +237,28 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   geometry.targets.class_merging = c.class_merging;
 
   TrainSummary summary;
-  nn::BatchLoader loader(root, train_ids, geometry, c, dist->rank(), dist->world());
+  train::BatchLoader loader(root, train_ids, geometry, c, dist->rank(), dist->world());
   if (!run.dump_batch_dir.empty()) {
     if (!main) return summary;
     fs::create_directories(run.dump_batch_dir);
     loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL, true, 0);
-    const std::vector<nn::TrainFrame> frames = loader.Next();
+    const std::vector<train::TrainFrame> frames = loader.Next();
     for (size_t i = 0; i < frames.size(); ++i) {
       const std::string path = fmt::format("{}/{:02d}_{}.png", run.dump_batch_dir, i, frames[i].id);
-      if (!cv::imwrite(path, nn::DrawTrainFrame(frames[i]))) throw Error(path + ": cannot write the image");
+      if (!cv::imwrite(path, train::DrawTrainFrame(frames[i]))) throw Error(path + ": cannot write the image");
     }
     return summary;
   }
   if (run.out_dir.empty()) throw Error("train: no output directory");
 
   torch::manual_seed(c.seed);
-  nn::MonoLssNet net;
-  nn::InitializeLikeOfficial(*net);
-  if (!run.init_weights.empty()) nn::LoadStateDict(*net, ReadTorchFile(run.init_weights), run.init_weights);
-  std::unique_ptr<torch::optim::Adam> optimizer = nn::MakeOfficialAdam(*net, c.lr.lr, c.weight_decay, c.adam_eps);
-  nn::TrainerState state;
-  state.htl = nn::HierarchicalTaskLearning(c.htl_stat_epochs, c.htl_total_epochs);
-  if (!run.resume.empty()) nn::LoadTrainCheckpoint(run.resume, *net, optimizer.get(), &state);
+  train::MonoLssNet net;
+  train::InitializeLikeOfficial(*net);
+  if (!run.init_weights.empty()) train::LoadStateDict(*net, torchio::ReadTorchFile(run.init_weights), run.init_weights);
+  std::unique_ptr<torch::optim::Adam> optimizer = train::MakeOfficialAdam(*net, c.lr.lr, c.weight_decay, c.adam_eps);
+  train::TrainerState state;
+  state.htl = train::HierarchicalTaskLearning(c.htl_stat_epochs, c.htl_total_epochs);
+  if (!run.resume.empty()) train::LoadTrainCheckpoint(run.resume, *net, optimizer.get(), &state);
   state.config_yaml = c.ToYaml();
   dist->BroadcastFromMain(*net);
   SetTrainMode(*net, c.freeze_bn);
@@ -273,12 +273,12 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   std::vector<EvalRow> eval_history;
   const auto save = [&](const std::string& path) {
     state.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
-    if (main) nn::SaveTrainCheckpoint(path, *net, *optimizer, state);
+    if (main) train::SaveTrainCheckpoint(path, *net, *optimizer, state);
     summary.last_checkpoint = path;
   };
 
-  nn::LossOptions loss_options;
-  loss_options.lss_options.variant = c.lss_variant == "paper" ? nn::LssVariant::kPaper : nn::LssVariant::kOfficial;
+  train::LossOptions loss_options;
+  loss_options.lss_options.variant = c.lss_variant == "paper" ? train::LssVariant::kPaper : train::LssVariant::kOfficial;
   loss_options.lss_options.tau = c.lss_tau;
   loss_options.lss_options.ratio_threshold = c.lss_ratio_threshold;
 
@@ -290,11 +290,11 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
     std::unique_ptr<Progress> progress = MaybeProgress(show, "loss statistics", loader.NumBatches());
     TermValues sums{};
     for (int b = 0; b < loader.NumBatches(); ++b) {
-      const std::vector<nn::TrainFrame> frames = loader.Next();
+      const std::vector<train::TrainFrame> frames = loader.Next();
       if (!frames.empty()) {
-        const nn::TrainBatch batch = nn::Collate(frames);
-        const TermValues v = ToValues(nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options));
-        for (int k = 0; k < nn::kNumLossTerms; ++k) sums[k] += v[k];
+        const train::TrainBatch batch = train::Collate(frames);
+        const TermValues v = ToValues(train::ComputeLosses(train::ForwardTrain(*net, batch), batch, loss_options));
+        for (int k = 0; k < train::kNumLossTerms; ++k) sums[k] += v[k];
       }
       if (progress) progress->Advance();
     }
@@ -329,16 +329,16 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
     optimizer->zero_grad();
     TermValues sums = state.partial_sums;
     for (int b = static_cast<int>(state.batch_in_epoch); b < batches; ++b) {
-      const std::vector<nn::TrainFrame> frames = loader.Next();
+      const std::vector<train::TrainFrame> frames = loader.Next();
       const auto t0 = std::chrono::steady_clock::now();
       if (!frames.empty()) {  // the last global batch may leave a rank without frames
-        const nn::TrainBatch batch = nn::Collate(frames);
-        const nn::LossTerms terms = nn::ComputeLosses(nn::ForwardTrain(*net, batch), batch, loss_options);
+        const train::TrainBatch batch = train::Collate(frames);
+        const train::LossTerms terms = train::ComputeLosses(train::ForwardTrain(*net, batch), batch, loss_options);
         const torch::Tensor total = terms.Weighted(state.weights);
         ThrowIfNotFinite(terms, total, epoch + 1, b + 1);
         (total / c.accumulate).backward();
         const TermValues v = ToValues(terms);
-        for (int k = 0; k < nn::kNumLossTerms; ++k) sums[k] += v[k];
+        for (int k = 0; k < train::kNumLossTerms; ++k) sums[k] += v[k];
       }
       if ((b + 1) % c.accumulate == 0 || b + 1 == batches) {
         dist->AverageGradients(*net);
@@ -393,4 +393,4 @@ TrainSummary Train(const nn::TrainConfig& c, const TrainRun& run) {
   return summary;
 }
 
-}  // namespace monolss
+}  // namespace monolss::train

@@ -11,7 +11,7 @@
 
 #include "nn/train/data/train_config.h"
 
-namespace monolss {
+namespace monolss::train {
 
 struct TrainRun {
   std::string kitti_root, train_split, val_split;  // val_split may be empty: no evaluation
@@ -36,6 +36,6 @@ struct TrainSummary {
 // Writes OUT/config.yaml, OUT/train_log.csv and .jsonl, OUT/eval_log.csv and .jsonl,
 // OUT/checkpoints/checkpoint_epoch_N.pth, OUT/loss_curves.png and OUT/ap_curves.png.
 // Throws monolss::Error for an invalid config or unreadable data, naming the file.
-TrainSummary Train(const nn::TrainConfig& config, const TrainRun& run);
+TrainSummary Train(const train::TrainConfig& config, const TrainRun& run);
 
-}  // namespace monolss
+}  // namespace monolss::train

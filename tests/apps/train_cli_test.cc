@@ -73,16 +73,16 @@ TEST(TrainCli, MixupTrainingNeverReadsAValFrame) {
 }
 
 double MaxDifference(const std::string& a_path, const std::string& b_path, double* max_value) {
-  const TorchFile a = ReadTorchFile(a_path), b = ReadTorchFile(b_path);
-  const pickle::ValuePtr sa = a.root->Get("model_state"), sb = b.root->Get("model_state");
+  const torchio::TorchFile a = torchio::ReadTorchFile(a_path), b = torchio::ReadTorchFile(b_path);
+  const torchio::pickle::ValuePtr sa = a.root->Get("model_state"), sb = b.root->Get("model_state");
   double worst = 0;
   *max_value = 0;
   for (const auto& [key, value] : sa->dict) {
-    const pickle::ValuePtr other = sb->Get(key->s);
+    const torchio::pickle::ValuePtr other = sb->Get(key->s);
     EXPECT_TRUE(other) << key->s;
     if (!other) continue;
     for (int64_t i = 0; i < value->tensor.NumElements(); ++i) {
-      const double x = TensorElement(a, value->tensor, i), y = TensorElement(b, other->tensor, i);
+      const double x = torchio::TensorElement(a, value->tensor, i), y = torchio::TensorElement(b, other->tensor, i);
       worst = std::max(worst, std::fabs(x - y));
       *max_value = std::max(*max_value, std::fabs(x));
     }

@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 using testing::ScratchDir;
 
 // The object of the scene that a label describes (same 3D box).
-const SynthObject* ObjectOf(const SynthScene& scene, const KittiObject& label) {
-  for (const SynthObject& o : scene.objects) {
+const synth::SynthObject* ObjectOf(const synth::SynthScene& scene, const KittiObject& label) {
+  for (const synth::SynthObject& o : scene.objects) {
     if (o.box.x == label.box3d.x && o.box.z == label.box3d.z) return &o;
   }
   return nullptr;
@@ -35,10 +35,10 @@ const SynthObject* ObjectOf(const SynthScene& scene, const KittiObject& label) {
 
 // Independent silhouette masks: each object's hull rasterised alone on a canvas padded by
 // `pad` pixels around the image.
-cv::Mat HullMask(const SynthObject& o, const ProjectionMatrix& P, int width, int height, int pad) {
+cv::Mat HullMask(const synth::SynthObject& o, const ProjectionMatrix& P, int width, int height, int pad) {
   cv::Mat mask(height + 2 * pad, width + 2 * pad, CV_8U, cv::Scalar(0));
   std::vector<cv::Point> hull;
-  for (const Eigen::Vector2d& p : ProjectedHull(o.box, P)) {
+  for (const Eigen::Vector2d& p : synth::ProjectedHull(o.box, P)) {
     hull.emplace_back(cvRound(p.x()) + pad, cvRound(p.y()) + pad);
   }
   cv::fillConvexPoly(mask, hull, cv::Scalar(255));
@@ -46,12 +46,12 @@ cv::Mat HullMask(const SynthObject& o, const ProjectionMatrix& P, int width, int
 }
 
 TEST(SynthScene, SameSeedSameSceneAndImage) {
-  const SynthScene a = GenerateScene(11, 5), b = GenerateScene(11, 5), c = GenerateScene(12, 5);
+  const synth::SynthScene a = synth::GenerateScene(11, 5), b = synth::GenerateScene(11, 5), c = synth::GenerateScene(12, 5);
   ASSERT_EQ(a.labels.size(), b.labels.size());
   for (size_t i = 0; i < a.labels.size(); ++i) {
     EXPECT_EQ(FormatLabelLine(a.labels[i], 6), FormatLabelLine(b.labels[i], 6));
   }
-  EXPECT_EQ(cv::norm(RenderScene(a), RenderScene(b), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(synth::RenderScene(a), synth::RenderScene(b), cv::NORM_INF), 0);
   ASSERT_FALSE(a.labels.empty());
   ASSERT_FALSE(c.labels.empty());
   EXPECT_NE(FormatLabelLine(a.labels[0], 6), FormatLabelLine(c.labels[0], 6));  // another seed
@@ -61,7 +61,7 @@ TEST(SynthScene, ObjectsStandOnTheGroundApartInBirdsEyeViewAndInRange) {
   int objects = 0;
   std::set<std::string> types;
   for (int f = 0; f < 60; ++f) {
-    const SynthScene s = GenerateScene(3, f);
+    const synth::SynthScene s = synth::GenerateScene(3, f);
     for (size_t i = 0; i < s.objects.size(); ++i) {
       const Box3D& b = s.objects[i].box;
       ++objects;
@@ -81,15 +81,15 @@ TEST(SynthScene, TruncationAndOcclusionAgreeWithIndependentPixelMasks) {
   const int pad = 700;
   int checked_truncation = 0, checked_occlusion = 0, truncated = 0, occluded = 0;
   for (int f = 0; f < 30; ++f) {
-    const SynthScene s = GenerateScene(21, f);
+    const synth::SynthScene s = synth::GenerateScene(21, f);
     const ProjectionMatrix& P = s.calib.P2();
     const cv::Rect image_rect(pad, pad, s.width, s.height);
     for (const KittiObject& label : s.labels) {
       if (label.type == "DontCare") continue;
-      const SynthObject* object = ObjectOf(s, label);
+      const synth::SynthObject* object = ObjectOf(s, label);
       ASSERT_NE(object, nullptr);
       bool fits = true;  // the canvas must hold the whole silhouette
-      for (const Eigen::Vector2d& p : ProjectedHull(object->box, P)) {
+      for (const Eigen::Vector2d& p : synth::ProjectedHull(object->box, P)) {
         fits = fits && p.x() > -pad && p.y() > -pad && p.x() < s.width + pad && p.y() < s.height + pad;
       }
       if (!fits) continue;
@@ -104,7 +104,7 @@ TEST(SynthScene, TruncationAndOcclusionAgreeWithIndependentPixelMasks) {
       // Occluders: the objects nearer to the camera.
       const double distance = std::hypot(object->box.x, object->box.z);
       cv::Mat covered(own.size(), CV_8U, cv::Scalar(0));
-      for (const SynthObject& other : s.objects) {
+      for (const synth::SynthObject& other : s.objects) {
         if (std::hypot(other.box.x, other.box.z) < distance) {
           covered |= HullMask(other, P, s.width, s.height, pad);
         }
@@ -114,7 +114,7 @@ TEST(SynthScene, TruncationAndOcclusionAgreeWithIndependentPixelMasks) {
       const double fraction = hidden / std::max(1.0, inside);
       if (std::fabs(fraction - 0.15) < 0.02 || std::fabs(fraction - 0.5) < 0.02) continue;
       ++checked_occlusion;
-      EXPECT_EQ(label.occluded, OcclusionLevel(fraction)) << "frame " << f << " hidden " << fraction;
+      EXPECT_EQ(label.occluded, synth::OcclusionLevel(fraction)) << "frame " << f << " hidden " << fraction;
       occluded += label.occluded > 0;
     }
   }
@@ -128,12 +128,12 @@ class SynthDataset : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new ScratchDir;
-    SynthDatasetOptions options;
+    synth::SynthDatasetOptions options;
     options.num_frames = 80;
     options.seed = 5;
     options.num_threads = 2;
     options.preview_path = dir_->path() + "/preview.png";
-    WriteSynthDataset(dir_->path() + "/kitti", options);
+    synth::WriteSynthDataset(dir_->path() + "/kitti", options);
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string Root() { return dir_->path() + "/kitti"; }
@@ -156,9 +156,9 @@ TEST_F(SynthDataset, WritesAKittiRoot) {
 }
 
 TEST_F(SynthDataset, PngIsTheLosslessRendering) {
-  const SynthScene scene = GenerateScene(5, 7);
+  const synth::SynthScene scene = synth::GenerateScene(5, 7);
   const cv::Mat image = cv::imread(KittiRoot(Root()).ImagePath("000007"));
-  EXPECT_EQ(cv::norm(image, RenderScene(scene), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(image, synth::RenderScene(scene), cv::NORM_INF), 0);
 }
 
 TEST_F(SynthDataset, UntruncatedUnoccludedBoxesAreTheProjectionOfTheirRounded3DBoxes) {
@@ -184,13 +184,13 @@ TEST_F(SynthDataset, UntruncatedUnoccludedBoxesAreTheProjectionOfTheirRounded3DB
 
 TEST_F(SynthDataset, GroundTruthAgainstItselfIsOneHundred) {
   const KittiRoot root(Root());
-  const auto frames = LoadEvalFrames(root.LabelDir(), root.LabelDir(), root.ReadSplit("trainval"));
-  EvalOptions options;
-  options.classes = {MakeEvalClass("Car")};
-  const EvalResult r = Evaluate(frames, options);
+  const auto frames = eval::LoadEvalFrames(root.LabelDir(), root.LabelDir(), root.ReadSplit("trainval"));
+  eval::EvalOptions options;
+  options.classes = {eval::MakeEvalClass("Car")};
+  const eval::EvalResult r = eval::Evaluate(frames, options);
   ASSERT_GT(r.classes[0].num_gt[0], 45);
-  for (EvalCurve c : {EvalCurve::kImage, EvalCurve::kBev, EvalCurve::k3D}) {
-    for (int d = 0; d < kNumDifficulties; ++d) {
+  for (eval::EvalCurve c : {eval::EvalCurve::kImage, eval::EvalCurve::kBev, eval::EvalCurve::k3D}) {
+    for (int d = 0; d < eval::kNumDifficulties; ++d) {
       EXPECT_DOUBLE_EQ(r.classes[0].curves[static_cast<int>(c)].ap_r40[d], 100.0);
     }
   }
@@ -198,11 +198,11 @@ TEST_F(SynthDataset, GroundTruthAgainstItselfIsOneHundred) {
 
 TEST_F(SynthDataset, SameSeedSameBytesWhateverTheThreadCount) {
   ScratchDir other;
-  SynthDatasetOptions options;
+  synth::SynthDatasetOptions options;
   options.num_frames = 12;
   options.seed = 5;
   options.num_threads = 1;
-  WriteSynthDataset(other.path(), options);
+  synth::WriteSynthDataset(other.path(), options);
   for (const char* file : {"training/image_2/000003.png", "training/label_2/000011.txt",
                            "training/calib/000000.txt", "ImageSets/val.txt"}) {
     const std::string mine = testing::ReadFile(Root() + "/" + file);
@@ -214,9 +214,9 @@ TEST_F(SynthDataset, SameSeedSameBytesWhateverTheThreadCount) {
 
 TEST_F(SynthDataset, PredictionsLookLikeAMonocularDetector) {
   ScratchDir out;
-  SynthPredictionOptions options;
+  synth::SynthPredictionOptions options;
   options.seed = 9;
-  WriteSynthPredictions(Root(), "trainval", out.path(), options);
+  synth::WriteSynthPredictions(Root(), "trainval", out.path(), options);
   const KittiRoot root(Root());
   double sum_abs_err = 0, sum_sigma = 0, sum_cross = 0, sum_err2 = 0, sum_sigma2 = 0;
   int n = 0;
@@ -249,10 +249,10 @@ TEST_F(SynthDataset, PredictionsLookLikeAMonocularDetector) {
                                       (sum_sigma2 / n - std::pow(sum_sigma / n, 2)));
   EXPECT_GT(corr, 0.3) << "predicted sigma must track the actual error";
 
-  const auto frames = LoadEvalFrames(root.LabelDir(), out.path(), root.ReadSplit("trainval"));
-  EvalOptions eval;
-  eval.classes = {MakeEvalClass("Car")};
-  const EvalResult r = Evaluate(frames, eval);
+  const auto frames = eval::LoadEvalFrames(root.LabelDir(), out.path(), root.ReadSplit("trainval"));
+  eval::EvalOptions eval;
+  eval.classes = {eval::MakeEvalClass("Car")};
+  const eval::EvalResult r = eval::Evaluate(frames, eval);
   const double ap2d = r.classes[0].curves[0].ap_r40[1], ap3d = r.classes[0].curves[3].ap_r40[1];
   EXPECT_GT(ap2d, 60);
   EXPECT_LT(ap2d, 99);
@@ -261,13 +261,13 @@ TEST_F(SynthDataset, PredictionsLookLikeAMonocularDetector) {
 
   // Same seed, same bytes.
   ScratchDir again;
-  WriteSynthPredictions(Root(), "val", again.path(), options);
+  synth::WriteSynthPredictions(Root(), "val", again.path(), options);
   EXPECT_EQ(testing::ReadFile(again.path() + "/000007.json"),
             testing::ReadFile(out.path() + "/000007.json"));
 }
 
 TEST(SynthOptions, AreValidated) {
-  SynthSceneOptions options;
+  synth::SynthSceneOptions options;
   EXPECT_TRUE(options.Validate().empty());
   options.classes = {"Car", "Tram"};
   EXPECT_NE(options.Validate().find("Tram"), std::string::npos);
@@ -275,7 +275,7 @@ TEST(SynthOptions, AreValidated) {
   options.width = 10;
   options.height = 10;
   EXPECT_FALSE(options.Validate().empty());
-  SynthDatasetOptions dataset;
+  synth::SynthDatasetOptions dataset;
   dataset.num_frames = 0;
   EXPECT_FALSE(dataset.Validate().empty());
 }
@@ -284,10 +284,10 @@ TEST(DepthErrorModel, DefaultsAreTheFitToTheRealMonodlePredictions) {
   MONOLSS_REQUIRE_SHARED();
   const std::string kitti = testing::SharedDir() + "/kitti";
   const KittiRoot root(kitti);
-  const auto frames = LoadEvalFrames(root.LabelDir(), kitti + "/predictions/monodle_val_dev/data",
+  const auto frames = eval::LoadEvalFrames(root.LabelDir(), kitti + "/predictions/monodle_val_dev/data",
                                      root.ReadSplit("val_dev"));
-  const DepthErrorFit fit = FitDepthErrors(frames);
-  const DepthErrorModel defaults;
+  const eval::DepthErrorFit fit = eval::FitDepthErrors(frames);
+  const eval::DepthErrorModel defaults;
   EXPECT_NEAR(fit.model.sigma_linear, defaults.sigma_linear, 5e-7);
   EXPECT_NEAR(fit.model.sigma_quadratic, defaults.sigma_quadratic, 5e-8);
   EXPECT_NEAR(fit.model.bias_quadratic, defaults.bias_quadratic, 5e-8);

@@ -9,8 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    const monolss::TorchFile file =
-        monolss::ParseTorchFile(std::string(reinterpret_cast<const char*>(data), size), "fuzz");
+    const monolss::torchio::TorchFile file =
+        monolss::torchio::ParseTorchFile(std::string(reinterpret_cast<const char*>(data), size), "fuzz");
     (void)file;
   } catch (const monolss::Error&) {
   }

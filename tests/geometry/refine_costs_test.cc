@@ -1,6 +1,6 @@
 // Every cost functor's derivatives against central finite differences, and the residuals'
 // values at known points.
-#include "geometry/refine_costs.h"
+#include "geometry/internal/refine_costs.h"
 
 #include <random>
 
@@ -13,7 +13,7 @@
 namespace monolss::geometry {
 namespace {
 
-const ProjectionMatrix& KittiP2() { return KittiCameras().front().calib.P2(); }
+const ProjectionMatrix& KittiP2() { return synth::KittiCameras().front().calib.P2(); }
 
 // Compares the Jacobians of `cost` at `parameters` with central differences of its residuals.
 void ExpectJacobiansMatchFiniteDifferences(const ceres::CostFunction& cost,

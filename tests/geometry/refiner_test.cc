@@ -13,7 +13,7 @@ namespace {
 
 constexpr int kWidth = 1242, kHeight = 375;
 
-const ProjectionMatrix& P2() { return KittiCameras().front().calib.P2(); }
+const ProjectionMatrix& P2() { return synth::KittiCameras().front().calib.P2(); }
 
 Box3D Car(double x, double z, double ry, double w = 1.62) {
   return Box3D{1.52, w, 3.9, x, 1.65, z, ry};

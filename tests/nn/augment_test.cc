@@ -17,7 +17,7 @@
 #include "nn/train/data/train_frame.h"
 #include "tests/core/test_support.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 namespace fs = std::filesystem;
@@ -140,11 +140,11 @@ TEST(Augment, BlendIsPilsTruncatedMix) {
 class MixupRoot : public ::testing::Test {
  protected:
   void SetUp() override {
-    SynthDatasetOptions o;
+    synth::SynthDatasetOptions o;
     o.num_frames = 24;
     o.seed = 3;
     o.num_threads = 2;
-    WriteSynthDataset(dir_.path(), o);
+    synth::WriteSynthDataset(dir_.path(), o);
     root_ = std::make_unique<KittiRoot>(dir_.path());
     train_ = root_->ReadSplit("train");
     for (const std::string& id : root_->ReadSplit("val")) {

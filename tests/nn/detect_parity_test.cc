@@ -10,10 +10,10 @@
 #include "core/error.h"
 #include "nn/detect/decode.h"
 #include "nn/detect/detector.h"
-#include "nn/detect/network.h"
-#include "nn/detect/peaks.h"
+#include "nn/detect/internal/network.h"
+#include "nn/detect/internal/peaks.h"
 #include "nn/detect/roi_align.h"
-#include "nn/detect/roi_stage.h"
+#include "nn/detect/internal/roi_stage.h"
 #include "nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
@@ -32,7 +32,7 @@ class EngineParity : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (testing::SharedDir().empty()) return;
-    checkpoint_ = new TorchFile(ReadTorchFile(FixturePath("checkpoint_zip.pth")));
+    checkpoint_ = new torchio::TorchFile(torchio::ReadTorchFile(FixturePath("checkpoint_zip.pth")));
     network_ = new Network(*checkpoint_, "checkpoint_zip.pth", 1, 384, 1280);
     reference_ = new FixtureFile("infer_000001.pt");
   }
@@ -56,11 +56,11 @@ class EngineParity : public ::testing::Test {
     return peaks;
   }
 
-  static TorchFile* checkpoint_;
+  static torchio::TorchFile* checkpoint_;
   static Network* network_;
   static FixtureFile* reference_;
 };
-TorchFile* EngineParity::checkpoint_ = nullptr;
+torchio::TorchFile* EngineParity::checkpoint_ = nullptr;
 Network* EngineParity::network_ = nullptr;
 FixtureFile* EngineParity::reference_ = nullptr;
 
@@ -280,7 +280,7 @@ TEST(RoiAlign, DegenerateBoxesSampleNothing) {
 
 TEST_F(EngineParity, ForeignCheckpointsAreReportedByName) {
   MONOLSS_REQUIRE_SHARED();
-  const TorchFile wrong = ReadTorchFile(FixturePath("pickle_features_zip.pth"));
+  const torchio::TorchFile wrong = torchio::ReadTorchFile(FixturePath("pickle_features_zip.pth"));
   try {
     Network net(wrong, "pickle_features_zip.pth", 1, 64, 64);
     FAIL() << "loaded a foreign checkpoint";

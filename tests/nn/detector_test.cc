@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/kitti_label.h"
 #include "nn/detect/detector.h"
-#include "nn/detect/thread_scope.h"
+#include "nn/detect/internal/thread_scope.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
 

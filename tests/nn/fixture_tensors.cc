@@ -11,12 +11,12 @@ std::string FixturePath(const std::string& name) {
   return SharedDir() + "/fixtures/monolss_reference/" + name;
 }
 
-FixtureFile::FixtureFile(const std::string& name) : file_(ReadTorchFile(FixturePath(name))) {}
+FixtureFile::FixtureFile(const std::string& name) : file_(torchio::ReadTorchFile(FixturePath(name))) {}
 
 FixtureTensor FixtureFile::Get(const std::string& key) const {
-  const pickle::ValuePtr v = file_.root->Get(key);
-  if (!v || v->kind != pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
-  return {v->tensor.sizes, TensorAsFloats(file_, v->tensor)};
+  const torchio::pickle::ValuePtr v = file_.root->Get(key);
+  if (!v || v->kind != torchio::pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
+  return {v->tensor.sizes, torchio::TensorAsFloats(file_, v->tensor)};
 }
 
 ::testing::AssertionResult AllClose(const std::vector<float>& got, const std::vector<float>& want,

@@ -25,7 +25,7 @@ class FixtureFile {
   FixtureTensor Get(const std::string& key) const;
 
  private:
-  TorchFile file_;
+  torchio::TorchFile file_;
 };
 
 // Fails (naming `what`, the worst element and its difference) unless every |got - want| <=

@@ -10,13 +10,13 @@
 
 #include "core/calibration.h"
 #include "core/kitti_label.h"
-#include "nn/train/decode.h"
+#include "nn/train/internal/decode.h"
 #include "nn/detect/detector.h"
-#include "nn/train/detect_net.h"
-#include "nn/train/monolss_net.h"
-#include "nn/train/roi_align.h"
-#include "nn/train/state_dict.h"
-#include "nn/train/torch_tensors.h"
+#include "nn/train/internal/detect_net.h"
+#include "nn/train/internal/monolss_net.h"
+#include "nn/train/internal/roi_align.h"
+#include "nn/train/internal/state_dict.h"
+#include "nn/train/internal/torch_tensors.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {
@@ -31,12 +31,12 @@ class NetworkParity : public ::testing::Test {
   static void SetUpTestSuite() {
     if (testing::SharedDir().empty()) return;
     torch::set_num_threads(2);
-    net_ = new nn::MonoLssNet();
-    const TorchFile checkpoint = ReadTorchFile(Fixture("checkpoint_zip.pth"));
-    nn::LoadStateDict(**net_, checkpoint, "checkpoint_zip.pth");
+    net_ = new train::MonoLssNet();
+    const torchio::TorchFile checkpoint = torchio::ReadTorchFile(Fixture("checkpoint_zip.pth"));
+    train::LoadStateDict(**net_, checkpoint, "checkpoint_zip.pth");
     (*net_)->eval();
-    reference_ = new TorchFile(ReadTorchFile(Fixture("infer_000001.pt")));
-    tensors_ = new TorchTensors(*reference_);
+    reference_ = new torchio::TorchFile(torchio::ReadTorchFile(Fixture("infer_000001.pt")));
+    tensors_ = new train::TorchTensors(*reference_);
   }
   static void TearDownTestSuite() {
     delete net_;
@@ -44,8 +44,8 @@ class NetworkParity : public ::testing::Test {
     delete reference_;
   }
   static torch::Tensor Reference(const std::string& key) {
-    const pickle::ValuePtr v = reference_->root->Get(key);
-    if (!v || v->kind != pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
+    const torchio::pickle::ValuePtr v = reference_->root->Get(key);
+    if (!v || v->kind != torchio::pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
     return tensors_->Get(v->tensor);
   }
   static void ExpectClose(const torch::Tensor& got, const std::string& key, double rtol = 1e-4,
@@ -56,20 +56,20 @@ class NetworkParity : public ::testing::Test {
     EXPECT_TRUE(torch::allclose(got, want, rtol, atol)) << key << ": max abs diff " << max_diff;
   }
   // Every dense tap of ForwardDense (level 5 with its own absolute tolerance).
-  static void ExpectDenseTapsClose(const nn::DenseOutputs& out, double level5_atol = 1e-4) {
+  static void ExpectDenseTapsClose(const train::DenseOutputs& out, double level5_atol = 1e-4) {
     ExpectClose(out.backbone_level5, "backbone_level5", 1e-4, level5_atol);
     ExpectClose(out.feature, "neck_feature");
     ExpectClose(out.heatmap_logits, "heatmap_logits");
     ExpectClose(out.offset_2d, "offset_2d");
     ExpectClose(out.size_2d, "size_2d");
   }
-  static nn::MonoLssNet* net_;
-  static TorchFile* reference_;
-  static TorchTensors* tensors_;
+  static train::MonoLssNet* net_;
+  static torchio::TorchFile* reference_;
+  static train::TorchTensors* tensors_;
 };
-nn::MonoLssNet* NetworkParity::net_ = nullptr;
-TorchFile* NetworkParity::reference_ = nullptr;
-TorchTensors* NetworkParity::tensors_ = nullptr;
+train::MonoLssNet* NetworkParity::net_ = nullptr;
+torchio::TorchFile* NetworkParity::reference_ = nullptr;
+train::TorchTensors* NetworkParity::tensors_ = nullptr;
 
 TEST_F(NetworkParity, DenseTapsMatchTheOfficialTensors) {
   MONOLSS_REQUIRE_SHARED();
@@ -81,7 +81,7 @@ TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
   MONOLSS_REQUIRE_SHARED();
   torch::NoGradGuard no_grad;
   for (const std::string prefix : {"", "synth_"}) {
-    const nn::RoiHeadOutputs out = (*net_)->ForwardRoiHeads(Reference(prefix + "roi_feature"));
+    const train::RoiHeadOutputs out = (*net_)->ForwardRoiHeads(Reference(prefix + "roi_feature"));
     ExpectClose(out.offset_3d, prefix + "offset_3d");
     ExpectClose(out.size_3d, prefix + "size_3d");
     ExpectClose(out.heading, prefix + "heading");
@@ -93,7 +93,7 @@ TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
 
 TEST_F(NetworkParity, PeaksMatchTheOfficialTopK) {
   MONOLSS_REQUIRE_SHARED();
-  const nn::Peaks p = nn::TopKPeaks(Reference("heatmap_logits"), 50);
+  const train::Peaks p = train::TopKPeaks(Reference("heatmap_logits"), 50);
   EXPECT_TRUE(torch::equal(p.inds, Reference("topk_inds")));
   EXPECT_TRUE(torch::equal(p.cls_ids, Reference("topk_cls_ids")));
   EXPECT_TRUE(torch::equal(p.xs, Reference("topk_xs")));
@@ -107,15 +107,15 @@ TEST_F(NetworkParity, PeaksMatchTheOfficialTopK) {
 TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
   MONOLSS_REQUIRE_SHARED();
   torch::NoGradGuard no_grad;
-  const nn::Peaks peaks = nn::TopKPeaks(Reference("heatmap_logits"), 50);
+  const train::Peaks peaks = train::TopKPeaks(Reference("heatmap_logits"), 50);
   const torch::Tensor ratio = Reference("bbox_downsample_ratio");
   for (const std::string prefix : {"", "synth_"}) {
     SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
     const torch::Tensor offset = Reference(prefix.empty() ? "offset_2d" : "synth_offset_2d");
     const torch::Tensor size = Reference(prefix.empty() ? "size_2d" : "synth_size_2d");
     const torch::Tensor inds = Reference("topk_inds");
-    const nn::BoxesAtPeaks at_peaks{nn::GatherAtCells(offset, inds), nn::GatherAtCells(size, inds)};
-    const nn::RoiOutputs r = nn::RoiStage(**net_, Reference("neck_feature"), at_peaks, inds,
+    const train::BoxesAtPeaks at_peaks{train::GatherAtCells(offset, inds), train::GatherAtCells(size, inds)};
+    const train::RoiOutputs r = train::RoiStage(**net_, Reference("neck_feature"), at_peaks, inds,
                                           Reference("topk_cls_ids"), Reference("calib_P2"),
                                           Reference("coord_range"));
     ExpectClose(r.boxes, prefix + "roi_boxes", 1e-6, 1e-6);
@@ -126,9 +126,9 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
     if (prefix.empty()) {
       EXPECT_TRUE(torch::equal(r.heads.attention.view({50, 49}).argmax(1), Reference("attention_argmax")));
     }
-    const torch::Tensor dets = nn::ExtractDets(peaks, at_peaks, r, 50);
+    const torch::Tensor dets = train::ExtractDets(peaks, at_peaks, r, 50);
     ExpectClose(dets, prefix + "dets_raw");
-    const auto boxes = nn::DecodeDetections(
+    const auto boxes = train::DecodeDetections(
         dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0,
         detect::DetectorOptions().class_mean_sizes);
     const torch::Tensor want = Reference(prefix + "decoded_thr0");
@@ -146,10 +146,10 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
 
 TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
   MONOLSS_REQUIRE_SHARED();
-  const TorchFile file = ReadTorchFile(Fixture("roi_align_case.pt"));
-  TorchTensors t(file);
+  const torchio::TorchFile file = torchio::ReadTorchFile(Fixture("roi_align_case.pt"));
+  train::TorchTensors t(file);
   const auto get = [&](const char* key) { return t.Get(file.root->Get(key)->tensor); };
-  const torch::Tensor out = nn::RoiAlign(get("feature"), get("boxes"), 7);
+  const torch::Tensor out = train::RoiAlign(get("feature"), get("boxes"), 7);
   const torch::Tensor want = get("output");
   const torch::Tensor kind = get("box_kind");
   for (int64_t i = 0; i < out.size(0); ++i) {
@@ -169,7 +169,7 @@ TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
                                              {0.0, 0.5, 0.5, 10.8, 8.9}},  // overlapping the first
                                             torch::kFloat64);
   const torch::Tensor weights = torch::randn({5, 3, 7, 7}, torch::kFloat64);
-  (nn::RoiAlign(feature, boxes, 7) * weights).sum().backward();
+  (train::RoiAlign(feature, boxes, 7) * weights).sum().backward();
   const torch::Tensor grad = feature.grad();
   torch::NoGradGuard no_grad;
   // RoIAlign is linear in the feature: central differences are exact up to rounding.
@@ -178,8 +178,8 @@ TEST(RoiAlign, BackwardMatchesFiniteDifferences) {
     torch::Tensor plus = feature.detach().clone(), minus = feature.detach().clone();
     plus[b][c][y][x] += 1e-3;
     minus[b][c][y][x] -= 1e-3;
-    const double numeric = ((nn::RoiAlign(plus, boxes, 7) * weights).sum() -
-                            (nn::RoiAlign(minus, boxes, 7) * weights).sum()).item<double>() / 2e-3;
+    const double numeric = ((train::RoiAlign(plus, boxes, 7) * weights).sum() -
+                            (train::RoiAlign(minus, boxes, 7) * weights).sum()).item<double>() / 2e-3;
     EXPECT_NEAR(grad[b][c][y][x].item<double>(), numeric, 1e-8) << b << c << y << x;
   }
   EXPECT_GT(grad.abs().sum().item<double>(), 1.0);
@@ -193,7 +193,7 @@ TEST_F(NetworkParity, EagerDetectionReproducesTheOfficialDetections) {
   const std::string kitti = testing::SharedDir() + "/kitti/training/";
   const cv::Mat image = cv::imread(kitti + "image_2/000001.png");
   const Calibration calib = ReadCalibrationFile(kitti + "calib/000001.txt");
-  const std::vector<Detection> dets = nn::DetectWithNetwork(**net_, options, {image}, {calib})[0];
+  const std::vector<Detection> dets = train::DetectWithNetwork(**net_, options, {image}, {calib})[0];
   const std::vector<KittiObject> want = ReadLabelFile(Fixture("dets_000001_thr0.txt"), {LabelFormat::kResult, false});
   ASSERT_EQ(dets.size(), want.size());
   for (size_t i = 0; i < want.size(); ++i) {
@@ -207,20 +207,20 @@ TEST_F(NetworkParity, SavedCheckpointsLoadBackIdentically) {
   MONOLSS_REQUIRE_SHARED();
   testing::ScratchDir dir;
   const std::string path = dir.path() + "/checkpoint_epoch_3.pth";
-  nn::SaveCheckpoint(**net_, 3, path);
-  const TorchFile saved = ReadTorchFile(path);
+  train::SaveCheckpoint(**net_, 3, path);
+  const torchio::TorchFile saved = torchio::ReadTorchFile(path);
   EXPECT_EQ(saved.root->Get("epoch")->i, 3);
-  const pickle::ValuePtr state = saved.root->Get("model_state");
+  const torchio::pickle::ValuePtr state = saved.root->Get("model_state");
   EXPECT_EQ(state->dict.size(), 374u);  // the official entry count, in the official order
-  const TorchFile official = ReadTorchFile(Fixture("checkpoint_zip.pth"));
-  const pickle::ValuePtr official_state = official.root->Get("model_state");
+  const torchio::TorchFile official = torchio::ReadTorchFile(Fixture("checkpoint_zip.pth"));
+  const torchio::pickle::ValuePtr official_state = official.root->Get("model_state");
   ASSERT_EQ(official_state->dict.size(), state->dict.size());
   for (size_t i = 0; i < state->dict.size(); ++i) {
     EXPECT_EQ(state->dict[i].first->s, official_state->dict[i].first->s) << i;
   }
   EXPECT_EQ(state->attributes.at("_metadata")->Get("backbone.base_layer.1")->Get("version")->i, 2);
-  nn::MonoLssNet fresh;
-  nn::LoadStateDict(*fresh, saved, path);
+  train::MonoLssNet fresh;
+  train::LoadStateDict(*fresh, saved, path);
   const auto a = (*net_)->named_parameters(), b = fresh->named_parameters();
   for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), b[p.key()])) << p.key();
   for (const auto& buf : (*net_)->named_buffers()) {
@@ -230,10 +230,10 @@ TEST_F(NetworkParity, SavedCheckpointsLoadBackIdentically) {
 
 TEST(StateDict, MismatchedCheckpointsAreReportedByName) {
   MONOLSS_REQUIRE_SHARED();
-  nn::MonoLssNet net;
-  const TorchFile wrong = ReadTorchFile(Fixture("pickle_features_zip.pth"));
+  train::MonoLssNet net;
+  const torchio::TorchFile wrong = torchio::ReadTorchFile(Fixture("pickle_features_zip.pth"));
   try {
-    nn::LoadStateDict(*net, wrong, "pickle_features_zip.pth");
+    train::LoadStateDict(*net, wrong, "pickle_features_zip.pth");
     FAIL() << "loaded a foreign checkpoint";
   } catch (const Error& e) {
     const std::string what = e.what();

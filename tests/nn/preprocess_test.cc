@@ -22,36 +22,36 @@ cv::Mat ReadRgb(const std::string& id) {
 TEST(Preprocess, MatchesPilByteForByteOnRealImages) {
   MONOLSS_REQUIRE_SHARED();
   for (const char* id : {"000001", "000002", "000004"}) {
-    const TorchFile ref = ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_" +
+    const torchio::TorchFile ref = torchio::ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_" +
                                         std::string(id) + ".pt");
-    const pickle::TensorRef& want = ref.root->Get("input_uint8_hwc")->tensor;
+    const torchio::pickle::TensorRef& want = ref.root->Get("input_uint8_hwc")->tensor;
     const detect::Preprocessed p = detect::PreprocessForTest(ReadRgb(id));
     ASSERT_EQ(want.sizes, (std::vector<int64_t>{384, 1280, 3}));
     int64_t differing = 0, index = 0;
     for (int y = 0; y < 384; ++y) {
       for (int x = 0; x < 1280; ++x) {
         for (int c = 0; c < 3; ++c, ++index) {
-          differing += p.rgb_u8.at<cv::Vec3b>(y, x)[c] != TensorElement(ref, want, index);
+          differing += p.rgb_u8.at<cv::Vec3b>(y, x)[c] != torchio::TensorElement(ref, want, index);
         }
       }
     }
     EXPECT_EQ(differing, 0) << id;
-    const pickle::TensorRef& range = ref.root->Get("coord_range")->tensor;
-    EXPECT_EQ(p.coord_range[2], TensorElement(ref, range, 2)) << id;
-    EXPECT_DOUBLE_EQ(p.ratio_x, TensorElement(ref, ref.root->Get("bbox_downsample_ratio")->tensor, 0));
+    const torchio::pickle::TensorRef& range = ref.root->Get("coord_range")->tensor;
+    EXPECT_EQ(p.coord_range[2], torchio::TensorElement(ref, range, 2)) << id;
+    EXPECT_DOUBLE_EQ(p.ratio_x, torchio::TensorElement(ref, ref.root->Get("bbox_downsample_ratio")->tensor, 0));
   }
 }
 
 TEST(Preprocess, NormalisedInputIsBitExact) {
   MONOLSS_REQUIRE_SHARED();
-  const TorchFile ref =
-      ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_000001.pt");
-  const pickle::TensorRef& want = ref.root->Get("input")->tensor;
+  const torchio::TorchFile ref =
+      torchio::ReadTorchFile(testing::SharedDir() + "/fixtures/monolss_reference/infer_000001.pt");
+  const torchio::pickle::TensorRef& want = ref.root->Get("input")->tensor;
   const detect::Preprocessed p = detect::PreprocessForTest(ReadRgb("000001"));
   ASSERT_EQ(static_cast<int64_t>(p.chw.size()), want.NumElements());
   int64_t differing = 0;
   for (int64_t i = 0; i < want.NumElements(); ++i) {
-    differing += p.chw[i] != static_cast<float>(TensorElement(ref, want, i));
+    differing += p.chw[i] != static_cast<float>(torchio::TensorElement(ref, want, i));
   }
   EXPECT_EQ(differing, 0);
 }

@@ -15,26 +15,26 @@
 namespace monolss {
 namespace {
 
-using pickle::Value;
-using pickle::ValuePtr;
+using torchio::pickle::Value;
+using torchio::pickle::ValuePtr;
 
 std::string FixtureDir() { return testing::SharedDir() + "/fixtures/monolss_reference/"; }
 
-std::vector<double> Elements(const TorchFile& file, const pickle::TensorRef& t) {
+std::vector<double> Elements(const torchio::TorchFile& file, const torchio::pickle::TensorRef& t) {
   std::vector<double> out;
-  for (int64_t i = 0; i < t.NumElements(); ++i) out.push_back(TensorElement(file, t, i));
+  for (int64_t i = 0; i < t.NumElements(); ++i) out.push_back(torchio::TensorElement(file, t, i));
   return out;
 }
 
-const pickle::TensorRef& TensorAt(const ValuePtr& dict, const std::string& key) {
+const torchio::pickle::TensorRef& TensorAt(const ValuePtr& dict, const std::string& key) {
   const ValuePtr v = dict ? dict->Get(key) : nullptr;
   if (!v || v->kind != Value::Kind::kTensor) throw std::runtime_error("no tensor " + key);
   return v->tensor;
 }
 
-void ExpectPickleFeatures(const std::string& name, TorchFile::Format format) {
-  const TorchFile file = ReadTorchFile(FixtureDir() + name);
-  const TorchFile expected = ReadTorchFile(FixtureDir() + "pickle_features_expected.pt");
+void ExpectPickleFeatures(const std::string& name, torchio::TorchFile::Format format) {
+  const torchio::TorchFile file = torchio::ReadTorchFile(FixtureDir() + name);
+  const torchio::TorchFile expected = torchio::ReadTorchFile(FixtureDir() + "pickle_features_expected.pt");
   EXPECT_EQ(file.format, format);
   ASSERT_EQ(file.root->kind, Value::Kind::kDict);
   EXPECT_EQ(file.root->Get("epoch")->i, 7);
@@ -52,20 +52,20 @@ void ExpectPickleFeatures(const std::string& name, TorchFile::Format format) {
                                             "bn.running_var", "bn.num_batches_tracked",
                                             "proj.weight_view", "proj.weight_alias"}));
   for (const std::string& key : keys) {
-    const pickle::TensorRef& got = TensorAt(model, key);
-    const pickle::TensorRef& want = TensorAt(expected.root, key);
+    const torchio::pickle::TensorRef& got = TensorAt(model, key);
+    const torchio::pickle::TensorRef& want = TensorAt(expected.root, key);
     EXPECT_EQ(got.sizes, want.sizes) << key;
     EXPECT_EQ(got.dtype, want.dtype) << key;
     EXPECT_EQ(Elements(file, got), Elements(expected, want)) << key;
   }
   // The non-contiguous view and its alias share one 48-element storage.
-  const pickle::TensorRef& view = TensorAt(model, "proj.weight_view");
-  const pickle::TensorRef& alias = TensorAt(model, "proj.weight_alias");
+  const torchio::pickle::TensorRef& view = TensorAt(model, "proj.weight_view");
+  const torchio::pickle::TensorRef& alias = TensorAt(model, "proj.weight_alias");
   EXPECT_EQ(view.storage_offset, 10);
   EXPECT_EQ(view.strides, (std::vector<int64_t>{8, 2}));
   EXPECT_EQ(view.storage_key, alias.storage_key);
   EXPECT_EQ(file.storages.at(view.storage_key).numel, 48);
-  EXPECT_EQ(TensorAt(model, "bn.num_batches_tracked").dtype, pickle::DType::kInt64);
+  EXPECT_EQ(TensorAt(model, "bn.num_batches_tracked").dtype, torchio::pickle::DType::kInt64);
 
   // Optimizer state: Adam moments per parameter, the param group with a betas tuple and None.
   const ValuePtr optimizer = file.root->Get("optimizer_state");
@@ -92,17 +92,17 @@ void ExpectPickleFeatures(const std::string& name, TorchFile::Format format) {
 
 TEST(TorchFile, ReadsTheZipFormat) {
   MONOLSS_REQUIRE_SHARED();
-  ExpectPickleFeatures("pickle_features_zip.pth", TorchFile::Format::kZip);
+  ExpectPickleFeatures("pickle_features_zip.pth", torchio::TorchFile::Format::kZip);
 }
 
 TEST(TorchFile, ReadsTheLegacyFormatOfTorch13) {
   MONOLSS_REQUIRE_SHARED();
-  ExpectPickleFeatures("pickle_features_legacy.pth", TorchFile::Format::kLegacy);
+  ExpectPickleFeatures("pickle_features_legacy.pth", torchio::TorchFile::Format::kLegacy);
 }
 
 TEST(TorchFile, ReadsTheOfficialCheckpoint) {
   MONOLSS_REQUIRE_SHARED();
-  const TorchFile file = ReadTorchFile(FixtureDir() + "checkpoint_zip.pth");
+  const torchio::TorchFile file = torchio::ReadTorchFile(FixtureDir() + "checkpoint_zip.pth");
   EXPECT_EQ(file.root->Get("epoch")->i, 2);
   const ValuePtr model = file.root->Get("model_state");
   ASSERT_TRUE(model);
@@ -112,7 +112,7 @@ TEST(TorchFile, ReadsTheOfficialCheckpoint) {
     EXPECT_EQ(key->s.rfind("module.", 0), std::string::npos);
     EXPECT_EQ(value->kind, Value::Kind::kTensor) << key->s;
   }
-  const pickle::TensorRef& conv = TensorAt(model, "backbone.base_layer.0.weight");
+  const torchio::pickle::TensorRef& conv = TensorAt(model, "backbone.base_layer.0.weight");
   EXPECT_EQ(conv.sizes, (std::vector<int64_t>{16, 3, 7, 7}));
   const ValuePtr groups = file.root->Get("optimizer_state")->Get("param_groups");
   ASSERT_EQ(groups->items.size(), 2u);
@@ -128,7 +128,7 @@ TEST(TorchFile, TruncatedOrCorruptFilesAreErrorsNotCrashes) {
     int errors = 0;
     for (size_t cut = 0; cut < bytes.size(); cut += 1 + bytes.size() / 300) {
       try {
-        ParseTorchFile(bytes.substr(0, cut), name);
+        torchio::ParseTorchFile(bytes.substr(0, cut), name);
       } catch (const Error& e) {
         ++errors;
         EXPECT_NE(std::string(e.what()).find(name), std::string::npos);
@@ -139,17 +139,17 @@ TEST(TorchFile, TruncatedOrCorruptFilesAreErrorsNotCrashes) {
     for (size_t k = 7; k < flipped.size(); k += 97) {
       flipped[k] ^= 0x5a;
       try {
-        ParseTorchFile(flipped, name);
+        torchio::ParseTorchFile(flipped, name);
       } catch (const Error&) {
       }
     }
   }
-  EXPECT_THROW(ParseTorchFile("", "empty"), Error);
-  EXPECT_THROW(ParseTorchFile("hello world", "text"), Error);
+  EXPECT_THROW(torchio::ParseTorchFile("", "empty"), Error);
+  EXPECT_THROW(torchio::ParseTorchFile("hello world", "text"), Error);
 }
 
 // Two files describe the same objects: same tree, same tensor values, same sharing.
-void ExpectSameTree(const TorchFile& a, const ValuePtr& x, const TorchFile& b, const ValuePtr& y,
+void ExpectSameTree(const torchio::TorchFile& a, const ValuePtr& x, const torchio::TorchFile& b, const ValuePtr& y,
                     const std::string& where) {
   ASSERT_EQ(x->kind, y->kind) << where;
   switch (x->kind) {
@@ -188,16 +188,16 @@ TEST(TorchFileWriter, RoundTripsBothFormatsAndTheOfficialCheckpoint) {
   MONOLSS_REQUIRE_SHARED();
   testing::ScratchDir dir;
   for (const char* name : {"pickle_features_zip.pth", "pickle_features_legacy.pth", "checkpoint_zip.pth"}) {
-    const TorchFile original = ReadTorchFile(FixtureDir() + name);
+    const torchio::TorchFile original = torchio::ReadTorchFile(FixtureDir() + name);
     const std::string path = dir.path() + "/" + name;
-    WriteTorchFile(path, original.root, original.storages);
-    const TorchFile back = ReadTorchFile(path);
-    EXPECT_EQ(back.format, TorchFile::Format::kZip);
+    torchio::WriteTorchFile(path, original.root, original.storages);
+    const torchio::TorchFile back = torchio::ReadTorchFile(path);
+    EXPECT_EQ(back.format, torchio::TorchFile::Format::kZip);
     ExpectSameTree(original, original.root, back, back.root, name);
     EXPECT_EQ(back.storages.size(), original.storages.size()) << name;
   }
   // Shared storages stay shared.
-  const TorchFile back = ReadTorchFile(dir.path() + "/pickle_features_legacy.pth");
+  const torchio::TorchFile back = torchio::ReadTorchFile(dir.path() + "/pickle_features_legacy.pth");
   const ValuePtr model = back.root->Get("model_state");
   EXPECT_EQ(TensorAt(model, "proj.weight_view").storage_key, TensorAt(model, "proj.weight_alias").storage_key);
 }
@@ -210,7 +210,7 @@ TEST(Unpickle, HandlesTheOpcodesTorchUses) {
       40, 75, 2, 78, 136, 71, 63, 248, 0, 0, 0, 0, 0, 0, 138, 6, 0, 0, 0, 0, 0, 1, 74, 253,
       255, 255, 255, 116, 113, 3, 117, 46};
   const std::string data(reinterpret_cast<const char*>(bytes), sizeof(bytes));
-  const pickle::Unpickled u = pickle::Unpickle(data, "inline");
+  const torchio::pickle::Unpickled u = torchio::pickle::Unpickle(data, "inline");
   ASSERT_EQ(u.value->kind, Value::Kind::kDict);
   EXPECT_EQ(u.value->Get("a")->i, 1);
   const ValuePtr b = u.value->Get("b");
@@ -221,11 +221,11 @@ TEST(Unpickle, HandlesTheOpcodesTorchUses) {
   EXPECT_EQ(b->items[4]->i, int64_t{1} << 40);
   EXPECT_EQ(b->items[5]->i, -3);
   EXPECT_EQ(u.bytes_consumed, data.size());
-  EXPECT_THROW(pickle::Unpickle(data.substr(0, 30), "inline"), Error);  // truncated
+  EXPECT_THROW(torchio::pickle::Unpickle(data.substr(0, 30), "inline"), Error);  // truncated
   // A list appended to itself through the memo (EMPTY_LIST BINPUT 0 BINGET 0 APPEND STOP)
   // would leak; cyclic structures are rejected.
-  EXPECT_THROW(pickle::Unpickle(std::string("]q\x00h\x00a.", 7), "inline"), Error);
-  EXPECT_THROW(pickle::Unpickle("\x80\x02\xff", "inline"), Error);
+  EXPECT_THROW(torchio::pickle::Unpickle(std::string("]q\x00h\x00a.", 7), "inline"), Error);
+  EXPECT_THROW(torchio::pickle::Unpickle("\x80\x02\xff", "inline"), Error);
 }
 
 }  // namespace

@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 
 #include "core/kitti_root.h"
-#include "nn/train/losses.h"
-#include "nn/train/lss.h"
-#include "nn/train/state_dict.h"
-#include "nn/train/torch_tensors.h"
-#include "nn/train/train_batch.h"
+#include "nn/train/internal/losses.h"
+#include "nn/train/internal/lss.h"
+#include "nn/train/internal/state_dict.h"
+#include "nn/train/internal/torch_tensors.h"
+#include "nn/train/internal/train_batch.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {
@@ -20,16 +20,16 @@ std::string Fixture(const std::string& name) {
 
 class Reference {
  public:
-  explicit Reference(const std::string& name) : file_(ReadTorchFile(Fixture(name))), tensors_(file_) {}
+  explicit Reference(const std::string& name) : file_(torchio::ReadTorchFile(Fixture(name))), tensors_(file_) {}
   torch::Tensor operator()(const std::string& key) {
-    const pickle::ValuePtr v = file_.root->Get(key);
-    if (!v || v->kind != pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
+    const torchio::pickle::ValuePtr v = file_.root->Get(key);
+    if (!v || v->kind != torchio::pickle::Value::Kind::kTensor) throw std::runtime_error("no tap " + key);
     return tensors_.Get(v->tensor);
   }
 
  private:
-  TorchFile file_;
-  TorchTensors tensors_;
+  torchio::TorchFile file_;
+  train::TorchTensors tensors_;
 };
 
 void ExpectClose(const torch::Tensor& got, const torch::Tensor& want_any, const std::string& what,
@@ -48,10 +48,10 @@ class TrainParity : public ::testing::Test {
     torch::set_num_threads(2);
     ref_ = new Reference("train_batch.pt");
     const KittiRoot root(testing::SharedDir() + "/kitti");
-    nn::FrameGeometry geometry;
-    frames_ = new std::vector<nn::TrainFrame>{nn::LoadTrainFrame(root, "000000", geometry),
-                                              nn::LoadTrainFrame(root, "000003", geometry)};
-    batch_ = new nn::TrainBatch(nn::Collate(*frames_));
+    train::FrameGeometry geometry;
+    frames_ = new std::vector<train::TrainFrame>{train::LoadTrainFrame(root, "000000", geometry),
+                                              train::LoadTrainFrame(root, "000003", geometry)};
+    batch_ = new train::TrainBatch(train::Collate(*frames_));
   }
   static void TearDownTestSuite() {
     delete ref_;
@@ -59,12 +59,12 @@ class TrainParity : public ::testing::Test {
     delete batch_;
   }
   static Reference* ref_;
-  static std::vector<nn::TrainFrame>* frames_;
-  static nn::TrainBatch* batch_;
+  static std::vector<train::TrainFrame>* frames_;
+  static train::TrainBatch* batch_;
 };
 Reference* TrainParity::ref_ = nullptr;
-std::vector<nn::TrainFrame>* TrainParity::frames_ = nullptr;
-nn::TrainBatch* TrainParity::batch_ = nullptr;
+std::vector<train::TrainFrame>* TrainParity::frames_ = nullptr;
+train::TrainBatch* TrainParity::batch_ = nullptr;
 
 TEST_F(TrainParity, InputsAndTargetsEqualTheOfficialDataset) {
   MONOLSS_REQUIRE_SHARED();
@@ -98,10 +98,10 @@ TEST_F(TrainParity, InputsAndTargetsEqualTheOfficialDataset) {
 TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
   MONOLSS_REQUIRE_SHARED();
   Reference& ref = *ref_;
-  nn::MonoLssNet net;
-  nn::LoadStateDict(*net, ReadTorchFile(Fixture("checkpoint_zip.pth")), "checkpoint_zip.pth");
+  train::MonoLssNet net;
+  train::LoadStateDict(*net, torchio::ReadTorchFile(Fixture("checkpoint_zip.pth")), "checkpoint_zip.pth");
   net->train();
-  const nn::TrainOutputs out = nn::ForwardTrain(*net, *batch_);
+  const train::TrainOutputs out = train::ForwardTrain(*net, *batch_);
   ASSERT_TRUE(out.has_rois);
   ExpectClose(out.dense.heatmap_logits, ref("out_heatmap_logits"), "heatmap", 1e-4, 1e-4);
   ExpectClose(out.dense.offset_2d, ref("out_offset_2d"), "offset_2d", 1e-4, 1e-4);
@@ -116,16 +116,16 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
   ExpectClose(out.rois.heads.attention.squeeze(1), ref("out_attention_map"), "attention", 0, 1e-4);
   out.rois.heads.attention.retain_grad();
 
-  nn::LossOptions lss_on;
+  train::LossOptions lss_on;
   lss_on.lss = true;
-  const nn::LossTerms e0 = nn::ComputeLosses(out, *batch_, nn::LossOptions{});
-  const nn::LossTerms e120 = nn::ComputeLosses(out, *batch_, lss_on, ref("gumbel_exponential_sample"));
-  for (int k = 0; k < nn::kNumLossTerms; ++k) {
-    const std::string name = nn::LossTermName(static_cast<nn::LossTerm>(k));
+  const train::LossTerms e0 = train::ComputeLosses(out, *batch_, train::LossOptions{});
+  const train::LossTerms e120 = train::ComputeLosses(out, *batch_, lss_on, ref("gumbel_exponential_sample"));
+  for (int k = 0; k < train::kNumLossTerms; ++k) {
+    const std::string name = train::LossTermName(static_cast<train::LossTerm>(k));
     ExpectClose(e0.terms[k], ref("e0_loss_" + name + "_loss"), "e0 " + name, 1e-5, 1e-6);
     ExpectClose(e120.terms[k], ref("e120_loss_" + name + "_loss"), "e120 " + name, 1e-5, 1e-6);
   }
-  const std::array<double, nn::kNumLossTerms> ones = {1, 1, 1, 1, 1, 1, 1};
+  const std::array<double, train::kNumLossTerms> ones = {1, 1, 1, 1, 1, 1, 1};
   ExpectClose(e0.Weighted(ones), ref("e0_loss_total_sum_tensor").squeeze(), "e0 total", 1e-5, 1e-6);
 
   const auto params = net->named_parameters();
@@ -156,7 +156,7 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
 TEST_F(TrainParity, LssMaskEqualsTheOfficialOnTheStoredDraw) {
   MONOLSS_REQUIRE_SHARED();
   Reference& ref = *ref_;
-  const torch::Tensor mask = nn::LssMask(ref("e120_lss_logits"), {}, ref("gumbel_exponential_sample"));
+  const torch::Tensor mask = train::LssMask(ref("e120_lss_logits"), {}, ref("gumbel_exponential_sample"));
   ExpectClose(mask, ref("e120_lss_mask"), "mask", 1e-5, 1e-7);
 }
 
@@ -164,7 +164,7 @@ TEST(LssUnitCase, ThresholdingBranchAndGradientMatch) {
   MONOLSS_REQUIRE_SHARED();
   Reference ref("lss_unit_case.pt");
   const torch::Tensor logits = ref("logits").clone().requires_grad_(true);
-  const torch::Tensor mask = nn::LssMask(logits, {}, ref("exponential_sample"));
+  const torch::Tensor mask = train::LssMask(logits, {}, ref("exponential_sample"));
   ExpectClose(mask, ref("mask"), "mask", 1e-5, 1e-7);
   const torch::Tensor selected = (mask > 0).sum(1);
   EXPECT_TRUE(torch::equal(selected, ref("n_selected").to(torch::kLong))) << selected;
@@ -175,9 +175,9 @@ TEST(LssUnitCase, ThresholdingBranchAndGradientMatch) {
 TEST(LssUnitCase, PaperVariantKeepsExactlyTheCellsAboveTheGapWithWeightOne) {
   MONOLSS_REQUIRE_SHARED();
   Reference ref("lss_unit_case.pt");
-  nn::LssOptions paper;
-  paper.variant = nn::LssVariant::kPaper;
-  const torch::Tensor mask = nn::LssMask(ref("logits"), paper, ref("exponential_sample"));
+  train::LssOptions paper;
+  paper.variant = train::LssVariant::kPaper;
+  const torch::Tensor mask = train::LssMask(ref("logits"), paper, ref("exponential_sample"));
   const torch::Tensor n = (mask > 0).sum(1);
   // The official code keeps one extra cell under the gap (2 and 4 for 1 and 3 dominant cells).
   EXPECT_EQ(n[1].item<int64_t>(), 1);

@@ -9,10 +9,10 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "nn/train/official_init.h"
-#include "nn/train/state_dict.h"
-#include "nn/train/torch_tensors.h"
-#include "nn/train/train_checkpoint.h"
+#include "nn/train/internal/official_init.h"
+#include "nn/train/internal/state_dict.h"
+#include "nn/train/internal/torch_tensors.h"
+#include "nn/train/internal/train_checkpoint.h"
 #include "nn/train/trainer.h"
 #include "tests/core/test_support.h"
 
@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // One Adam step on made-up gradients, so that every parameter has optimizer state.
-void FakeStep(nn::MonoLssNetImpl& net, torch::optim::Adam& opt, double value) {
+void FakeStep(train::MonoLssNetImpl& net, torch::optim::Adam& opt, double value) {
   for (auto& p : net.parameters()) {
     if (p.requires_grad()) p.mutable_grad() = torch::full_like(p, value);
   }
@@ -31,12 +31,12 @@ void FakeStep(nn::MonoLssNetImpl& net, torch::optim::Adam& opt, double value) {
 
 TEST(TrainCheckpoint, RoundTripsModelOptimizerAndTrainerState) {
   torch::manual_seed(3);
-  nn::MonoLssNet net;
-  nn::InitializeLikeOfficial(*net);
-  auto opt = nn::MakeOfficialAdam(*net, 1e-3, 1e-5);
+  train::MonoLssNet net;
+  train::InitializeLikeOfficial(*net);
+  auto opt = train::MakeOfficialAdam(*net, 1e-3, 1e-5);
   FakeStep(*net, *opt, 0.5);
   FakeStep(*net, *opt, -0.25);
-  nn::TrainerState state;
+  train::TrainerState state;
   state.epoch = 7;
   state.batch_in_epoch = 3;
   state.partial_sums = {1, 2, 3, 4, 5, 6, 7};
@@ -46,12 +46,12 @@ TEST(TrainCheckpoint, RoundTripsModelOptimizerAndTrainerState) {
   state.config_yaml = "trainer:\n  max_epoch: 9\n";
   testing::ScratchDir dir;
   const std::string path = dir.path() + "/ckpt.pth";
-  nn::SaveTrainCheckpoint(path, *net, *opt, state);
+  train::SaveTrainCheckpoint(path, *net, *opt, state);
 
-  nn::MonoLssNet other;
-  auto other_opt = nn::MakeOfficialAdam(*other, 1e-3, 1e-5);
-  nn::TrainerState loaded;
-  nn::LoadTrainCheckpoint(path, *other, other_opt.get(), &loaded);
+  train::MonoLssNet other;
+  auto other_opt = train::MakeOfficialAdam(*other, 1e-3, 1e-5);
+  train::TrainerState loaded;
+  train::LoadTrainCheckpoint(path, *other, other_opt.get(), &loaded);
   EXPECT_EQ(loaded.epoch, 7);
   EXPECT_EQ(loaded.batch_in_epoch, 3);
   EXPECT_EQ(loaded.partial_sums, state.partial_sums);
@@ -66,8 +66,8 @@ TEST(TrainCheckpoint, RoundTripsModelOptimizerAndTrainerState) {
   for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), b[p.key()])) << p.key();
 
   // The file is the official layout: two groups, biases first without weight decay.
-  const TorchFile file = ReadTorchFile(path);
-  const pickle::ValuePtr groups = file.root->Get("optimizer_state")->Get("param_groups");
+  const torchio::TorchFile file = torchio::ReadTorchFile(path);
+  const torchio::pickle::ValuePtr groups = file.root->Get("optimizer_state")->Get("param_groups");
   ASSERT_EQ(groups->items.size(), 2u);
   EXPECT_EQ(groups->items[0]->Get("params")->items.size(), 77u);
   EXPECT_EQ(groups->items[1]->Get("params")->items.size(), 135u);
@@ -101,10 +101,10 @@ TEST(TrainCheckpoint, RoundTripsModelOptimizerAndTrainerState) {
 
 TEST(TrainCheckpoint, ResumesFromTheOfficialFixtureCheckpoint) {
   MONOLSS_REQUIRE_SHARED();
-  nn::MonoLssNet net;
-  auto opt = nn::MakeOfficialAdam(*net, 1e-3, 1e-5);
-  nn::TrainerState state;
-  nn::LoadTrainCheckpoint(testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth", *net,
+  train::MonoLssNet net;
+  auto opt = train::MakeOfficialAdam(*net, 1e-3, 1e-5);
+  train::TrainerState state;
+  train::LoadTrainCheckpoint(testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth", *net,
                           opt.get(), &state);
   EXPECT_EQ(state.epoch, 2);
   EXPECT_TRUE(opt->state().empty());  // the fixture's optimizer state is fresh
@@ -127,8 +127,8 @@ class TrainerRun : public ::testing::Test {
     config_.threads = 2;
     config_.eval_classes = {"Car", "Pedestrian"};
   }
-  TrainRun Run(const std::string& name) const {
-    TrainRun r;
+  train::TrainRun Run(const std::string& name) const {
+    train::TrainRun r;
     r.kitti_root = testing::SharedDir() + "/kitti";
     r.train_split = split_;
     r.val_split = split_;
@@ -137,17 +137,17 @@ class TrainerRun : public ::testing::Test {
     return r;
   }
   static torch::Tensor Param(const std::string& checkpoint, const std::string& key) {
-    const TorchFile f = ReadTorchFile(checkpoint);
-    TorchTensors t(f);
+    const torchio::TorchFile f = torchio::ReadTorchFile(checkpoint);
+    train::TorchTensors t(f);
     return t.Get(f.root->Get("model_state")->Get(key)->tensor).clone();
   }
   testing::ScratchDir dir_;
   std::string split_;
-  nn::TrainConfig config_;
+  train::TrainConfig config_;
 };
 
 TEST_F(TrainerRun, TrainsWritesLogsAndResumesOnTheSameTrajectory) {
-  const TrainSummary full = Train(config_, Run("full"));
+  const train::TrainSummary full = train::Train(config_, Run("full"));
   ASSERT_EQ(full.epochs_done, 4);
   EXPECT_LT(full.epoch_losses.back()[0], full.epoch_losses.front()[0]);  // the heatmap loss falls
   for (const char* f : {"config.yaml", "train_log.csv", "train_log.jsonl", "eval_log.csv", "eval_log.jsonl",
@@ -160,19 +160,19 @@ TEST_F(TrainerRun, TrainsWritesLogsAndResumesOnTheSameTrajectory) {
   EXPECT_NE(eval_log.find("\n4,Pedestrian,"), std::string::npos) << eval_log;
 
   // Resumed from the epoch-2 checkpoint: the same parameters at the end.
-  TrainRun resumed = Run("resumed");
+  train::TrainRun resumed = Run("resumed");
   resumed.resume = dir_.path() + "/full/checkpoints/checkpoint_epoch_2.pth";
-  const TrainSummary second = Train(config_, resumed);
+  const train::TrainSummary second = train::Train(config_, resumed);
   EXPECT_EQ(second.epochs_done, 2);
   // Interrupted after its first batch, then resumed from the interrupt checkpoint.
   std::atomic<bool> stop{true};
-  TrainRun interrupted = Run("interrupted");
+  train::TrainRun interrupted = Run("interrupted");
   interrupted.stop = &stop;
-  const TrainSummary cut = Train(config_, interrupted);
+  const train::TrainSummary cut = train::Train(config_, interrupted);
   EXPECT_TRUE(cut.interrupted);
-  TrainRun continued = Run("interrupted");
+  train::TrainRun continued = Run("interrupted");
   continued.resume = cut.last_checkpoint;
-  Train(config_, continued);
+  train::Train(config_, continued);
 
   for (const char* key : {"backbone.base_layer.0.weight", "heatmap.2.bias", "vis_depth.2.weight", "attention.2.bias",
                           "backbone.base_layer.1.running_mean"}) {
@@ -183,12 +183,12 @@ TEST_F(TrainerRun, TrainsWritesLogsAndResumesOnTheSameTrajectory) {
 }
 
 TEST_F(TrainerRun, RejectsInvalidConfigAndMissingSplit) {
-  nn::TrainConfig bad = config_;
+  train::TrainConfig bad = config_;
   bad.random_flip = 1.5;  // not a probability
-  EXPECT_THROW(Train(bad, Run("bad")), Error);
-  TrainRun missing = Run("missing");
+  EXPECT_THROW(train::Train(bad, Run("bad")), Error);
+  train::TrainRun missing = Run("missing");
   missing.train_split = dir_.path() + "/no_such_split.txt";
-  EXPECT_THROW(Train(config_, missing), Error);
+  EXPECT_THROW(train::Train(config_, missing), Error);
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 #include "nn/train/data/train_config.h"
 #include "nn/train/data/train_targets.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -122,4 +122,4 @@ cv::Mat BlendLikePil(const cv::Mat& a, const cv::Mat& b, double alpha) {
   return out;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

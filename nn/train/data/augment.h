@@ -15,7 +15,7 @@
 #include "core/box3d.h"
 #include "core/kitti_label.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct AugmentOptions {
   double flip = 0, crop = 0, mixup = 0;  // probabilities (official: 0.5, 0.5, 0.5)
@@ -51,4 +51,4 @@ void FlipObjects(std::vector<KittiObject>* objects, int image_width, bool exact)
 // PIL's Image.blend(a, b, alpha) for 8-bit images of the same size: a + alpha (b - a), truncated.
 cv::Mat BlendLikePil(const cv::Mat& a, const cv::Mat& b, double alpha);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

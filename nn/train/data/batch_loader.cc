@@ -6,7 +6,7 @@
 
 #include "core/parallel.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 BatchLoader::BatchLoader(const KittiRoot& root, std::vector<std::string> ids, const FrameGeometry& geometry,
                          const TrainConfig& config, int rank, int world)
@@ -68,4 +68,4 @@ void BatchLoader::Prefetch() {
   });
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

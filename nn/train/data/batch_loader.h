@@ -13,7 +13,7 @@
 #include "nn/train/data/train_config.h"
 #include "nn/train/data/train_frame.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 class BatchLoader {
  public:
@@ -44,4 +44,4 @@ class BatchLoader {
   std::future<std::vector<TrainFrame>> pending_;
 };
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

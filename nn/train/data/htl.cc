@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 // Parents of each term (official loss_graph): 3D terms depend on the 2D size and offset, depth
@@ -57,4 +57,4 @@ TermValues HierarchicalTaskLearning::ComputeWeights(const TermValues& losses, in
   return w;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

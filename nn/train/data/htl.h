@@ -6,7 +6,7 @@
 #include <array>
 #include <vector>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 inline constexpr int kHtlTerms = 7;  // seg, size2d, offset2d, offset3d, size3d, heading, depth
 using TermValues = std::array<double, kHtlTerms>;
@@ -32,4 +32,4 @@ class HierarchicalTaskLearning {
   int stat_epochs_, total_epochs_;
 };
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 double LrSchedule::At(int epoch) const {
   if (warmup && epoch < warmup_epochs) {
@@ -18,4 +18,4 @@ double LrSchedule::At(int epoch) const {
   return rate;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

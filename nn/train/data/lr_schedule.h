@@ -5,7 +5,7 @@
 
 #include <vector>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct LrSchedule {
   double lr = 1e-3;
@@ -18,4 +18,4 @@ struct LrSchedule {
   double At(int epoch) const;  // the rate of 0-based `epoch`
 };
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 cv::Mat DrawTrainFrame(const TrainFrame& f, int ds) {
   cv::Mat image;
@@ -53,4 +53,4 @@ cv::Mat DrawTrainFrame(const TrainFrame& f, int ds) {
   return image;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -7,8 +7,8 @@
 
 #include "nn/train/data/train_frame.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 cv::Mat DrawTrainFrame(const TrainFrame& frame, int downsample = 4);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

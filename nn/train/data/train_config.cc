@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 // One setting: its "section.key" name, how to read it and how to write it. The table below is
@@ -205,4 +205,4 @@ void ApplyOverride(const std::string& assignment, TrainConfig* c) {
   Set(key, value, c, "--set " + assignment);
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

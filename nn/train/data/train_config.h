@@ -10,7 +10,7 @@
 #include "nn/train/data/augment.h"
 #include "nn/train/data/lr_schedule.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct TrainConfig {
   // dataset
@@ -61,4 +61,4 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& so
 // Applies "section.key=value" to the config; throws Error naming the override.
 void ApplyOverride(const std::string& assignment, TrainConfig* config);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

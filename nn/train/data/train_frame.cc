@@ -8,7 +8,7 @@
 #include "core/kitti_label.h"
 #include "nn/detect/preprocess.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 std::string FrameGeometry::Validate() const {
   if (input_width <= 0 || input_height <= 0 || input_width % 32 || input_height % 32) {
@@ -119,4 +119,4 @@ std::optional<std::string> SplitFrames::FindPartner(const std::string& id, std::
   return std::nullopt;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -17,7 +17,7 @@
 #include "nn/train/data/augment.h"
 #include "nn/train/data/train_targets.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct TrainFrame {
   std::string id;
@@ -61,4 +61,4 @@ class SplitFrames {
   std::map<std::string, Info> info_;
 };
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

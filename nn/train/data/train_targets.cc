@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-namespace monolss::nn {
+namespace monolss::train {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;  // np.pi
@@ -182,4 +182,4 @@ int EncodeObjects(const std::vector<KittiObject>& objects, int first_slot, int c
   return encoded;
 }
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

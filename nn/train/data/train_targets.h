@@ -12,7 +12,7 @@
 #include "core/box3d.h"
 #include "core/kitti_label.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 inline constexpr int kNumClasses = 3;  // 0 Pedestrian, 1 Car, 2 Cyclist
 inline constexpr int kHeadingBins = 12;
@@ -64,4 +64,4 @@ int EncodeObjects(const std::vector<KittiObject>& objects, int first_slot, int c
                   const ProjectionMatrix& p2, const std::array<double, 6>& affine,
                   const TargetOptions& options, FrameTargets* targets);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "nn/detect/network_weights.h"
+#include "nn/detect/internal/network_weights.h"
 
 namespace monolss::detect {
 

@@ -9,16 +9,16 @@
 
 #include "nn/torchio/torch_file.h"
 
-namespace monolss {
+namespace monolss::train {
 
 class TorchTensors {
  public:
-  explicit TorchTensors(const TorchFile& file) : file_(file) {}
-  torch::Tensor Get(const pickle::TensorRef& ref);
+  explicit TorchTensors(const torchio::TorchFile& file) : file_(file) {}
+  torch::Tensor Get(const torchio::pickle::TensorRef& ref);
 
  private:
-  const TorchFile& file_;
+  const torchio::TorchFile& file_;
   std::map<std::string, torch::Tensor> storages_;  // 1-D tensor over each storage
 };
 
-}  // namespace monolss
+}  // namespace monolss::train

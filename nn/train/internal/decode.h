@@ -11,9 +11,9 @@
 #include <torch/torch.h>
 
 #include "nn/detect/decode.h"
-#include "nn/train/monolss_net.h"
+#include "nn/train/internal/monolss_net.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct Peaks {
   torch::Tensor scores;          // (B,K) sigmoid heatmap after NMS
@@ -58,4 +58,4 @@ std::vector<std::pair<int, detect::DecodedBox>> DecodeDetections(
     const torch::Tensor& dets_one_image, const torch::Tensor& p2, double ratio_x, double ratio_y,
     double threshold, const std::array<std::array<double, 3>, 3>& mean_sizes);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

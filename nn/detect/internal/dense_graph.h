@@ -15,7 +15,7 @@
 #include <memory>
 #include <vector>
 
-#include "nn/detect/network_weights.h"
+#include "nn/detect/internal/network_weights.h"
 
 namespace monolss::detect {
 

@@ -6,10 +6,10 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/dla34.h"
-#include "nn/train/dla_up.h"
+#include "nn/train/internal/dla34.h"
+#include "nn/train/internal/dla_up.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct DenseOutputs {
   torch::Tensor backbone_level5;  // 512 @ 1/32
@@ -40,4 +40,4 @@ class MonoLssNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(MonoLssNet);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

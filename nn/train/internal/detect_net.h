@@ -11,12 +11,12 @@
 #include "core/calibration.h"
 #include "core/detection.h"
 #include "nn/detect/detector.h"  // DetectorOptions
-#include "nn/train/monolss_net.h"
+#include "nn/train/internal/monolss_net.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const detect::DetectorOptions& options,
                                                      const std::vector<cv::Mat>& images,
                                                      const std::vector<Calibration>& calibs);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -4,10 +4,10 @@
 // with bias 0, 3D heads Xavier-uniform with bias 0. Uses LibTorch's default generator.
 #pragma once
 
-#include "nn/train/monolss_net.h"
+#include "nn/train/internal/monolss_net.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 void InitializeLikeOfficial(MonoLssNetImpl& net);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -4,7 +4,7 @@
 
 #include <torch/torch.h>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 enum class LssVariant {
   // The official code: Gumbel-softmax (tau 1) over the 49 logits, sort, the largest ratio
@@ -28,4 +28,4 @@ struct LssOptions {
 torch::Tensor LssMask(const torch::Tensor& logits, const LssOptions& options,
                       const torch::Tensor& exponential = {});
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -7,7 +7,7 @@
 
 #include <torch/torch.h>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 class BasicBlockImpl : public torch::nn::Module {
  public:
@@ -62,4 +62,4 @@ class Dla34Impl : public torch::nn::Module {
 };
 TORCH_MODULE(Dla34);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -9,7 +9,7 @@
 
 #include <torch/torch.h>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 class Distributed {
  public:
@@ -37,4 +37,4 @@ class Distributed {
   std::unique_ptr<Group> group_;
 };
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

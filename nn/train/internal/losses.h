@@ -9,10 +9,10 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/lss.h"
-#include "nn/train/train_batch.h"
+#include "nn/train/internal/lss.h"
+#include "nn/train/internal/train_batch.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 // The loss terms in the official trainer's order (the HTL weights use the same order).
 inline constexpr int kNumLossTerms = 7;
@@ -39,4 +39,4 @@ torch::Tensor FocalLossCornerNet(const torch::Tensor& probabilities, const torch
 torch::Tensor LaplacianDepthLoss(const torch::Tensor& depth, const torch::Tensor& target,
                                  const torch::Tensor& log_variance);  // per element
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -12,9 +12,9 @@
 #include <torch/torch.h>
 
 #include "nn/train/data/htl.h"
-#include "nn/train/monolss_net.h"
+#include "nn/train/internal/monolss_net.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 // The official build_optimizer: Adam, parameters named "*bias*" in group 0 without weight decay,
 // the others in group 1.
@@ -41,4 +41,4 @@ void SaveTrainCheckpoint(const std::string& path, MonoLssNetImpl& net, torch::op
 void LoadTrainCheckpoint(const std::string& path, MonoLssNetImpl& net, torch::optim::Adam* optimizer,
                          TrainerState* state);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -28,7 +28,7 @@ struct ConvLayer {
 class NetworkWeights {
  public:
   // Reads the state_dict of `file` (see FindStateDict); `source` names it in errors.
-  NetworkWeights(const TorchFile& file, const std::string& source);
+  NetworkWeights(const torchio::TorchFile& file, const std::string& source);
   ~NetworkWeights();
 
   // `conv` + ".weight" (out, in, k, k) [+ ".bias"], then the BatchNorm `bn` (weight, bias,
@@ -53,7 +53,7 @@ class NetworkWeights {
   std::unique_ptr<Source> source_;  // the file's tensors until Check()
   std::map<std::string, ConvLayer> convs_;
   std::map<std::string, std::vector<float>> depthwise_;
-  StateDictMismatch mismatch_;
+  torchio::StateDictMismatch mismatch_;
 };
 
 }  // namespace monolss::detect

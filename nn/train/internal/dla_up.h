@@ -7,7 +7,7 @@
 
 #include <torch/torch.h>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 // conv (no bias) + BN + ReLU, named conv/bn like the official Conv2d wrapper.
 class ConvBnReluImpl : public torch::nn::Module {
@@ -44,4 +44,4 @@ class DlaUpImpl : public torch::nn::Module {
 };
 TORCH_MODULE(DlaUp);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -4,10 +4,10 @@
 
 #include <torch/torch.h>
 
-namespace monolss::nn {
+namespace monolss::train {
 
 // feature (B,C,H,W) float or double; boxes (N,5) [batch, x1, y1, x2, y2] in feature pixels
 // (spatial scale 1). Returns (N,C,output,output). Differentiable with respect to `feature`.
 torch::Tensor RoiAlign(const torch::Tensor& feature, const torch::Tensor& boxes, int output = 7);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

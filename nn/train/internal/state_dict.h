@@ -9,11 +9,11 @@
 
 #include "nn/torchio/state_dict.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 // Copies every tensor into the module's parameters and buffers. Strict: any missing,
 // unexpected or mis-shaped tensor throws monolss::Error listing them all.
-void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::string& source);
+void LoadStateDict(torch::nn::Module& module, const torchio::TorchFile& file, const std::string& source);
 
 // Writes {'epoch': epoch, 'model_state': OrderedDict} as the official save_checkpoint does (zip
 // format; the state_dict in PyTorch's order, with _metadata: version 2 for BatchNorm, else 1),
@@ -21,12 +21,12 @@ void LoadStateDict(torch::nn::Module& module, const TorchFile& file, const std::
 void SaveCheckpoint(torch::nn::Module& module, int64_t epoch, const std::string& path);
 
 // Builders of the pickle tree that checkpoints are written from.
-pickle::ValuePtr NewValue(pickle::Value::Kind kind);
-pickle::ValuePtr Str(const std::string& s);
-pickle::ValuePtr IntValue(int64_t i);
+torchio::pickle::ValuePtr NewValue(torchio::pickle::Value::Kind kind);
+torchio::pickle::ValuePtr Str(const std::string& s);
+torchio::pickle::ValuePtr IntValue(int64_t i);
 // A tensor, its bytes added to `storages` under the next free key.
-pickle::ValuePtr TensorValue(const torch::Tensor& tensor, std::map<std::string, TorchStorage>* storages);
+torchio::pickle::ValuePtr TensorValue(const torch::Tensor& tensor, std::map<std::string, torchio::TorchStorage>* storages);
 // The module's state_dict as an OrderedDict with _metadata.
-pickle::ValuePtr ModelStateValue(torch::nn::Module& module, std::map<std::string, TorchStorage>* storages);
+torchio::pickle::ValuePtr ModelStateValue(torch::nn::Module& module, std::map<std::string, torchio::TorchStorage>* storages);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train

@@ -9,9 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "nn/detect/dense_graph.h"
-#include "nn/detect/heads.h"
-#include "nn/detect/network_weights.h"
+#include "nn/detect/internal/dense_graph.h"
+#include "nn/detect/internal/heads.h"
+#include "nn/detect/internal/network_weights.h"
 #include "nn/torchio/torch_file.h"
 
 namespace monolss::detect {
@@ -20,7 +20,7 @@ class Network {
  public:
   // Reads and checks every tensor of the checkpoint (throws monolss::Error listing what does
   // not fit) and builds the dense graph for (batch, height, width).
-  Network(const TorchFile& file, const std::string& source, int64_t batch, int64_t height,
+  Network(const torchio::TorchFile& file, const std::string& source, int64_t batch, int64_t height,
           int64_t width, bool winograd = true);
   ~Network();
 

@@ -6,11 +6,11 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/decode.h"
-#include "nn/train/monolss_net.h"
+#include "nn/train/internal/decode.h"
+#include "nn/train/internal/monolss_net.h"
 #include "nn/train/data/train_frame.h"
 
-namespace monolss::nn {
+namespace monolss::train {
 
 struct TrainBatch {
   torch::Tensor input;         // (B,3,H,W) float
@@ -33,4 +33,4 @@ struct TrainOutputs {
 
 TrainOutputs ForwardTrain(MonoLssNetImpl& net, const TrainBatch& batch);
 
-}  // namespace monolss::nn
+}  // namespace monolss::train
