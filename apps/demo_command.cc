@@ -6,11 +6,11 @@
 #include <memory>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "apps/command.h"
 #include "apps/refine_inputs.h"
 #include "apps/refine_report.h"
+#include "core/image_io.h"
 #include "core/label_drawing.h"
 #include "core/error.h"
 #include "core/eval/eval_input.h"
@@ -88,7 +88,7 @@ int RunDemo(const DemoArgs& args) {
   std::vector<cv::Mat> panels;
   for (size_t i = 0; i < inputs.size() && panels.size() < 4; ++i) {
     if (inputs[i].detections.size() < 2) continue;
-    const cv::Mat image = cv::imread(kitti.ImagePath(inputs[i].id), cv::IMREAD_COLOR);
+    const cv::Mat image = ReadImage(kitti.ImagePath(inputs[i].id));
     if (image.empty()) continue;
     std::vector<KittiObject> in_boxes, out_boxes;
     for (const Detection& d : inputs[i].detections) in_boxes.push_back(d.object);
@@ -96,7 +96,7 @@ int RunDemo(const DemoArgs& args) {
     panels.push_back(DrawRefinementComparison(image, inputs[i].P2, after[i].gt, in_boxes, out_boxes));
   }
   const std::string picture = out + "/refinement.jpg";
-  if (!panels.empty()) cv::imwrite(picture, ContactSheet(panels, 900), {cv::IMWRITE_JPEG_QUALITY, 88});
+  if (!panels.empty()) WriteImage(picture, ContactSheet(panels, 900), 88);
   std::printf(
       "\nKITTI root: %s (preview: %s/preview.png)\nPredictions: %s, refined: %s\n"
       "Before/after picture: %s\nJSON and plots: %s\n"

@@ -5,9 +5,9 @@
 #include <future>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "apps/command.h"
+#include "core/image_io.h"
 #include "core/atomic_file.h"
 #include "core/detection.h"
 #include "core/detection_viz.h"
@@ -38,8 +38,7 @@ struct LoadedFrame {
 
 LoadedFrame Load(const Frame& f) {
   LoadedFrame loaded;
-  loaded.image = cv::imread(f.image_path, cv::IMREAD_COLOR);
-  if (loaded.image.empty()) throw Error(f.image_path + ": cannot read the image");
+  loaded.image = ReadImage(f.image_path);
   loaded.calib = ReadCalibrationFile(f.calib_path);
   return loaded;
 }

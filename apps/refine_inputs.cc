@@ -6,8 +6,8 @@
 #include <map>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
+#include "core/image_io.h"
 #include "core/calibration.h"
 #include "core/error.h"
 #include "core/kitti_root.h"
@@ -33,9 +33,7 @@ std::optional<std::pair<int, int>> PngSize(const std::string& path) {
 std::optional<std::pair<int, int>> ImageSize(const std::string& path) {
   if (!fs::exists(path)) return std::nullopt;
   if (auto size = PngSize(path)) return size;
-  const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw Error(path + ": not a readable image");
-  return std::make_pair(image.cols, image.rows);
+  return ReadImageSize(path);
 }
 
 }  // namespace

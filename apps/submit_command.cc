@@ -9,9 +9,9 @@
 #include <memory>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "apps/command.h"
+#include "core/image_io.h"
 #include "core/atomic_file.h"
 #include "core/calibration.h"
 #include "core/error.h"
@@ -124,8 +124,8 @@ int RunSubmit(const SubmitArgs& args) {
     try {
       if (!fs::exists(calib)) throw Error("id " + id + ": missing calibration " + calib);
       l.calib = ReadCalibrationFile(calib);
-      l.image = cv::imread(image, cv::IMREAD_COLOR);
-      if (l.image.empty()) throw Error("id " + id + ": cannot read the image " + image);
+      if (!fs::exists(image)) throw Error("id " + id + ": missing image " + image);
+      l.image = ReadImage(image);
     } catch (const Error& e) {
       l.problem = e.what();
     }

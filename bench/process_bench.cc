@@ -31,6 +31,7 @@ struct Measurement {
 // Runs argv with stdout and stderr to /dev/null; the child's own peak RSS from wait4.
 Measurement Run(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
+  std::fflush(stdout);  // else the child inherits and writes out our buffered lines
   const pid_t pid = fork();
   if (pid == 0) {
     std::freopen("/dev/null", "w", stdout);

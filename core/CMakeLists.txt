@@ -11,6 +11,7 @@ add_library(monolss_core
   detection.cc
   detection_viz.cc
   error.cc
+  image_io.cc
   iou.cc
   kitti_label.cc
   kitti_root.cc
@@ -26,8 +27,8 @@ add_library(monolss_core
 )
 target_include_directories(monolss_core PUBLIC ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_core
-  PUBLIC Eigen3::Eigen Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB PkgConfig::LIBZIP fmt::fmt)
+  PUBLIC Eigen3::Eigen Threads::Threads opencv_core opencv_imgproc
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBZIP fmt::fmt)
 
 add_library(monolss_eval
   eval/depth_error_model.cc

@@ -1,10 +1,10 @@
+#include "core/png_encoder.h"
 #include "core/line_plot.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
@@ -67,9 +67,7 @@ void WriteLinePlot(const std::string& path, const std::string& title, const std:
     cv::line(image, legend, legend + cv::Point(20, 0), colour, 2);
     cv::putText(image, series[s].name, legend + cv::Point(26, 4), font, 0.45, black, 1, cv::LINE_AA);
   }
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) throw Error(path + ": cannot encode the plot");
-  WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  WriteFileAtomically(path, EncodePng(image));
 }
 
 }  // namespace monolss

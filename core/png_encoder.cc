@@ -17,9 +17,7 @@ void AppendBytes(png_structp png, png_bytep data, png_size_t length) {
 
 void Flush(png_structp) {}
 
-}  // namespace
-
-std::string EncodePngFast(const cv::Mat& image) {
+std::string Encode(const cv::Mat& image, bool fast) {
   if (image.depth() != CV_8U || (image.channels() != 3 && image.channels() != 1)) {
     throw Error("PNG encoding: expected an 8-bit BGR or grey image");
   }
@@ -39,9 +37,11 @@ std::string EncodePngFast(const cv::Mat& image) {
   png_set_IHDR(png, info, image.cols, image.rows, 8,
                image.channels() == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-  png_set_compression_level(png, 1);
-  png_set_compression_strategy(png, Z_HUFFMAN_ONLY);
+  if (fast) {
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+    png_set_compression_level(png, 1);
+    png_set_compression_strategy(png, Z_HUFFMAN_ONLY);
+  }
   png_write_info(png, info);
   if (image.channels() == 3) png_set_bgr(png);
   for (int r = 0; r < image.rows; ++r) rows[r] = const_cast<png_bytep>(image.ptr<uchar>(r));
@@ -50,5 +50,11 @@ std::string EncodePngFast(const cv::Mat& image) {
   png_destroy_write_struct(&png, &info);
   return out;
 }
+
+}  // namespace
+
+std::string EncodePngFast(const cv::Mat& image) { return Encode(image, true); }
+
+std::string EncodePng(const cv::Mat& image) { return Encode(image, false); }
 
 }  // namespace monolss

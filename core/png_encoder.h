@@ -12,4 +12,8 @@ namespace monolss {
 // `image` is 8-bit BGR or grey. Returns the PNG file's bytes; throws Error on failure.
 std::string EncodePngFast(const cv::Mat& image);
 
+// The same with libpng's adaptive filters and zlib's default level: small files for plots and
+// pictures with flat areas.
+std::string EncodePng(const cv::Mat& image);
+
 }  // namespace monolss

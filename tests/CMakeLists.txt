@@ -12,6 +12,7 @@ add_executable(monolss_core_tests
   core/detection_test.cc
   core/evaluator_test.cc
   core/evaluator_kitti_test.cc
+  core/image_io_test.cc
   core/iou_test.cc
   core/kitti_label_test.cc
   core/line_plot_test.cc
@@ -21,7 +22,7 @@ add_executable(monolss_core_tests
   core/test_support.cc
 )
 target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_core_tests PRIVATE monolss_core monolss_eval monolss_synth GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP)
+target_link_libraries(monolss_core_tests PRIVATE monolss_core monolss_eval monolss_synth GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP opencv_imgcodecs)
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
@@ -52,7 +53,7 @@ add_executable(monolss_nn_tests
 )
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data monolss_synth
-                      OpenMP::OpenMP_CXX GTest::gtest_main)
+                      OpenMP::OpenMP_CXX opencv_imgcodecs GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
@@ -61,7 +62,7 @@ if(MONOLSS_WITH_TORCH)
   # process takes ~1 s to start.
   add_executable(monolss_train_tests nn/network_parity_test.cc nn/train_parity_test.cc nn/trainer_test.cc core/test_support.cc)
   target_include_directories(monolss_train_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_train_tests PRIVATE monolss_train GTest::gtest_main)
+  target_link_libraries(monolss_train_tests PRIVATE monolss_train opencv_imgcodecs GTest::gtest_main)
   target_compile_definitions(monolss_train_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
   gtest_discover_tests(monolss_train_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 endif()

@@ -1,9 +1,9 @@
+#include "core/png_encoder.h"
 #include "core/eval/pr_plot.h"
 
 #include <cstdio>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
@@ -74,10 +74,7 @@ int WritePrecisionPlots(const EvalResult& result, const std::string& dir) {
                     kTitles[k], ce.spec.min_overlap[k == 0 || k == 1 ? 0 : k - 1]);
       const cv::Mat image = DrawCurves(
           title, kind == EvalCurve::kAos ? "Orientation similarity" : "Precision", curve);
-      std::vector<uchar> png;
-      if (!cv::imencode(".png", image, png)) throw Error(dir + ": PNG encoding failed");
-      WriteFileAtomically(dir + "/" + ce.spec.name + "_" + CurveName(kind) + ".png",
-                          std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      WriteFileAtomically(dir + "/" + ce.spec.name + "_" + CurveName(kind) + ".png", EncodePng(image));
       ++written;
     }
   }

@@ -1,3 +1,4 @@
+#include "core/image_io.h"
 #include "core/synth/synth_dataset.h"
 
 #include <atomic>
@@ -6,7 +7,6 @@
 #include <filesystem>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -77,16 +77,7 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
   WriteFileAtomically(root + "/ImageSets/val.txt", val);
   WriteFileAtomically(root + "/ImageSets/trainval.txt", trainval);
   WriteFileAtomically(training + "/image_sizes.txt", sizes);
-  if (preview_count > 0) {  // one file: OpenCV's smaller encoding, PNG or JPEG by extension
-    const std::string ext = std::filesystem::path(options.preview_path).extension().string();
-    std::vector<uchar> bytes;
-    if (!cv::imencode(ext == ".jpg" || ext == ".jpeg" ? ".jpg" : ".png", ContactSheet(previews),
-                      bytes, {cv::IMWRITE_JPEG_QUALITY, 88})) {
-      throw Error(options.preview_path + ": image encoding failed");
-    }
-    WriteFileAtomically(options.preview_path,
-                        std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-  }
+  if (preview_count > 0) WriteImage(options.preview_path, ContactSheet(previews), 88);  // PNG or JPEG
 
   SynthDatasetSummary summary;
   summary.frames = n;

@@ -1,3 +1,4 @@
+#include "core/image_io.h"
 #include "core/synth/synth_predictions.h"
 
 #include <algorithm>
@@ -7,7 +8,6 @@
 #include <map>
 #include <random>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -182,12 +182,10 @@ SynthPredictionSummary WriteSynthPredictions(const std::string& kitti_root,
     if (const auto it = sizes.find(id); it != sizes.end()) {
       std::tie(width, height) = it->second;
     } else {
-      const cv::Mat image = cv::imread(root.ImagePath(id), cv::IMREAD_UNCHANGED);
-      if (image.empty()) {
+      if (!std::filesystem::exists(root.ImagePath(id))) {
         throw Error(root.ImagePath(id) + ": no image and no entry in training/image_sizes.txt");
       }
-      width = image.cols;
-      height = image.rows;
+      std::tie(width, height) = ReadImageSize(root.ImagePath(id));
     }
     const std::vector<Detection> frame = SynthesizeDetections(
         ReadLabelFile(root.LabelPath(id)), ReadCalibrationFile(root.CalibPath(id)), width, height,

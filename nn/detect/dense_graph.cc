@@ -25,6 +25,9 @@ Tag BlockedLayout() {
   return avx512 ? Tag::nChw16c : Tag::nChw8c;
 }
 
+// The largest scratchpad a Winograd convolution may take; above it the convolution is direct.
+constexpr size_t kWinogradScratchpadBudget = size_t{64} << 20;
+
 }  // namespace
 
 struct DenseGraph::Graph {
@@ -123,7 +126,9 @@ struct Builder {
       if (winograd && k == 3 && stride == 1 && channels % 16 == 0 && out_channels % 16 == 0) {
         try {
           pd = describe(dnnl::algorithm::convolution_winograd);
-          chosen = true;
+          // Its transformed tiles take memory in proportion to the image: at full resolution
+          // (16 channels at 384x1280) 131 MB for a convolution that direct does in ~3 ms.
+          chosen = pd.scratchpad_desc().get_size() <= kWinogradScratchpadBudget;
         } catch (const dnnl::error&) {  // not on this CPU: direct
         }
       }
@@ -322,10 +327,6 @@ DenseGraph::DenseGraph(NetworkWeights& weights, int64_t batch, int64_t height, i
 }
 
 DenseGraph::~DenseGraph() = default;
-
-bool DenseGraph::Accepts(int64_t batch, int64_t height, int64_t width) const {
-  return batch == graph_->batch && height == graph_->height && width == graph_->width;
-}
 
 DenseMaps DenseGraph::Run(const float* input) {
   Graph& g = *graph_;

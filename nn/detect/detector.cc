@@ -5,6 +5,10 @@
 #include <cstring>
 #include <mutex>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -49,9 +53,13 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
   }
   impl_->options = options;
   const ThreadScope threads(options.num_threads);  // oneDNN fixes its thread count at creation
-  const torchio::TorchFile file = torchio::ReadTorchFile(options.weights_path);
-  impl_->network = std::make_unique<Network>(file, options.weights_path, 1, options.input_height,
-                                             options.input_width, options.winograd);
+  impl_->network = std::make_unique<Network>(torchio::ReadTorchFile(options.weights_path), options.weights_path,
+                                             options.input_height, options.input_width, options.winograd);
+#ifdef __GLIBC__
+  // The checkpoint's ~90 MB are free again but scattered through the heap, under the weights in
+  // their new layouts: give those pages back rather than carry them through every detection.
+  malloc_trim(0);
+#endif
 }
 
 Detector::~Detector() = default;
@@ -85,82 +93,75 @@ Detection MakeDetection(const DecodedBox& box, const RoiHeadOutputs& heads, floa
   return d;
 }
 
-}  // namespace
+// One image through the network: preprocessing, the dense graph, the peaks; the 2D-box heads
+// and the RoI stage only for the peaks that reach the threshold (decoding drops the rest on the
+// heatmap score alone), then decoding.
+std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, const cv::Mat& image,
+                                   const Calibration& calib) {
+  cv::Mat rgb;
+  cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  const Preprocessed pre = PreprocessForTest(rgb, o.input_width, o.input_height);
+  ImageFrame frame;
+  for (int i = 0; i < 12; ++i) frame.p2[i] = static_cast<float>(calib.P2()(i / 4, i % 4));
+  frame.coord_range = pre.coord_range;
 
-std::vector<std::vector<Detection>> Detector::DetectBatch(
-    const std::vector<cv::Mat>& images, const std::vector<Calibration>& calibs) const {
-  if (images.size() != calibs.size()) throw Error("DetectBatch: one calibration per image");
-  if (images.empty()) return {};
-  const DetectorOptions& o = impl_->options;
-  const int64_t batch = static_cast<int64_t>(images.size());
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  const ThreadScope threads(o.num_threads);
-
-  const int64_t image_floats = 3 * int64_t{o.input_height} * o.input_width;
-  std::vector<float> input(batch * image_floats);
-  std::vector<Preprocessed> pre(batch);
-  std::vector<ImageFrame> frames(batch);
-  for (int64_t b = 0; b < batch; ++b) {
-    if (images[b].empty() || images[b].depth() != CV_8U || images[b].channels() != 3) {
-      throw Error("Detect: expected an 8-bit 3-channel BGR image");
-    }
-    cv::Mat rgb;
-    cv::cvtColor(images[b], rgb, cv::COLOR_BGR2RGB);
-    pre[b] = PreprocessForTest(rgb, o.input_width, o.input_height);
-    std::memcpy(input.data() + b * image_floats, pre[b].chw.data(), image_floats * sizeof(float));
-    for (int i = 0; i < 12; ++i) frames[b].p2[i] = static_cast<float>(calibs[b].P2()(i / 4, i % 4));
-    frames[b].coord_range = pre[b].coord_range;
-  }
-
-  const DenseMaps dense = impl_->network->Dense(input.data(), batch, o.input_height, o.input_width);
-  const int64_t plane = dense.height * dense.width;
-  // Only peaks that reach the threshold can become detections (decoding drops the rest on the
-  // heatmap score alone): the 2D-box heads and the RoI stage run on those.
+  const DenseMaps dense = network.Dense(pre.chw.data());
   std::vector<Peak> kept;
-  std::vector<RoiCandidate> candidates;
-  for (int64_t b = 0; b < batch; ++b) {
-    std::vector<int64_t> cells;
-    const size_t first = kept.size();
-    for (const Peak& p : TopKPeaks(dense.heatmap.data() + b * 3 * plane, 3, dense.height, dense.width, o.top_k)) {
-      if (p.score < o.score_threshold) continue;
-      kept.push_back(p);
-      cells.push_back(p.cell);
-    }
-    const std::vector<BoxAtPeak> boxes =
-        impl_->network->box_heads().At(dense.feature.data() + b * 64 * plane, dense.height, dense.width, cells);
-    for (size_t i = 0; i < boxes.size(); ++i) {
-      const Peak& p = kept[first + i];
-      candidates.push_back({b, p.cell, p.cls, boxes[i].offset, boxes[i].size});
-    }
+  std::vector<int64_t> cells;
+  for (const Peak& p : TopKPeaks(dense.heatmap.data(), 3, dense.height, dense.width, o.top_k)) {
+    if (p.score < o.score_threshold) continue;
+    kept.push_back(p);
+    cells.push_back(p.cell);
   }
-  const FeatureShape shape{batch, 64, dense.height, dense.width};
-  const RoiTensors rois = BuildRoiTensors(dense.feature.data(), shape, candidates, frames);
+  const std::vector<BoxAtPeak> boxes = network.box_heads().At(dense.feature.data(), dense.height, dense.width, cells);
+  std::vector<RoiCandidate> candidates;
+  for (size_t i = 0; i < kept.size(); ++i) {
+    candidates.push_back({0, kept[i].cell, kept[i].cls, boxes[i].offset, boxes[i].size});
+  }
+  const RoiTensors rois = BuildRoiTensors(dense.feature.data(), {1, 64, dense.height, dense.width}, candidates, {frame});
   const std::vector<RoiHeadOutputs> heads =
-      impl_->network->roi_heads().Run(rois.features.data(), static_cast<int64_t>(candidates.size()));
+      network.roi_heads().Run(rois.features.data(), static_cast<int64_t>(candidates.size()));
 
-  std::vector<std::vector<Detection>> results(batch);
+  std::vector<Detection> detections;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const RoiCandidate& c = candidates[i];
     const RoiHeadOutputs& h = heads[i];
     std::array<float, kRoiCells> depth;
     for (int j = 0; j < kRoiCells; ++j) depth[j] = std::exp(-h.vis_depth_raw[j]) * rois.scale_depth[i];
     DetRowInputs in;
-    in.cls = c.cls;
+    in.cls = kept[i].cls;
     in.score = kept[i].score;
     in.x = kept[i].x;
     in.y = kept[i].y;
-    in.offset_2d = c.offset_2d.data();
-    in.size_2d = c.size_2d.data();
+    in.offset_2d = candidates[i].offset_2d.data();
+    in.size_2d = candidates[i].size_2d.data();
     in.heading = h.heading.data();
     in.size_3d = h.size_3d.data();
     in.offset_3d = h.offset_3d.data();
     in.depth = depth.data();
     in.depth_uncer = h.vis_depth_uncer.data();
     in.attention = h.attention.data();
-    const std::optional<DecodedBox> box =
-        DecodeDetRow(ExtractDetRow(in), frames[c.batch].p2, pre[c.batch].ratio_x, pre[c.batch].ratio_y,
-                     o.score_threshold, o.class_mean_sizes);
-    if (box) results[c.batch].push_back(MakeDetection(*box, h, rois.scale_depth[i], o));
+    const std::optional<DecodedBox> box = DecodeDetRow(ExtractDetRow(in), frame.p2, pre.ratio_x, pre.ratio_y,
+                                                       o.score_threshold, o.class_mean_sizes);
+    if (box) detections.push_back(MakeDetection(*box, h, rois.scale_depth[i], o));
+  }
+  return detections;
+}
+
+}  // namespace
+
+std::vector<std::vector<Detection>> Detector::DetectBatch(
+    const std::vector<cv::Mat>& images, const std::vector<Calibration>& calibs) const {
+  if (images.size() != calibs.size()) throw Error("DetectBatch: one calibration per image");
+  for (const cv::Mat& image : images) {
+    if (image.empty() || image.depth() != CV_8U || image.channels() != 3) {
+      throw Error("Detect: expected an 8-bit 3-channel BGR image");
+    }
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const ThreadScope threads(impl_->options.num_threads);
+  std::vector<std::vector<Detection>> results;
+  for (size_t b = 0; b < images.size(); ++b) {
+    results.push_back(DetectImage(*impl_->network, impl_->options, images[b], calibs[b]));
   }
   return results;
 }

@@ -44,7 +44,8 @@ struct DetectorOptions {
 
 class Detector {
  public:
-  // Loads the weights and builds the network for one image of the input size; throws
+  // Loads the weights and builds the network for one image of the input size (the checkpoint's
+  // tensors then live on only in the layouts the network reads); throws
   // monolss::Error for invalid options, an unreadable or corrupt file, or weights that do not
   // fit the network (naming the missing/unexpected/mis-shaped tensors).
   explicit Detector(const DetectorOptions& options);
@@ -57,8 +58,7 @@ class Detector {
   // probabilities (softmax of the attention logits); `depth` is the sample with the largest
   // attention logit, as the official decoder picks it, and `depth_sigma` its sigma.
   std::vector<Detection> Detect(const cv::Mat& image, const Calibration& calib) const;
-  // A batch runs the dense network once for all images (its graph is rebuilt when the batch
-  // size changes).
+  // The images one after another (the network's graph is built once, for one image).
   std::vector<std::vector<Detection>> DetectBatch(const std::vector<cv::Mat>& images,
                                                   const std::vector<Calibration>& calibs) const;
 

@@ -1,5 +1,7 @@
 #include "nn/detect/internal/network.h"
 
+#include <utility>
+
 namespace monolss::detect {
 namespace {
 
@@ -20,24 +22,16 @@ void ExpectUnusedTensors(NetworkWeights& weights) {
 
 }  // namespace
 
-Network::Network(const torchio::TorchFile& file, const std::string& source, int64_t batch, int64_t height,
-                 int64_t width, bool winograd)
-    : weights_(std::make_unique<NetworkWeights>(file, source)), winograd_(winograd) {
-  graph_ = std::make_unique<DenseGraph>(*weights_, batch, height, width, winograd);
-  box_heads_ = std::make_unique<BoxHeads>(*weights_);
-  roi_heads_ = std::make_unique<RoiHeads>(*weights_);
-  ExpectUnusedTensors(*weights_);
-  weights_->Check();
+Network::Network(torchio::TorchFile file, const std::string& source, int64_t height, int64_t width,
+                 bool winograd) {
+  NetworkWeights weights(std::move(file), source);
+  graph_ = std::make_unique<DenseGraph>(weights, 1, height, width, winograd);
+  box_heads_ = std::make_unique<BoxHeads>(weights);
+  roi_heads_ = std::make_unique<RoiHeads>(weights);
+  ExpectUnusedTensors(weights);
+  weights.Check();
 }
 
 Network::~Network() = default;
-
-DenseMaps Network::Dense(const float* input, int64_t batch, int64_t height, int64_t width) {
-  if (!graph_->Accepts(batch, height, width)) {
-    graph_.reset();  // its buffers go before the new graph takes its own
-    graph_ = std::make_unique<DenseGraph>(*weights_, batch, height, width, winograd_);
-  }
-  return graph_->Run(input);
-}
 
 }  // namespace monolss::detect

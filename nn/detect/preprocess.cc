@@ -54,6 +54,7 @@ cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, 
   const auto xclip = [&](int x) { return x < 0 ? 0 : (x < xsize ? x : xsize - 1); };
   const auto yclip = [&](int y) { return y < 0 ? 0 : (y < ysize ? y : ysize - 1); };
   const auto floor_int = [](double v) { return v < 0.0 ? static_cast<int>(std::floor(v)) : static_cast<int>(v); };
+#pragma omp parallel for schedule(static)
   for (int y = 0; y < out_height; ++y) {
     cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < out_width; ++x) {
@@ -86,6 +87,7 @@ std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8) {
   static const float kMean[3] = {0.485f, 0.456f, 0.406f}, kStd[3] = {0.229f, 0.224f, 0.225f};
   const int h = rgb_u8.rows, w = rgb_u8.cols;
   std::vector<float> chw(3 * static_cast<size_t>(h) * w);
+#pragma omp parallel for schedule(static)
   for (int y = 0; y < h; ++y) {
     const cv::Vec3b* row = rgb_u8.ptr<cv::Vec3b>(y);
     for (int x = 0; x < w; ++x) {

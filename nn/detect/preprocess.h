@@ -3,7 +3,8 @@
 // OpenCV's getAffineTransform exactly as the official code does, then resampled like PIL's
 // Image.transform(AFFINE, BILINEAR) (Pillow's Geometry.c: output pixel centres at +0.5, samples
 // outside the source are 0, bilinear in double with edge clipping, truncation to uint8), then
-// /255 and ImageNet mean/std in float32, HWC to CHW. Torch-free.
+// /255 and ImageNet mean/std in float32, HWC to CHW. Torch-free; rows in parallel on the calling
+// thread's OpenMP threads.
 #pragma once
 
 #include <array>

@@ -3,6 +3,8 @@
 #include <zip.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <cstring>
 #include <memory>
 
@@ -76,11 +78,8 @@ std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size,
   return data;
 }
 
-TorchFile ParseZip(const std::string& bytes, const std::string& source) {
-  zip_error_t error;
-  zip_error_init(&error);
-  zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &error);
-  if (!src) Fail(source, "cannot read the zip");
+// `src` (an archive in memory or a file, `archive_size` bytes) is owned from here on.
+TorchFile ParseZip(zip_source_t* src, size_t archive_size, zip_error_t& error, const std::string& source) {
   std::unique_ptr<zip_t, ZipCloser> archive(zip_open_from_source(src, ZIP_RDONLY, &error));
   if (!archive) {
     zip_source_free(src);
@@ -102,7 +101,7 @@ TorchFile ParseZip(const std::string& bytes, const std::string& source) {
     }
   }
   if (pickle_index < 0) Fail(source, "no data.pkl in the zip");
-  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, bytes.size(), source);
+  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, archive_size, source);
 
   TorchFile file;
   file.format = TorchFile::Format::kZip;
@@ -117,7 +116,7 @@ TorchFile ParseZip(const std::string& bytes, const std::string& source) {
       TorchStorage& st = file.storages[storage->s];
       st.dtype = dtype;
       st.numel = numel;
-      st.bytes = ReadEntry(archive.get(), index, bytes.size(), source);
+      st.bytes = ReadEntry(archive.get(), index, archive_size, source);
       if (static_cast<int64_t>(st.bytes.size()) < numel * pickle::ElementSize(dtype)) {
         Fail(source, "storage " + entry + " is shorter than its " + std::to_string(numel) + " elements");
       }
@@ -203,10 +202,33 @@ double Load(const char* p) {
 }  // namespace
 
 TorchFile ParseTorchFile(const std::string& bytes, const std::string& source) {
-  return IsZip(bytes) ? ParseZip(bytes, source) : ParseLegacy(bytes, source);
+  if (!IsZip(bytes)) return ParseLegacy(bytes, source);
+  zip_error_t error;
+  zip_error_init(&error);
+  zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &error);
+  if (!src) Fail(source, "cannot read the zip");
+  return ParseZip(src, bytes.size(), error, source);
 }
 
-TorchFile ReadTorchFile(const std::string& path) { return ParseTorchFile(ReadTextFile(path), path); }
+// A zip file is read entry by entry from the file (a checkpoint is not held twice in memory).
+TorchFile ReadTorchFile(const std::string& path) {
+  std::error_code size_error;
+  const uintmax_t size = std::filesystem::file_size(path, size_error);
+  std::string magic(4, '\0');
+  if (std::FILE* f = size_error ? nullptr : std::fopen(path.c_str(), "rb")) {
+    magic.resize(std::fread(magic.data(), 1, 4, f));
+    std::fclose(f);
+  }
+  if (!IsZip(magic)) return ParseTorchFile(ReadTextFile(path), path);
+  zip_error_t error;
+  zip_error_init(&error);
+  zip_source_t* src = zip_source_file_create(path.c_str(), 0, -1, &error);
+  if (!src) {
+    zip_error_fini(&error);
+    Fail(path, "cannot read the zip");
+  }
+  return ParseZip(src, size, error, path);
+}
 
 double TensorElement(const TorchFile& file, const pickle::TensorRef& tensor, int64_t index) {
   const TorchStorage& st = file.storages.at(tensor.storage_key);

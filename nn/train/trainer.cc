@@ -7,9 +7,9 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <torch/torch.h>
 
+#include "core/image_io.h"
 #include "core/atomic_file.h"
 #include "core/calibration.h"
 #include "core/error.h"
@@ -99,8 +99,7 @@ EvalRow EvaluateOnSplit(train::MonoLssNetImpl& net, const train::TrainConfig& c,
     std::vector<cv::Mat> images;
     std::vector<Calibration> calibs;
     for (size_t i = begin; i < end; ++i) {
-      images.push_back(cv::imread(root.ImagePath(ids[i]), cv::IMREAD_COLOR));
-      if (images.back().empty()) throw Error(root.ImagePath(ids[i]) + ": cannot read the image");
+      images.push_back(ReadImage(root.ImagePath(ids[i])));
       calibs.push_back(ReadCalibrationFile(root.CalibPath(ids[i])));
     }
     const auto detections = train::DetectWithNetwork(net, options, images, calibs);
@@ -245,7 +244,7 @@ TrainSummary Train(const train::TrainConfig& c, const TrainRun& run) {
     const std::vector<train::TrainFrame> frames = loader.Next();
     for (size_t i = 0; i < frames.size(); ++i) {
       const std::string path = fmt::format("{}/{:02d}_{}.png", run.dump_batch_dir, i, frames[i].id);
-      if (!cv::imwrite(path, train::DrawTrainFrame(frames[i]))) throw Error(path + ": cannot write the image");
+      WriteImage(path, train::DrawTrainFrame(frames[i]));
     }
     return summary;
   }

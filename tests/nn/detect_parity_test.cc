@@ -33,7 +33,7 @@ class EngineParity : public ::testing::Test {
   static void SetUpTestSuite() {
     if (testing::SharedDir().empty()) return;
     checkpoint_ = new torchio::TorchFile(torchio::ReadTorchFile(FixturePath("checkpoint_zip.pth")));
-    network_ = new Network(*checkpoint_, "checkpoint_zip.pth", 1, 384, 1280);
+    network_ = new Network(*checkpoint_, "checkpoint_zip.pth", 384, 1280);
     reference_ = new FixtureFile("infer_000001.pt");
   }
   static void TearDownTestSuite() {
@@ -72,8 +72,8 @@ TEST_F(EngineParity, DenseTapsMatchTheOfficialTensors) {
   const std::vector<float> input = Values("input");
   for (const bool winograd : {true, false}) {
     SCOPED_TRACE(winograd ? "winograd" : "direct");
-    Network net(*checkpoint_, "checkpoint_zip.pth", 1, 384, 1280, winograd);
-    const DenseMaps maps = net.Dense(input.data(), 1, 384, 1280);
+    Network net(*checkpoint_, "checkpoint_zip.pth", 384, 1280, winograd);
+    const DenseMaps maps = net.Dense(input.data());
     EXPECT_EQ(maps.height, kH);
     EXPECT_EQ(maps.width, kW);
     EXPECT_TRUE(AllClose(maps.level5, Values("backbone_level5"), 1e-4, 2e-4));
@@ -282,7 +282,7 @@ TEST_F(EngineParity, ForeignCheckpointsAreReportedByName) {
   MONOLSS_REQUIRE_SHARED();
   const torchio::TorchFile wrong = torchio::ReadTorchFile(FixturePath("pickle_features_zip.pth"));
   try {
-    Network net(wrong, "pickle_features_zip.pth", 1, 64, 64);
+    Network net(wrong, "pickle_features_zip.pth", 64, 64);
     FAIL() << "loaded a foreign checkpoint";
   } catch (const Error& e) {
     const std::string what = e.what();

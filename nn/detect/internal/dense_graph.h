@@ -35,7 +35,6 @@ class DenseGraph {
   DenseGraph(const DenseGraph&) = delete;
   DenseGraph& operator=(const DenseGraph&) = delete;
 
-  bool Accepts(int64_t batch, int64_t height, int64_t width) const;
   // `input`: (B,3,H,W) NCHW floats of the shape the graph was built for.
   DenseMaps Run(const float* input);
 

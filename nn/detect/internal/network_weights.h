@@ -2,15 +2,14 @@
 // official names, each BatchNorm folded into the convolution before it (in double, so that the
 // folded weights are the float32 values nearest the exact products).
 //
-// The network's builders ask for every layer by name and expected shape; the first request
-// reads and folds the tensors, later ones (a graph rebuilt for another input size) get the
-// folded copy. Names the builders never asked for, missing ones and mis-shaped ones are
+// The network's builders ask for every layer once, by name and expected shape. A storage of the
+// file is released as soon as the last tensor in it has been taken, so that the checkpoint and
+// the network are not both held in memory. Missing, mis-shaped and never-asked-for tensors are
 // collected and reported together by Check().
 #pragma once
 
 #include <cstdint>
 #include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,31 +27,29 @@ struct ConvLayer {
 class NetworkWeights {
  public:
   // Reads the state_dict of `file` (see FindStateDict); `source` names it in errors.
-  NetworkWeights(const torchio::TorchFile& file, const std::string& source);
-  ~NetworkWeights();
+  NetworkWeights(torchio::TorchFile file, const std::string& source);
 
   // `conv` + ".weight" (out, in, k, k) [+ ".bias"], then the BatchNorm `bn` (weight, bias,
   // running_mean, running_var, num_batches_tracked) folded in when `bn` is not empty.
   // Padding k / 2, as every convolution of MonoLSS.
-  const ConvLayer& Conv(const std::string& conv, const std::string& bn, int64_t out, int64_t in,
-                        int64_t kernel, int64_t stride, bool bias);
+  ConvLayer Conv(const std::string& conv, const std::string& bn, int64_t out, int64_t in,
+                 int64_t kernel, int64_t stride, bool bias);
   // A depthwise ConvTranspose2d weight (channels, 1, k, k), no bias.
-  const std::vector<float>& Depthwise(const std::string& name, int64_t channels, int64_t kernel);
+  std::vector<float> Depthwise(const std::string& name, int64_t channels, int64_t kernel);
   // A tensor the checkpoint must hold but inference does not run (the ImageNet classifier, the
   // unused projections, att_depth, mean_size, ...).
   void Expect(const std::string& name, const std::vector<int64_t>& shape);
 
-  // Throws monolss::Error listing every missing, unexpected and mis-shaped tensor. Afterwards
-  // the checkpoint's tensors are released; only folded layers stay.
+  // Throws monolss::Error listing every missing, unexpected and mis-shaped tensor.
   void Check();
 
  private:
   std::vector<float> Take(const std::string& name, const std::vector<int64_t>& shape);
 
-  struct Source;
-  std::unique_ptr<Source> source_;  // the file's tensors until Check()
-  std::map<std::string, ConvLayer> convs_;
-  std::map<std::string, std::vector<float>> depthwise_;
+  torchio::TorchFile file_;
+  std::string source_;
+  std::map<std::string, torchio::pickle::TensorRef> untaken_;  // by name
+  std::map<std::string, int> storage_users_;  // untaken tensors per storage
   torchio::StateDictMismatch mismatch_;
 };
 

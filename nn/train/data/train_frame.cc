@@ -1,8 +1,8 @@
 #include "nn/train/data/train_frame.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/image_io.h"
 #include "core/calibration.h"
 #include "core/error.h"
 #include "core/kitti_label.h"
@@ -33,8 +33,7 @@ struct RawFrame {
 RawFrame ReadRawFrame(const KittiRoot& root, const std::string& id) {
   RawFrame f;
   const std::string image_path = root.ImagePath(id);
-  const cv::Mat bgr = cv::imread(image_path, cv::IMREAD_COLOR);
-  if (bgr.empty()) throw Error(image_path + ": cannot read the image");
+  const cv::Mat bgr = ReadImage(image_path);
   cv::cvtColor(bgr, f.rgb, cv::COLOR_BGR2RGB);
   f.p2 = ReadCalibrationFile(root.CalibPath(id)).P2();
   f.objects = ReadLabelFile(root.LabelPath(id));
