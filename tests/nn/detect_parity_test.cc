@@ -12,8 +12,9 @@
 #include "nn/detect/detector.h"
 #include "nn/detect/internal/network.h"
 #include "nn/detect/internal/peaks.h"
-#include "nn/detect/roi_align.h"
 #include "nn/detect/internal/roi_stage.h"
+#include "nn/detect/preprocess.h"
+#include "nn/detect/roi_align.h"
 #include "nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
@@ -79,6 +80,32 @@ TEST_F(EngineParity, DenseTapsMatchTheOfficialTensors) {
     EXPECT_TRUE(AllClose(maps.level5, Values("backbone_level5"), 1e-4, 2e-4));
     EXPECT_TRUE(AllClose(maps.feature, Values("neck_feature"), 1e-4, 1e-4));
     EXPECT_TRUE(AllClose(maps.heatmap, Values("heatmap_logits"), 1e-4, 1e-4));
+  }
+}
+
+// Frames 000002 and 000004 (the fixture keeps their PIL-resampled input and heatmap only): the
+// engine's heatmap from that input, and its peaks, against the official ones.
+TEST_F(EngineParity, OtherFramesHeatmapsMatchFromTheirInputs) {
+  MONOLSS_REQUIRE_SHARED();
+  for (const std::string id : {"000002", "000004"}) {
+    SCOPED_TRACE(id);
+    const FixtureFile frame("infer_" + id + ".pt");
+    const FixtureTensor u8 = frame.Get("input_uint8_hwc");
+    cv::Mat rgb(static_cast<int>(u8.sizes[0]), static_cast<int>(u8.sizes[1]), CV_8UC3);
+    for (size_t i = 0; i < u8.values.size(); ++i) rgb.data[i] = static_cast<uchar>(u8.values[i]);
+    const std::vector<float> input = NormaliseImageNet(rgb);
+    const DenseMaps maps = network_->Dense(input.data());
+    const std::vector<float> want = frame.Get("heatmap_logits").values;
+    EXPECT_TRUE(AllClose(maps.heatmap, want, 1e-4, 1e-4));
+    const std::vector<Peak> got = TopKPeaks(maps.heatmap.data(), 3, kH, kW, 50);
+    const std::vector<Peak> official = TopKPeaks(want.data(), 3, kH, kW, 50);
+    int same = 0;
+    for (int i = 0; i < 50; ++i) same += got[i].cell == official[i].cell && got[i].cls == official[i].cls;
+    EXPECT_GE(same, 48) << "peaks differ beyond near-ties";
+    for (int i = 0; i < 6; ++i) {  // the strongest peaks (those above 0.065) exactly
+      EXPECT_EQ(got[i].cell, official[i].cell) << i;
+      EXPECT_EQ(got[i].cls, official[i].cls) << i;
+    }
   }
 }
 
