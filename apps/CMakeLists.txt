@@ -6,6 +6,7 @@ add_library(monolss_apps_lib STATIC
   detect_command.cc
   eval_command.cc
   eval_options_parsing.cc
+  loading_memory.cc
   refine_command.cc
   refine_eval_command.cc
   refine_inputs.cc

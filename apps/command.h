@@ -20,6 +20,11 @@ CommandRunner SetupCheckSubmissionCommand(CLI::App* command);
 CommandRunner SetupDetectCommand(CLI::App* command);
 CommandRunner SetupSubmitCommand(CLI::App* command);
 
+// Gives the memory freed while a detector loaded its checkpoint back to the system: main()
+// keeps freed memory for reuse (fresh pages are slow here), which would otherwise carry the
+// checkpoint's ~90 MB, scattered under the network's weights, through the whole run.
+void ReleaseLoadingMemory();
+
 // `monolss train ARGS` replaces this process with `monolss-train ARGS` (found beside this
 // executable); returns only by throwing monolss::Error when that program is missing.
 int RunTrainProgram(int argc, char** argv);

@@ -74,6 +74,7 @@ int RunDetect(const DetectArgs& args) {
   options.input_height = args.input_size.at(1);
   if (args.batch < 1 || args.batch > 64) throw Error("--batch must be 1..64");
   const detect::Detector detector(options);
+  ReleaseLoadingMemory();
   EnsureDirectory(args.out);
   if (!args.viz.empty()) EnsureDirectory(args.viz);
 

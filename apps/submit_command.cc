@@ -113,6 +113,7 @@ int RunSubmit(const SubmitArgs& args) {
   options.num_threads = args.threads;
   options.score_threshold = args.threshold;
   const detect::Detector detector(options);
+  ReleaseLoadingMemory();
   geometry::RefineOptions refine_options;
   refine_options.num_threads = 1;
   const geometry::Refiner refiner(refine_options);

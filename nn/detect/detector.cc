@@ -5,10 +5,6 @@
 #include <cstring>
 #include <mutex>
 
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -55,11 +51,6 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
   const ThreadScope threads(options.num_threads);  // oneDNN fixes its thread count at creation
   impl_->network = std::make_unique<Network>(torchio::ReadTorchFile(options.weights_path), options.weights_path,
                                              options.input_height, options.input_width, options.winograd);
-#ifdef __GLIBC__
-  // The checkpoint's ~90 MB are free again but scattered through the heap, under the weights in
-  // their new layouts: give those pages back rather than carry them through every detection.
-  malloc_trim(0);
-#endif
 }
 
 Detector::~Detector() = default;
