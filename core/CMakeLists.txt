@@ -8,6 +8,7 @@ add_library(monolss_core
   atomic_file.cc
   box3d.cc
   calibration.cc
+  crc32.cc
   detection.cc
   detection_viz.cc
   error.cc

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <zip.h>
 
+#include "core/crc32.h"
 #include "core/error.h"
 #include "core/text_fields.h"
 #include "core/zip_writer.h"
@@ -172,6 +173,10 @@ std::vector<SubmissionProblem> CheckSubmissionZip(const std::string& zip_path,
       continue;
     }
     zip_fclose(f);
+    if ((st.valid & ZIP_STAT_CRC) && Crc32(text) != st.crc) {
+      problems.push_back({name, 0, "fails its CRC check: the archive is damaged"});
+      continue;
+    }
     for (SubmissionProblem& p : CheckSubmissionText(text, name)) problems.push_back(std::move(p));
   }
   zip_discard(archive);

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Tests that read ../shared find it through MONOLSS_SHARED_DIR (the default is the directory
-# beside the repository); they skip, saying so, when it is absent.
+# beside the repository); they skip, saying so, when it is absent, and ctest counts them as skipped.
 get_filename_component(MONOLSS_DEFAULT_SHARED "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
 set(MONOLSS_SHARED_DIR "${MONOLSS_DEFAULT_SHARED}" CACHE PATH "The shared data directory")
 
@@ -24,7 +24,7 @@ add_executable(monolss_core_tests
 target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_core_tests PRIVATE monolss_core monolss_eval monolss_synth GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP opencv_imgcodecs)
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
-gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/cli_support.cc core/test_support.cc)
 target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
@@ -37,7 +37,7 @@ target_compile_definitions(monolss_cli_tests PRIVATE
   MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}"
   MONOLSS_BINARY="$<TARGET_FILE:monolss>")
 add_dependencies(monolss_cli_tests monolss)
-gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # Everything of nn that needs no LibTorch (so the sanitizer build runs it): torch.save files,
 # the inference engine against the official tensors, and training's torch-free half.
@@ -55,7 +55,7 @@ target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data monolss_synth
                       OpenMP::OpenMP_CXX opencv_imgcodecs GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
-gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 if(MONOLSS_WITH_TORCH)
   # One binary for everything torch-linked (the LibTorch network, training): each LibTorch
@@ -64,7 +64,7 @@ if(MONOLSS_WITH_TORCH)
   target_include_directories(monolss_train_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_train_tests PRIVATE monolss_train opencv_imgcodecs GTest::gtest_main)
   target_compile_definitions(monolss_train_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
-  gtest_discover_tests(monolss_train_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+  gtest_discover_tests(monolss_train_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
 
 add_executable(monolss_geometry_tests
@@ -76,4 +76,4 @@ add_executable(monolss_geometry_tests
 target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry monolss_synth Ceres::ceres GTest::gtest_main)
 target_compile_definitions(monolss_geometry_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
-gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <memory>
 
+#include "core/crc32.h"
 #include "core/error.h"
 #include "core/text_fields.h"
 #include "nn/torchio/pickle_reader.h"
@@ -74,6 +75,9 @@ std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size,
   std::string data(st.size, '\0');
   if (zip_fread(file.get(), data.data(), st.size) != static_cast<zip_int64_t>(st.size)) {
     Fail(source, std::string("truncated zip entry ") + st.name);
+  }
+  if ((st.valid & ZIP_STAT_CRC) && Crc32(data) != st.crc) {
+    Fail(source, std::string("zip member ") + st.name + " fails its CRC check: the file is damaged");
   }
   return data;
 }

@@ -1,4 +1,5 @@
 #include "core/submission.h"
+#include "core/zip_writer.h"
 
 #include <zip.h>
 
@@ -121,6 +122,27 @@ TEST_F(SubmissionArchive, WrittenArchivesAreCheckedAndReproducible) {
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
   }
+}
+
+// A member whose bytes changed after the archive was written fails its CRC, even when its text
+// still parses (libzip checks the CRC only when a read runs past the member's end).
+TEST_F(SubmissionArchive, DamagedMembersFailTheirCrc) {
+  const std::string stored = dir.path() + "/stored.zip";
+  WriteZipAtomically(stored, {{"000000.txt", line, false}, {"000001.txt", "", false}, {"000002.txt", line, false}});
+  ASSERT_TRUE(CheckSubmissionZip(stored, ids).empty()) << Messages(CheckSubmissionZip(stored, ids));
+  std::string bytes = testing::ReadFile(stored);
+  const size_t at = bytes.find(line);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at] = bytes[at] == 'C' ? 'D' : 'C';  // "Car" becomes "Dar" or the like: text still splits
+  const std::string damaged = dir.Write("damaged.zip", bytes);
+  EXPECT_NE(Messages(CheckSubmissionZip(damaged, ids)).find("000000.txt: fails its CRC check"), std::string::npos)
+      << Messages(CheckSubmissionZip(damaged, ids));
+  // Compressed members: a changed byte is a CRC or decompression failure, never a pass.
+  const std::string deflated = dir.path() + "/deflated.zip";
+  WriteSubmissionZip(deflated, ids, dir.path() + "/work");
+  std::string packed = testing::ReadFile(deflated);
+  packed[30 + std::string("000000.txt").size() + 2] ^= 0x10;  // inside the first member's data
+  EXPECT_FALSE(CheckSubmissionZip(dir.Write("deflated_damaged.zip", packed), ids).empty());
 }
 
 TEST_F(SubmissionArchive, BadArchivesAreRejectedWithTheRightMessage) {

@@ -121,6 +121,28 @@ TEST(TorchFile, ReadsTheOfficialCheckpoint) {
   EXPECT_DOUBLE_EQ(groups->items[1]->Get("weight_decay")->f, 1e-5);
 }
 
+// Bytes changed inside a stored tensor: the member's CRC no longer matches, and the file is
+// refused naming it, from memory and from the file alike.
+TEST(TorchFile, ZipMembersWithAWrongCrcAreRefused) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::string path = FixtureDir() + "pickle_features_zip.pth";
+  const torchio::TorchFile file = torchio::ReadTorchFile(path);
+  std::string bytes = testing::ReadFile(path);
+  const std::string& storage = file.storages.begin()->second.bytes;
+  const size_t at = bytes.find(storage);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + storage.size() / 2] ^= 0x40;
+  try {
+    torchio::ParseTorchFile(bytes, "damaged.pth");
+    FAIL() << "a damaged tensor loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged.pth: not a readable torch.save file: zip member"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fails its CRC check"), std::string::npos) << e.what();
+  }
+  testing::ScratchDir dir;
+  EXPECT_THROW(torchio::ReadTorchFile(dir.Write("damaged.pth", bytes)), Error);
+}
+
 TEST(TorchFile, TruncatedOrCorruptFilesAreErrorsNotCrashes) {
   MONOLSS_REQUIRE_SHARED();
   for (const char* name : {"pickle_features_legacy.pth", "pickle_features_zip.pth"}) {
