@@ -12,6 +12,7 @@
 #include "core/detection.h"
 #include "core/detection_viz.h"
 #include "core/error.h"
+#include "core/run_paths.h"
 #include "core/kitti_root.h"
 #include "core/png_encoder.h"
 #include "core/progress.h"
@@ -66,6 +67,18 @@ std::vector<Frame> Frames(const DetectArgs& args) {
 
 int RunDetect(const DetectArgs& args) {
   const std::vector<Frame> frames = Frames(args);
+  RunPaths paths;
+  paths.Input("--weights", args.weights).Input("--image", args.image).Input("--calib", args.calib);
+  if (!args.kitti_root.empty()) {
+    const KittiRoot root(args.kitti_root);
+    paths.Input("--split", root.SplitPath(args.split));
+    for (const KittiPart part : {KittiPart::kTraining, KittiPart::kTesting}) {
+      paths.Input("the images of --kitti-root", root.ImageDir(part))
+          .Input("the calibrations of --kitti-root", root.CalibDir(part))
+          .Input("the labels of --kitti-root", root.LabelDir(part));
+    }
+  }
+  paths.Output("--out", args.out).Output("--viz", args.viz).Check();
   detect::DetectorOptions options;
   options.weights_path = args.weights;
   options.num_threads = args.threads;

@@ -5,6 +5,7 @@
 #include "apps/command.h"
 #include "apps/eval_options_parsing.h"
 #include "core/error.h"
+#include "core/run_paths.h"
 #include "core/eval/eval_input.h"
 #include "core/eval/eval_report.h"
 #include "core/eval/evaluation.h"
@@ -38,6 +39,14 @@ int RunEval(const EvalArgs& args) {
     ids = args.split.empty() ? ListLabelIds(gt_dir) : ReadSplitFile(ResolveSplitPath(args.split));
   }
   if (ids.empty()) throw Error(gt_dir + ": no frames to evaluate");
+  RunPaths()
+      .Input("the ground truth", gt_dir)
+      .Input("--det-dir", args.det_dir)
+      .Input("--split", args.split.empty() ? "" : ResolveSplitPath(args.split, args.kitti_root))
+      .Output("--json", args.json_path)
+      .Output("--stats-dir", args.stats_dir)
+      .Output("--plots", args.plots_dir)
+      .Check();
 
   eval::EvalOptions options;
   options.classes = ParseEvalClasses(args.classes, args.overlaps);

@@ -15,6 +15,9 @@ struct RefineCommandArgs {
 };
 
 int RunRefine(const RefineCommandArgs& args) {
+  RunPaths paths;
+  DeclareRefineInputs(args.refine, &paths);
+  paths.Output("--out", args.out_dir).Check();
   const geometry::RefineOptions options = MakeRefineOptions(args.refine);
   const std::vector<geometry::RefineInput> inputs = LoadRefineInputs(args.refine);
   const geometry::Refiner refiner(options);

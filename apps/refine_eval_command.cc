@@ -64,6 +64,9 @@ AblationRow MakeRow(const std::string& name, const eval::EvalResult& r, size_t c
 }
 
 int RunRefineEval(const RefineEvalArgs& args) {
+  RunPaths paths;
+  DeclareRefineInputs(args.refine, &paths);
+  paths.Output("--out", args.out_dir).Output("--json", args.json_path).Output("--plots", args.plots_dir).Check();
   const geometry::RefineOptions options = MakeRefineOptions(args.refine);
   eval::EvalOptions eval_options;
   eval_options.classes = ParseEvalClasses(args.classes, args.overlaps);

@@ -38,6 +38,18 @@ std::optional<std::pair<int, int>> ImageSize(const std::string& path) {
 
 }  // namespace
 
+void DeclareRefineInputs(const RefineArgs& args, RunPaths* paths) {
+  const KittiRoot root(args.kitti_root);
+  paths->Input("--det-dir", args.det_dir)
+      .Input("--sidecar-dir", args.sidecar_dir)
+      .Input("--image-sizes", args.image_sizes)
+      .Input("--split", root.SplitPath(args.split))
+      .Input("the labels of --kitti-root", root.LabelDir())
+      .Input("the calibrations of --kitti-root", root.CalibDir())
+      .Input("the images of --kitti-root", root.ImageDir())
+      .Input("the image sizes of --kitti-root", root.PartDir(KittiPart::kTraining) + "/image_sizes.txt");
+}
+
 void AddRefineOptions(CLI::App* command, RefineArgs* args) {
   command->add_option("--kitti-root", args->kitti_root, "KITTI root (calibrations, image sizes)")
       ->required()

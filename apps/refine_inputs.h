@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/run_paths.h"
 #include "geometry/refiner.h"
 
 namespace monolss::apps {
@@ -24,6 +25,9 @@ struct RefineArgs {
   bool no_depth_samples = false;
   double depth_sigma_scale = 1;
 };
+
+// The files and directories a refinement reads (for RunPaths: outputs must stay apart).
+void DeclareRefineInputs(const RefineArgs& args, RunPaths* paths);
 
 // Adds the options above to a command.
 void AddRefineOptions(CLI::App* command, RefineArgs* args);

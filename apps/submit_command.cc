@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/calibration.h"
 #include "core/error.h"
+#include "core/run_paths.h"
 #include "core/kitti_root.h"
 #include "core/progress.h"
 #include "core/split.h"
@@ -95,6 +96,14 @@ int RunSubmit(const SubmitArgs& args) {
   if (shard.count > 1 && args.work_dir.empty()) throw Error("a shard needs --work-dir (its part)");
   if (shard.count == 1 && args.out.empty()) throw Error("give --out submission.zip");
   const std::string work = args.work_dir.empty() ? args.out + ".work" : args.work_dir;
+  RunPaths()
+      .Input("--weights", args.weights)
+      .Input("the testing images of --kitti-root", root.ImageDir(KittiPart::kTesting))
+      .Input("the testing calibrations of --kitti-root", root.CalibDir(KittiPart::kTesting))
+      .Input("--split", root.SplitPath(args.split))
+      .Output("--out", args.out)
+      .Output("--work-dir", work)
+      .Check();
   EnsureDirectory(work);
 
   std::vector<std::string> mine, todo;
@@ -201,6 +210,9 @@ int RunMerge(const SubmitArgs& args) {
   const std::vector<std::string> ids = args.kitti_root.empty()
                                            ? ReadSplitFile(args.split)
                                            : SplitIds(KittiRoot(args.kitti_root), args.split);
+  RunPaths paths;
+  for (const std::string& part : args.parts) paths.Input("--parts", part);
+  paths.Output("--out", args.merge_out).Check();
   std::vector<std::string> files;
   std::vector<std::string> missing, doubled;
   for (const std::string& id : ids) {

@@ -9,6 +9,7 @@
 
 #include "apps/command.h"
 #include "core/error.h"
+#include "core/run_paths.h"
 #include "core/eval/depth_error_model.h"
 #include "core/eval/eval_input.h"
 #include "core/kitti_root.h"
@@ -71,6 +72,15 @@ int RunPredictions(const PredictionArgs& args) {
   if (!(args.false_positives >= 0 && args.false_positives < 100)) {
     throw Error("--false-positives must be in [0, 100)");
   }
+  const KittiRoot root(args.kitti_root);
+  RunPaths()
+      .Input("the labels of --kitti-root", root.LabelDir())
+      .Input("the images of --kitti-root", root.ImageDir())
+      .Input("the calibrations of --kitti-root", root.CalibDir())
+      .Input("the image sizes of --kitti-root", root.PartDir(KittiPart::kTraining) + "/image_sizes.txt")
+      .Input("--split", root.SplitPath(args.split))
+      .Output("--out", args.out)
+      .Check();
   const synth::SynthPredictionSummary s = synth::WriteSynthPredictions(args.kitti_root, args.split, args.out, options);
   std::printf("wrote %d detections for %d frames to %s (KITTI .txt + .json sidecars)\n",
               s.detections, s.frames, args.out.c_str());
@@ -93,6 +103,12 @@ eval::DepthErrorFit FitOn(const std::string& root_path, const std::string& split
 }
 
 int RunFit(const FitArgs& args) {
+  RunPaths()
+      .Input("the labels of --kitti-root", KittiRoot(args.kitti_root).LabelDir())
+      .Input("--det-dir", args.det_dir)
+      .Input("--compare-det-dir", args.compare_det_dir)
+      .Output("--plot", args.plot)
+      .Check();
   const eval::DepthErrorFit fit = FitOn(args.kitti_root, args.split, args.det_dir, args.type);
   std::printf("%s", eval::FormatDepthErrorFit(fit).c_str());
   std::optional<eval::DepthErrorFit> other;

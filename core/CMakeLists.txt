@@ -21,6 +21,7 @@ add_library(monolss_core
   parallel.cc
   png_encoder.cc
   progress.cc
+  run_paths.cc
   split.cc
   submission.cc
   text_fields.cc

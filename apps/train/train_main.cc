@@ -11,6 +11,8 @@
 
 #include "apps/run_command.h"
 #include "core/error.h"
+#include "core/kitti_root.h"
+#include "core/run_paths.h"
 #include "nn/train/data/train_config.h"
 #include "nn/train/trainer.h"
 
@@ -47,6 +49,17 @@ int RunTrain(TrainArgs& a) {
       (a.run.out_dir.empty() && a.run.dump_batch_dir.empty())) {
     throw Error("train: --kitti-root, --train-split and --out (or --dump-batch) are required");
   }
+  // --resume and --config may well lie in --out (continuing a run): only the data is guarded.
+  const KittiRoot root(a.run.kitti_root);
+  RunPaths()
+      .Input("the images of --kitti-root", root.ImageDir())
+      .Input("the labels of --kitti-root", root.LabelDir())
+      .Input("the calibrations of --kitti-root", root.CalibDir())
+      .Input("--train-split", root.SplitPath(a.run.train_split))
+      .Input("--val-split", a.run.val_split.empty() ? "" : root.SplitPath(a.run.val_split))
+      .Output("--out", a.run.out_dir)
+      .Output("--dump-batch", a.run.dump_batch_dir)
+      .Check();
   if (config.threads > 0) torch::set_num_threads(config.threads);  // the program's choice
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);

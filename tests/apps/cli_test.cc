@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -365,6 +366,42 @@ TEST(Cli, DetectOnTheSixRealImages) {
                  kitti + "/training/image_2/000001.png --calib " + kitti + "/training/calib/000001.txt --out " + dir.path() + "/x");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("does not match the MonoLSS network"), std::string::npos) << r.output;
+}
+
+// An output that is, or lies inside, an input of the same run is refused before anything runs,
+// and the inputs are left byte for byte as they were.
+TEST(Cli, OutputsNeverOverwriteInputs) {
+  MONOLSS_REQUIRE_SHARED();
+  ScratchDir dir;
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  const std::string weights = testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth";
+  const std::string det = dir.path() + "/det";
+  fs::copy(kitti + "/predictions/monodle_val_dev/data", det);
+  std::map<std::string, std::string> before;
+  for (const auto& e : fs::directory_iterator(det)) before[e.path().string()] = testing::ReadFile(e.path().string());
+  const std::string root = "--kitti-root " + kitti + " --split val_dev";
+  const struct {
+    std::string command, message;
+  } cases[] = {
+      {"refine " + root + " --det-dir " + det + " --out " + det, "--out " + det + " is the input --det-dir"},
+      {"refine-eval " + root + " --det-dir " + det + " --out " + det + "/refined", "lies inside the input --det-dir"},
+      {"eval " + root + " --det-dir " + det + " --json " + det + "/000001.txt", "lies inside the input --det-dir"},
+      {"eval " + root + " --det-dir " + det + " --stats-dir " + kitti + "/training/label_2", "is the input the ground truth"},
+      {"detect --weights " + weights + " " + root + " --out " + kitti + "/training/calib", "the calibrations of --kitti-root"},
+      {"detect --weights " + weights + " --image " + kitti + "/training/image_2/000001.png --calib " + kitti +
+           "/training/calib/000001.txt --out " + dir.path() + " --viz " + weights, "is the input --weights"},
+      {"synth predictions " + root + " --out " + kitti + "/training/label_2", "the labels of --kitti-root"},
+      {"synth fit-errors " + root + " --det-dir " + det + " --plot " + det + "/fit.png", "lies inside the input --det-dir"},
+      {"submit merge --parts " + det + " --split " + kitti + "/ImageSets/val_dev.txt --out " + det + "/s.zip", "lies inside the input --parts"},
+  };
+  for (const auto& c : cases) {
+    const RunResult r = RunMonolss(c.command);
+    EXPECT_EQ(r.exit_code, 2) << c.command << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.command << "\n" << r.output;
+  }
+  std::map<std::string, std::string> after;
+  for (const auto& e : fs::directory_iterator(det)) after[e.path().string()] = testing::ReadFile(e.path().string());
+  EXPECT_TRUE(before == after) << "an input changed";
 }
 
 // The monolss program never loads LibTorch (training is the separate monolss-train).

@@ -1,0 +1,29 @@
+// One rule for every command's outputs: no output of a run is, contains or lies inside one of
+// its inputs, so that a careless `--out` (the detections' own directory, the KITTI calib folder,
+// the checkpoint) can never overwrite what the run reads. Commands declare their inputs and
+// outputs; Check() compares them, symlinks resolved, before any work starts.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace monolss {
+
+class RunPaths {
+ public:
+  // `what` names the path in errors ("--det-dir", "the calibrations of --kitti-root"); an empty
+  // path is ignored. Paths need not exist yet.
+  RunPaths& Input(const std::string& what, const std::string& path);
+  RunPaths& Output(const std::string& what, const std::string& path);
+
+  // Throws monolss::Error naming the output and the input it would overwrite.
+  void Check() const;
+
+ private:
+  struct Entry {
+    std::string what, path;
+  };
+  std::vector<Entry> inputs_, outputs_;
+};
+
+}  // namespace monolss
