@@ -185,9 +185,7 @@ int RunSubmit(const SubmitArgs& args) {
   for (const auto& [reason, n] : dropped) std::printf("dropped %d detection(s): %s\n", n, reason.c_str());
   for (const std::string& s : skipped) std::printf("skipped (empty file written): %s\n", s.c_str());
   if (shard.count == 1) {
-    WriteSubmissionZip(args.out, ids, work);
-    const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.out, ids);
-    if (!problems.empty()) throw Error(args.out + ": " + FormatProblem(problems.front()));
+    WriteSubmissionZip(args.out, ids, work);  // checked before it replaces an earlier archive
   }
   // Everything but the network (and refiner): loading, validation, writing, the zip and its check.
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -232,9 +230,7 @@ int RunMerge(const SubmitArgs& args) {
     if (!doubled.empty()) message += "; first doubled: " + doubled[0];
     throw Error(message);
   }
-  WriteSubmissionZip(args.merge_out, ids, files);
-  const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.merge_out, ids);
-  if (!problems.empty()) throw Error(args.merge_out + ": " + FormatProblem(problems.front()));
+  WriteSubmissionZip(args.merge_out, ids, files);  // checked before it replaces an earlier archive
   std::printf("wrote %s: %zu files from %zu parts, checked\n", args.merge_out.c_str(), ids.size(),
               args.parts.size());
   return 0;

@@ -1,5 +1,7 @@
 #include "core/submission.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -128,7 +130,21 @@ void WriteSubmissionZip(const std::string& zip_path, const std::vector<std::stri
   }
   std::vector<ZipEntry> entries;
   for (size_t i = 0; i < ids.size(); ++i) entries.push_back({ids[i] + ".txt", contents[i], true});
-  WriteZipAtomically(zip_path, entries);
+  // Written and checked under another name first: a failed run leaves the archive that was
+  // there before (and no invalid file) in place.
+  const std::string staging = zip_path + ".unchecked." + std::to_string(::getpid());
+  WriteZipAtomically(staging, entries);
+  const std::vector<SubmissionProblem> problems = CheckSubmissionZip(staging, ids);
+  std::error_code ignored;
+  if (!problems.empty()) {
+    std::filesystem::remove(staging, ignored);
+    throw Error(zip_path + ": not written, the archive would be invalid: " + FormatProblem(problems.front()));
+  }
+  std::filesystem::rename(staging, zip_path, ignored);
+  if (ignored) {
+    std::filesystem::remove(staging, ignored);
+    throw Error(zip_path + ": cannot write the archive");
+  }
 }
 
 std::vector<SubmissionProblem> CheckSubmissionZip(const std::string& zip_path,

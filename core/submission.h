@@ -38,8 +38,10 @@ std::vector<SubmissionProblem> CheckSubmissionText(const std::string& text, cons
 
 // Writes DIR/<id>.txt of every id into a zip at `zip_path`: entries named <id>.txt at the root,
 // in id order, deflated, with a fixed time stamp, so equal files give equal archive bytes. The
-// archive is written under a temporary name and renamed: an existing archive is only ever
-// replaced by a complete one. Throws Error naming a missing file or a write failure.
+// archive is written under another name, checked (CheckSubmissionZip) and only then renamed over
+// `zip_path`: an existing archive is only ever replaced by a valid one. Throws Error naming a
+// missing file, the first problem of an invalid archive (leaving no file behind) or a write
+// failure.
 void WriteSubmissionZip(const std::string& zip_path, const std::vector<std::string>& ids,
                         const std::string& dir);
 // The same with each id's file given by path (files[i] holds ids[i]'s lines).

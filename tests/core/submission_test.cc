@@ -119,8 +119,19 @@ TEST_F(SubmissionArchive, WrittenArchivesAreCheckedAndReproducible) {
   const std::string before = testing::ReadFile(a);
   EXPECT_THROW(WriteSubmissionZip(a, {"000000", "000009"}, dir.path() + "/work"), Error);
   EXPECT_EQ(testing::ReadFile(a), before);
+  // An archive that would not pass the check (a damaged work file) does not replace it either.
+  dir.Write("work/000002.txt", "Car 0 0 0 1 2 3\n");
+  try {
+    WriteSubmissionZip(a, ids, dir.path() + "/work");
+    FAIL() << "an invalid archive was written";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not written, the archive would be invalid: 000002.txt:1:"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(testing::ReadFile(a), before);
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().string().find(".unchecked"), std::string::npos) << e.path();
   }
 }
 
