@@ -47,7 +47,8 @@ void OnPngError(png_structp png, png_const_charp message) {
 void OnPngWarning(png_structp, png_const_charp) {}
 
 // libpng reports errors through longjmp; no C++ object lives between setjmp and it.
-bool DecodePng(std::FILE* f, cv::Mat* image, bool header_only, std::string* problem) {
+// With header_only, only `size` (width, height) is read; else `image` too.
+bool DecodePng(std::FILE* f, cv::Mat* image, bool header_only, std::pair<int, int>* size, std::string* problem) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, problem, OnPngError, OnPngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
@@ -65,8 +66,8 @@ bool DecodePng(std::FILE* f, cv::Mat* image, bool header_only, std::string* prob
   png_init_io(png, f);
   png_read_info(png, info);
   const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
+  *size = {static_cast<int>(width), static_cast<int>(height)};
   if (header_only) {
-    *problem = std::to_string(width) + " " + std::to_string(height);
     png_destroy_read_struct(&png, &info, nullptr);
     delete rows;
     return true;
@@ -109,7 +110,7 @@ void OnJpegMessage(j_common_ptr cinfo, int level) {
   if (level < 0) OnJpegError(cinfo);
 }
 
-bool DecodeJpeg(std::FILE* f, cv::Mat* image, bool header_only, std::string* problem) {
+bool DecodeJpeg(std::FILE* f, cv::Mat* image, bool header_only, std::pair<int, int>* size, std::string* problem) {
   jpeg_decompress_struct cinfo;
   JpegError error;
   cinfo.err = jpeg_std_error(&error.manager);
@@ -124,8 +125,8 @@ bool DecodeJpeg(std::FILE* f, cv::Mat* image, bool header_only, std::string* pro
   jpeg_create_decompress(&cinfo);
   jpeg_stdio_src(&cinfo, f);
   jpeg_read_header(&cinfo, TRUE);
+  *size = {static_cast<int>(cinfo.image_width), static_cast<int>(cinfo.image_height)};
   if (header_only) {
-    *problem = std::to_string(cinfo.image_width) + " " + std::to_string(cinfo.image_height);
     jpeg_destroy_decompress(&cinfo);
     return true;
   }
@@ -145,37 +146,33 @@ bool DecodeJpeg(std::FILE* f, cv::Mat* image, bool header_only, std::string* pro
   return true;
 }
 
-// Decodes (or, with header_only, sizes) the image; `size` receives "W H" then.
-cv::Mat Decode(const std::string& path, bool header_only, std::string* size) {
+// Decodes the image (with header_only, its size alone).
+cv::Mat Decode(const std::string& path, bool header_only, std::pair<int, int>* size) {
   const File f = Open(path);
   cv::Mat image;
   std::string problem;
   bool ok = false;
   switch (Sniff(f.get())) {
-    case Format::kPng: ok = DecodePng(f.get(), &image, header_only, &problem); break;
-    case Format::kJpeg: ok = DecodeJpeg(f.get(), &image, header_only, &problem); break;
+    case Format::kPng: ok = DecodePng(f.get(), &image, header_only, size, &problem); break;
+    case Format::kJpeg: ok = DecodeJpeg(f.get(), &image, header_only, size, &problem); break;
     case Format::kOther: problem = "not a PNG or JPEG file"; break;
   }
   if (!ok) throw Error(path + ": cannot read the image: " + problem);
-  if (header_only) *size = problem;
   return image;
 }
 
 }  // namespace
 
 cv::Mat ReadImage(const std::string& path) {
-  std::string unused;
-  return Decode(path, false, &unused);
+  std::pair<int, int> size;
+  return Decode(path, false, &size);
 }
 
 std::pair<int, int> ReadImageSize(const std::string& path) {
-  std::string size;
+  std::pair<int, int> size;
   Decode(path, true, &size);
-  int width = 0, height = 0;
-  if (std::sscanf(size.c_str(), "%d %d", &width, &height) != 2 || width <= 0 || height <= 0) {
-    throw Error(path + ": the image has no size");
-  }
-  return {width, height};
+  if (size.first <= 0 || size.second <= 0) throw Error(path + ": the image has no size");
+  return size;
 }
 
 std::string EncodeJpeg(const cv::Mat& image, int quality) {

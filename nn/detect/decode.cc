@@ -1,5 +1,6 @@
 #include "nn/detect/decode.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace monolss::detect {
@@ -77,8 +78,10 @@ std::optional<DecodedBox> DecodeDetRow(const DetRow& d, const std::array<float, 
   return box;
 }
 
-KittiObject ToKittiObject(const DecodedBox& box, const std::string& type) {
-  KittiObject obj;
+Detection ToDetection(const DecodedBox& box, const std::string& type, const float* depth,
+                      const float* depth_uncer, const float* attention) {
+  Detection d;
+  KittiObject& obj = d.object;
   obj.type = type;
   obj.truncated = 0;
   obj.occluded = 0;
@@ -86,7 +89,20 @@ KittiObject ToKittiObject(const DecodedBox& box, const std::string& type) {
   obj.box = Box2D{box.x1, box.y1, box.x2, box.y2};
   obj.box3d = Box3D{box.h, box.w, box.l, box.x, box.y, box.z, box.ry};
   obj.score = box.score;
-  return obj;
+  DepthSamples s;
+  const float max_logit = *std::max_element(attention, attention + 49);
+  float sum = 0;
+  std::array<float, 49> e;
+  for (int i = 0; i < 49; ++i) sum += e[i] = std::exp(attention[i] - max_logit);
+  for (int i = 0; i < 49; ++i) {
+    s.depth[i] = depth[i];
+    s.sigma[i] = std::exp(0.5f * depth_uncer[i]);
+    s.selection[i] = e[i] / sum;
+  }
+  d.depth = box.z;
+  d.depth_sigma = s.sigma[AttentionArgmax(attention)];
+  d.samples = s;
+  return d;
 }
 
 }  // namespace monolss::detect

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "core/kitti_label.h"
+#include "core/detection.h"
 
 namespace monolss::detect {
 
@@ -46,8 +46,11 @@ std::optional<DecodedBox> DecodeDetRow(const DetRow& row, const std::array<float
                                        double ratio_y, double threshold,
                                        const std::array<std::array<double, 3>, 3>& mean_sizes);
 
-// The KITTI result object of a decoded box, truncation and occlusion 0 as the official tester
-// writes them.
-KittiObject ToKittiObject(const DecodedBox& box, const std::string& type);
+// The detection of a decoded box: its KITTI result object (truncation and occlusion 0, as the
+// official tester writes them) and its 49 samples: `depth` (exp(-raw) * scale_depth), sigmas
+// exp(u/2) of `depth_uncer`, selection probabilities softmax(`attention`); depth_sigma is the
+// sigma of the sample the attention picks (that of box.z).
+Detection ToDetection(const DecodedBox& box, const std::string& type, const float* depth,
+                      const float* depth_uncer, const float* attention);
 
 }  // namespace monolss::detect

@@ -43,7 +43,6 @@ struct DenseGraph::Graph {
   std::vector<memory::desc> scratchpads;
   std::vector<memory> activations;  // the intermediate tensors, placed by PlaceActivations
   std::vector<std::unique_ptr<void, void (*)(void*)>> buffers;
-  int64_t batch = 0, height = 0, width = 0;
   memory input;                     // the caller's NCHW image
   memory level5, feature, heatmap;  // NCHW outputs, set per run
 };
@@ -63,7 +62,7 @@ struct Builder {
   Tag layout = BlockedLayout();
 
   memory Activation(int64_t channels, int64_t height, int64_t width) const {
-    const memory m({{g.batch, channels, height, width}, kF32, layout}, g.engine, DNNL_MEMORY_NONE);
+    const memory m({{1, channels, height, width}, kF32, layout}, g.engine, DNNL_MEMORY_NONE);
     g.activations.push_back(m);
     return m;
   }
@@ -98,10 +97,17 @@ struct Builder {
     int64_t offset = 0;
     for (size_t i = 0; i < inputs.size(); ++i) {
       const int64_t channels = inputs[i].get_desc().dims()[1];
-      std::vector<float> part(out_channels * channels * k * k);  // the weights of this input's channels
-      for (int64_t o = 0; o < out_channels; ++o) {
-        std::memcpy(part.data() + o * channels * k * k,
-                    conv.weight.data() + (o * conv.in_channels + offset) * k * k, channels * k * k * sizeof(float));
+      // This input's slice of the OIHW weights (a copy only when there are several inputs:
+      // oneDNN cannot reorder a strided slice into every weights layout, Winograd's among them).
+      std::vector<float> slice;
+      float* part_data = const_cast<float*>(conv.weight.data());
+      if (inputs.size() > 1) {
+        slice.resize(out_channels * channels * k * k);
+        for (int64_t o = 0; o < out_channels; ++o) {
+          std::memcpy(slice.data() + o * channels * k * k,
+                      conv.weight.data() + (o * conv.in_channels + offset) * k * k, channels * k * k * sizeof(float));
+        }
+        part_data = slice.data();
       }
       offset += channels;
       dnnl::post_ops ops;
@@ -134,8 +140,8 @@ struct Builder {
       }
       if (!chosen) pd = describe(dnnl::algorithm::convolution_direct);
       memory weights_memory(pd.weights_desc(), g.engine);
-      memory user({{out_channels, channels, k, k}, kF32, Tag::oihw}, g.engine, part.data());
-      ReorderNow(user, weights_memory);  // before `part` goes
+      memory user({{out_channels, channels, k, k}, kF32, Tag::oihw}, g.engine, part_data);
+      ReorderNow(user, weights_memory);  // before `slice` goes
       std::unordered_map<int, memory> args = {
           {DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}};
       if (i == 0) {
@@ -310,12 +316,11 @@ struct Builder {
 
 }  // namespace
 
-DenseGraph::DenseGraph(NetworkWeights& weights, int64_t batch, int64_t height, int64_t width, bool winograd)
+DenseGraph::DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, bool winograd)
     : graph_(std::make_unique<Graph>()) {
   Graph& g = *graph_;
-  g.batch = batch, g.height = height, g.width = width;
   const Builder b{g, weights, winograd};
-  g.input = memory({{batch, 3, height, width}, kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
+  g.input = memory({{1, 3, height, width}, kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
   const std::vector<memory> levels = b.Backbone(g.input);
   const memory feature = b.Neck(std::vector<memory>(levels.begin() + 2, levels.end()));
   const memory hidden = b.Conv({feature}, weights.Conv("heatmap.0", "", 256, 64, 3, 1, true), true);
@@ -328,7 +333,7 @@ DenseGraph::DenseGraph(NetworkWeights& weights, int64_t batch, int64_t height, i
 
 DenseGraph::~DenseGraph() = default;
 
-DenseMaps DenseGraph::Run(const float* input) {
+DenseMaps DenseGraph::Run(const float* image) {
   Graph& g = *graph_;
   const auto numel = [](const memory& m) {
     const memory::dims d = m.get_desc().dims();
@@ -339,8 +344,8 @@ DenseMaps DenseGraph::Run(const float* input) {
   out.feature.resize(numel(g.feature));
   out.heatmap.resize(numel(g.heatmap));
   const memory::dims fd = g.feature.get_desc().dims();
-  out.batch = fd[0], out.height = fd[2], out.width = fd[3];
-  g.input.set_data_handle(const_cast<float*>(input));
+  out.height = fd[2], out.width = fd[3];
+  g.input.set_data_handle(const_cast<float*>(image));
   g.level5.set_data_handle(out.level5.data());
   g.feature.set_data_handle(out.feature.data());
   g.heatmap.set_data_handle(out.heatmap.data());

@@ -63,27 +63,6 @@ std::vector<Detection> Detector::Detect(const cv::Mat& image, const Calibration&
 
 namespace {
 
-// The detection of one decoded box with its 49 samples.
-Detection MakeDetection(const DecodedBox& box, const RoiHeadOutputs& heads, float scale_depth,
-                        const DetectorOptions& o) {
-  Detection d;
-  d.object = ToKittiObject(box, o.class_names[box.cls]);
-  DepthSamples s;
-  const float max_logit = *std::max_element(heads.attention.begin(), heads.attention.end());
-  float sum = 0;
-  std::array<float, kRoiCells> e;
-  for (int i = 0; i < kRoiCells; ++i) sum += e[i] = std::exp(heads.attention[i] - max_logit);
-  for (int i = 0; i < kRoiCells; ++i) {
-    s.depth[i] = std::exp(-heads.vis_depth_raw[i]) * scale_depth;
-    s.sigma[i] = std::exp(0.5f * heads.vis_depth_uncer[i]);
-    s.selection[i] = e[i] / sum;
-  }
-  d.depth = box.z;
-  d.depth_sigma = s.sigma[AttentionArgmax(heads.attention.data())];
-  d.samples = s;
-  return d;
-}
-
 // One image through the network: preprocessing, the dense graph, the peaks; the 2D-box heads
 // and the RoI stage only for the peaks that reach the threshold (decoding drops the rest on the
 // heatmap score alone), then decoding.
@@ -107,9 +86,9 @@ std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, c
   const std::vector<BoxAtPeak> boxes = network.box_heads().At(dense.feature.data(), dense.height, dense.width, cells);
   std::vector<RoiCandidate> candidates;
   for (size_t i = 0; i < kept.size(); ++i) {
-    candidates.push_back({0, kept[i].cell, kept[i].cls, boxes[i].offset, boxes[i].size});
+    candidates.push_back({kept[i].cell, kept[i].cls, boxes[i].offset, boxes[i].size});
   }
-  const RoiTensors rois = BuildRoiTensors(dense.feature.data(), {1, 64, dense.height, dense.width}, candidates, {frame});
+  const RoiTensors rois = BuildRoiTensors(dense.feature.data(), dense.height, dense.width, candidates, frame);
   const std::vector<RoiHeadOutputs> heads =
       network.roi_heads().Run(rois.features.data(), static_cast<int64_t>(candidates.size()));
 
@@ -133,7 +112,10 @@ std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, c
     in.attention = h.attention.data();
     const std::optional<DecodedBox> box = DecodeDetRow(ExtractDetRow(in), frame.p2, pre.ratio_x, pre.ratio_y,
                                                        o.score_threshold, o.class_mean_sizes);
-    if (box) detections.push_back(MakeDetection(*box, h, rois.scale_depth[i], o));
+    if (box) {
+      detections.push_back(ToDetection(*box, o.class_names[box->cls], depth.data(), h.vis_depth_uncer.data(),
+                                       h.attention.data()));
+    }
   }
   return detections;
 }

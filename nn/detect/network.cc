@@ -25,7 +25,7 @@ void ExpectUnusedTensors(NetworkWeights& weights) {
 Network::Network(torchio::TorchFile file, const std::string& source, int64_t height, int64_t width,
                  bool winograd) {
   NetworkWeights weights(std::move(file), source);
-  graph_ = std::make_unique<DenseGraph>(weights, 1, height, width, winograd);
+  graph_ = std::make_unique<DenseGraph>(weights, height, width, winograd);
   box_heads_ = std::make_unique<BoxHeads>(weights);
   roi_heads_ = std::make_unique<RoiHeads>(weights);
   ExpectUnusedTensors(weights);

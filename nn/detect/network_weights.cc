@@ -15,29 +15,39 @@ NetworkWeights::NetworkWeights(torchio::TorchFile file, const std::string& sourc
   }
 }
 
-std::vector<float> NetworkWeights::Take(const std::string& name, const std::vector<int64_t>& shape) {
-  int64_t numel = 1;
-  for (int64_t s : shape) numel *= s;
+std::optional<torchio::pickle::TensorRef> NetworkWeights::Claim(const std::string& name,
+                                                                const std::vector<int64_t>& shape) {
   const auto it = untaken_.find(name);
   if (it == untaken_.end()) {
     mismatch_.missing.push_back(name);
-    return std::vector<float>(numel, 0.f);
+    return std::nullopt;
   }
   const torchio::pickle::TensorRef ref = it->second;
   untaken_.erase(it);
-  std::vector<float> values;
   if (ref.sizes != shape) {
     mismatch_.mis_shaped.push_back(torchio::DescribeShape(name, ref.sizes));
-    values.assign(numel, 0.f);
-  } else {
-    values = torchio::TensorAsFloats(file_, ref);
+    Release(ref);
+    return std::nullopt;
   }
+  return ref;
+}
+
+void NetworkWeights::Release(const torchio::pickle::TensorRef& ref) {
   if (--storage_users_[ref.storage_key] == 0) file_.storages.erase(ref.storage_key);
+}
+
+std::vector<float> NetworkWeights::Take(const std::string& name, const std::vector<int64_t>& shape) {
+  int64_t numel = 1;
+  for (int64_t s : shape) numel *= s;
+  const std::optional<torchio::pickle::TensorRef> ref = Claim(name, shape);
+  if (!ref) return std::vector<float>(numel, 0.f);
+  std::vector<float> values = torchio::TensorAsFloats(file_, *ref);
+  Release(*ref);
   return values;
 }
 
 void NetworkWeights::Expect(const std::string& name, const std::vector<int64_t>& shape) {
-  Take(name, shape);
+  if (const auto ref = Claim(name, shape)) Release(*ref);  // checked, never read
 }
 
 ConvLayer NetworkWeights::Conv(const std::string& conv, const std::string& bn, int64_t out,

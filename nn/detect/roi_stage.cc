@@ -6,9 +6,9 @@
 
 namespace monolss::detect {
 
-RoiTensors BuildRoiTensors(const float* feature, const FeatureShape& shape,
-                           const std::vector<RoiCandidate>& candidates,
-                           const std::vector<ImageFrame>& frames) {
+RoiTensors BuildRoiTensors(const float* feature, int64_t feature_height, int64_t feature_width,
+                           const std::vector<RoiCandidate>& candidates, const ImageFrame& frame) {
+  const FeatureShape shape{1, 64, feature_height, feature_width};
   const int64_t n = static_cast<int64_t>(candidates.size());
   const float height = static_cast<float>(shape.height), width = static_cast<float>(shape.width);
   RoiTensors t;
@@ -18,7 +18,7 @@ RoiTensors BuildRoiTensors(const float* feature, const FeatureShape& shape,
     const float cx = static_cast<float>(c.cell % shape.width) + c.offset_2d[0];
     const float cy = static_cast<float>(c.cell / shape.width) + c.offset_2d[1];
     float* box = t.boxes.data() + i * 5;
-    box[0] = static_cast<float>(c.batch);
+    box[0] = 0;
     box[1] = cx - c.size_2d[0] / 2;
     box[2] = cy - c.size_2d[1] / 2;
     box[3] = cx + c.size_2d[0] / 2;
@@ -32,7 +32,6 @@ RoiTensors BuildRoiTensors(const float* feature, const FeatureShape& shape,
   t.scale_depth.resize(n);
   for (int64_t i = 0; i < n; ++i) {
     const float* box = t.boxes.data() + i * 5;
-    const ImageFrame& frame = frames[candidates[i].batch];
     const auto& r = frame.coord_range;
     const float dx = r[2] - r[0], dy = r[3] - r[1];
     // The box in image pixels, then back-projected at depth 1 (project2rect).

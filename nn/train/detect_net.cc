@@ -43,31 +43,15 @@ std::vector<std::vector<Detection>> DetectWithNetwork(MonoLssNetImpl& net, const
   const RoiOutputs rois = RoiStage(net, dense.feature, boxes, peaks.inds, peaks.cls_ids, calib_t, ranges);
   const torch::Tensor dets = ExtractDets(peaks, boxes, rois, k);
   const torch::Tensor depth = rois.vis_depth.reshape({batch * k, 49}).contiguous();
-  const torch::Tensor sigma = (0.5 * rois.heads.vis_depth_uncer).exp().reshape({batch * k, 49}).contiguous();
-  const torch::Tensor logits = rois.heads.attention.reshape({batch * k, 49});
-  const torch::Tensor selection = torch::softmax(logits, 1).contiguous();
-  const torch::Tensor picked = logits.argmax(1).contiguous();
-
-  const auto depth_a = depth.accessor<float, 2>(), sigma_a = sigma.accessor<float, 2>();
-  const auto selection_a = selection.accessor<float, 2>();
-  const auto picked_a = picked.accessor<int64_t, 1>();
+  const torch::Tensor uncer = rois.heads.vis_depth_uncer.reshape({batch * k, 49}).contiguous();
+  const torch::Tensor logits = rois.heads.attention.reshape({batch * k, 49}).contiguous();
   std::vector<std::vector<Detection>> results(batch);
   for (int64_t b = 0; b < batch; ++b) {
     for (const auto& [roi, box] : DecodeDetections(dets[b], calib_t[b], pre[b].ratio_x, pre[b].ratio_y,
                                                    o.score_threshold, o.class_mean_sizes)) {
-      Detection d;
-      d.object = detect::ToKittiObject(box, o.class_names[box.cls]);
-      const int64_t row = b * k + roi;
-      DepthSamples s;
-      for (int i = 0; i < 49; ++i) {
-        s.depth[i] = depth_a[row][i];
-        s.sigma[i] = sigma_a[row][i];
-        s.selection[i] = selection_a[row][i];
-      }
-      d.depth = box.z;
-      d.depth_sigma = s.sigma[picked_a[row]];
-      d.samples = s;
-      results[b].push_back(std::move(d));
+      const int64_t row = (b * k + roi) * 49;
+      results[b].push_back(detect::ToDetection(box, o.class_names[box.cls], depth.data_ptr<float>() + row,
+                                               uncer.data_ptr<float>() + row, logits.data_ptr<float>() + row));
     }
   }
   return results;

@@ -205,10 +205,10 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
     const std::vector<float> offset = Values(prefix + "offset_2d"), size = Values(prefix + "size_2d");
     std::vector<RoiCandidate> candidates;
     for (const Peak& p : peaks) {
-      candidates.push_back({0, p.cell, p.cls, {offset[p.cell], offset[kH * kW + p.cell]},
+      candidates.push_back({p.cell, p.cls, {offset[p.cell], offset[kH * kW + p.cell]},
                             {size[p.cell], size[kH * kW + p.cell]}});
     }
-    const RoiTensors rois = BuildRoiTensors(feature.data(), {1, 64, kH, kW}, candidates, {frame});
+    const RoiTensors rois = BuildRoiTensors(feature.data(), kH, kW, candidates, frame);
     EXPECT_TRUE(AllClose(rois.boxes, Values(prefix + "roi_boxes"), 1e-6, 1e-6));
     EXPECT_TRUE(AllClose(rois.features, Values(prefix + "roi_feature"), 1e-4, 1e-4));
     EXPECT_TRUE(AllClose(rois.scale_depth, Values(prefix + "scale_depth_recomputed"), 1e-6, 1e-6));

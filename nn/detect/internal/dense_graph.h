@@ -1,6 +1,6 @@
 // Internal: the dense part of the network (DLA-34 backbone, DLAUp neck, heatmap head) as one
 // chain of oneDNN primitives in a blocked layout (nChw16c with AVX-512, nChw8c without), built
-// for one input shape from the BatchNorm-folded weights. What it gains over layer-by-layer
+// for one image of one input size from the BatchNorm-folded weights. What it gains over layer-by-layer
 // convolutions: Winograd F(4x4,3x3) for the stride-1 3x3 convolutions, ReLU and residual
 // additions fused into the convolutions, channel concatenations never built (a convolution of a
 // concatenation is the sum of convolutions of its parts), and buffers allocated once, shared by
@@ -20,23 +20,23 @@
 namespace monolss::detect {
 
 struct DenseMaps {
-  std::vector<float> level5;   // (B,512,H/32,W/32), the last backbone level (a parity tap)
-  std::vector<float> feature;  // (B,64,H/4,W/4), the neck's output
-  std::vector<float> heatmap;  // (B,3,H/4,W/4) logits: Pedestrian, Car, Cyclist
-  int64_t batch = 0, height = 0, width = 0;  // of the feature and heatmap
+  std::vector<float> level5;   // (512,H/32,W/32), the last backbone level (a parity tap)
+  std::vector<float> feature;  // (64,H/4,W/4), the neck's output
+  std::vector<float> heatmap;  // (3,H/4,W/4) logits: Pedestrian, Car, Cyclist
+  int64_t height = 0, width = 0;  // of the feature and heatmap
 };
 
 class DenseGraph {
  public:
   // Asks `weights` for every layer of the dense part; winograd = false uses direct
   // convolutions only.
-  DenseGraph(NetworkWeights& weights, int64_t batch, int64_t height, int64_t width, bool winograd);
+  DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, bool winograd);
   ~DenseGraph();
   DenseGraph(const DenseGraph&) = delete;
   DenseGraph& operator=(const DenseGraph&) = delete;
 
-  // `input`: (B,3,H,W) NCHW floats of the shape the graph was built for.
-  DenseMaps Run(const float* input);
+  // `image`: (3,H,W) NCHW floats of the size the graph was built for.
+  DenseMaps Run(const float* image);
 
   struct Graph;
 

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,12 +45,17 @@ class NetworkWeights {
   void Check();
 
  private:
+  // The tensor of that name and shape, no longer available to later requests; nothing (and
+  // the mismatch recorded) when missing or mis-shaped.
+  std::optional<torchio::pickle::TensorRef> Claim(const std::string& name, const std::vector<int64_t>& shape);
+  // Frees the tensor's storage once no untaken tensor shares it.
+  void Release(const torchio::pickle::TensorRef& ref);
   std::vector<float> Take(const std::string& name, const std::vector<int64_t>& shape);
 
   torchio::TorchFile file_;
   std::string source_;
   std::map<std::string, torchio::pickle::TensorRef> untaken_;  // by name
-  std::map<std::string, int> storage_users_;  // untaken tensors per storage
+  std::map<std::string, int> storage_users_;  // unreleased tensors per storage
   torchio::StateDictMismatch mismatch_;
 };
 

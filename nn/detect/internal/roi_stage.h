@@ -13,27 +13,26 @@
 
 namespace monolss::detect {
 
-// The camera and crop of one image of the batch.
+// The camera and crop of the image.
 struct ImageFrame {
   std::array<float, 12> p2{};           // P2, 3x4 row-major (float32, as the official code)
   std::array<float, 4> coord_range{};  // x0, y0, x1, y1: the input crop in image pixels
 };
 
 struct RoiCandidate {
-  int64_t batch = 0;   // image of the batch
   int64_t cell = 0;    // y * width + x of the peak
   int cls = 0;
   std::array<float, 2> offset_2d{}, size_2d{};  // the 2D-box heads at the cell
 };
 
 struct RoiTensors {
-  std::vector<float> boxes;        // (n, 5) [batch, x1, y1, x2, y2]
+  std::vector<float> boxes;        // (n, 5) [0, x1, y1, x2, y2], as RoIAlign takes them
   std::vector<float> features;     // (n, 69, 7, 7)
   std::vector<float> scale_depth;  // (n)
 };
 
-RoiTensors BuildRoiTensors(const float* feature, const FeatureShape& shape,
-                           const std::vector<RoiCandidate>& candidates,
-                           const std::vector<ImageFrame>& frames);
+// `feature`: (64, height, width) of one image.
+RoiTensors BuildRoiTensors(const float* feature, int64_t height, int64_t width,
+                           const std::vector<RoiCandidate>& candidates, const ImageFrame& frame);
 
 }  // namespace monolss::detect
