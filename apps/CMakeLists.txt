@@ -6,6 +6,7 @@ add_library(monolss_apps_lib STATIC
   detect_command.cc
   eval_command.cc
   eval_options_parsing.cc
+  interrupt_watcher.cc
   loading_memory.cc
   refine_command.cc
   refine_eval_command.cc
@@ -20,7 +21,7 @@ target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_eval monolss_
                       PRIVATE fmt::fmt)
 
 add_executable(monolss main.cc)
-target_link_libraries(monolss PRIVATE monolss_apps_lib)
+target_link_libraries(monolss PRIVATE monolss_apps_lib glog::glog)
 set_target_properties(monolss PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(MONOLSS_WITH_TORCH)

@@ -25,6 +25,11 @@ CommandRunner SetupSubmitCommand(CLI::App* command);
 // checkpoint's ~90 MB, scattered under the network's weights, through the whole run.
 void ReleaseLoadingMemory();
 
+// SIGINT, SIGTERM and SIGHUP end the process after removing the run's temporary outputs
+// (staging directories, files not yet in place), so that a stopped run leaves earlier results
+// exactly as they were and nothing half-written. Call first in main(), before any thread starts.
+void StartInterruptWatcher();
+
 // `monolss train ARGS` replaces this process with `monolss-train ARGS` (found beside this
 // executable); returns only by throwing monolss::Error when that program is missing.
 int RunTrainProgram(int argc, char** argv);

@@ -17,6 +17,8 @@
 #include "core/eval/eval_report.h"
 #include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
+#include "core/output_set.h"
+#include "core/run_paths.h"
 #include "core/eval/depth_error_model.h"
 #include "core/eval/pr_plot.h"
 #include "core/synth/synth_dataset.h"
@@ -33,12 +35,15 @@ struct DemoArgs {
 };
 
 int RunDemo(const DemoArgs& args) {
-  std::string out = args.out_dir;
-  if (out.empty()) {
+  std::string target = args.out_dir;
+  if (target.empty()) {
     char pattern[] = "/tmp/monolss-demo-XXXXXX";
     if (::mkdtemp(pattern) == nullptr) throw Error("cannot create a temporary directory");
-    out = pattern;
+    target = pattern;
   }
+  RunPaths().OutputDir("--out", target).Check();
+  OutputSet set("--out", target, "demo", false);
+  const std::string out = set.path();
   const std::string root = out + "/kitti", predictions = out + "/predictions";
   synth::SynthDatasetOptions scenes;
   scenes.num_frames = args.frames;
@@ -97,12 +102,16 @@ int RunDemo(const DemoArgs& args) {
   }
   const std::string picture = out + "/refinement.jpg";
   if (!panels.empty()) WriteImage(picture, ContactSheet(panels, 900), 88);
+  set.Commit();
+  // The paths as they are now that the set is in place.
+  const auto final_path = [&](const std::string& staged) { return target + staged.substr(out.size()); };
   std::printf(
       "\nKITTI root: %s (preview: %s/preview.png)\nPredictions: %s, refined: %s\n"
       "Before/after picture: %s\nJSON and plots: %s\n"
       "The same by hand:\n  monolss refine-eval --kitti-root %s --split val --det-dir %s --ablation\n",
-      root.c_str(), out.c_str(), predictions.c_str(), refined_dir.c_str(), picture.c_str(),
-      eval_dir.c_str(), root.c_str(), predictions.c_str());
+      final_path(root).c_str(), target.c_str(), final_path(predictions).c_str(),
+      final_path(refined_dir).c_str(), final_path(picture).c_str(), final_path(eval_dir).c_str(),
+      final_path(root).c_str(), final_path(predictions).c_str());
   return 0;
 }
 

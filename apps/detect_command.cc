@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <future>
 #include <memory>
-
+#include <optional>
 
 #include "apps/command.h"
 #include "core/image_io.h"
@@ -12,6 +12,7 @@
 #include "core/detection.h"
 #include "core/detection_viz.h"
 #include "core/error.h"
+#include "core/output_set.h"
 #include "core/run_paths.h"
 #include "core/kitti_root.h"
 #include "core/png_encoder.h"
@@ -25,6 +26,7 @@ struct DetectArgs {
   std::string weights, image, calib, kitti_root, split, part, out, viz;
   double threshold = 0.2;
   int threads = 0, batch = 1;
+  bool overwrite = false;
   std::vector<int> input_size = {1280, 384};
 };
 
@@ -78,18 +80,21 @@ int RunDetect(const DetectArgs& args) {
           .Input("the labels of --kitti-root", root.LabelDir(part));
     }
   }
-  paths.Output("--out", args.out).Output("--viz", args.viz).Check();
+  paths.OutputDir("--out", args.out).OutputDir("--viz", args.viz).Check();
+  if (args.batch < 1 || args.batch > 64) throw Error("--batch must be 1..64");
+  if (!(args.threshold >= 0 && args.threshold <= 1)) throw Error("--threshold must be in [0, 1]");
+  if (args.threads < 0) throw Error("--threads must be 0 (one per core) or more");
+  OutputSet out("--out", args.out, "detect", args.overwrite);
+  std::optional<OutputSet> viz;
+  if (!args.viz.empty()) viz.emplace("--viz", args.viz, "detect --viz", args.overwrite);
   detect::DetectorOptions options;
   options.weights_path = args.weights;
   options.num_threads = args.threads;
   options.score_threshold = args.threshold;
   options.input_width = args.input_size.at(0);
   options.input_height = args.input_size.at(1);
-  if (args.batch < 1 || args.batch > 64) throw Error("--batch must be 1..64");
   const detect::Detector detector(options);
   ReleaseLoadingMemory();
-  EnsureDirectory(args.out);
-  if (!args.viz.empty()) EnsureDirectory(args.viz);
 
   Progress progress("detect", static_cast<int>(frames.size()));
   int total_detections = 0;
@@ -114,16 +119,18 @@ int RunDetect(const DetectArgs& args) {
     const std::vector<std::vector<Detection>> results = detector.DetectBatch(images, calibs);
     for (size_t k = 0; k < batch.size(); ++k) {
       const Frame& frame = frames[first + k];
-      WriteDetections(args.out, frame.id, results[k]);
+      WriteDetections(out.path(), frame.id, results[k]);
       total_detections += static_cast<int>(results[k].size());
-      if (!args.viz.empty()) {
-        WriteFileAtomically(args.viz + "/" + frame.id + ".png",
+      if (viz) {
+        WriteFileAtomically(viz->path() + "/" + frame.id + ".png",
                             EncodePngFast(DrawDetectionPanel(images[k], results[k], calibs[k])));
       }
     }
     progress.Advance(static_cast<int>(batch.size()));
   }
   progress.Finish();
+  out.Commit();
+  if (viz) viz->Commit();
   std::printf("%d detections in %zu frames written to %s\n", total_detections, frames.size(),
               args.out.c_str());
   return 0;
@@ -137,7 +144,9 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       "Run MonoLSS on one image (--image, --calib) or on a KITTI split (--kitti-root, --split). "
       "Writes OUT/<id>.txt (KITTI results: 2-decimal geometry, 4-decimal score; every image "
       "gets a file) and OUT/<id>.json (sidecar: depth sigma, the 49 per-sample depths, sigmas "
-      "and LSS selection probabilities).");
+      "and LSS selection probabilities). The files appear when the run completes (until then they are "
+      "in OUT.incomplete.PID); a rerun replaces the earlier run's set as a whole. A directory "
+      "holding other files is refused unless --overwrite is given.");
   command->add_option("--weights", args->weights, "An official MonoLSS checkpoint")->required();
   command->add_option("--image", args->image, "One image");
   command->add_option("--calib", args->calib, "Its KITTI calibration file (P2)");
@@ -153,6 +162,9 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->expected(2)
       ->capture_default_str();
   command->add_option("--viz", args->viz, "Write a picture per image: 3D boxes, bird's-eye view, LSS maps");
+  command->add_flag("--overwrite", args->overwrite,
+                    "Write into --out/--viz even when they hold files monolss detect did not write "
+                    "(those are kept; files of the same name are replaced)");
   return [args] { return RunDetect(*args); };
 }
 

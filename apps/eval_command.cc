@@ -1,10 +1,12 @@
 // monolss eval: the KITTI object evaluation over a ground-truth and a result directory.
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "apps/command.h"
 #include "apps/eval_options_parsing.h"
 #include "core/error.h"
+#include "core/output_set.h"
 #include "core/run_paths.h"
 #include "core/eval/eval_input.h"
 #include "core/eval/eval_report.h"
@@ -22,7 +24,7 @@ struct EvalArgs {
   std::string overlaps = "official";
   int threads = 0;
   std::string json_path, stats_dir, plots_dir;
-  bool missing_as_empty = false, lenient = false, quiet = false;
+  bool missing_as_empty = false, lenient = false, quiet = false, overwrite = false;
 };
 
 int RunEval(const EvalArgs& args) {
@@ -43,10 +45,13 @@ int RunEval(const EvalArgs& args) {
       .Input("the ground truth", gt_dir)
       .Input("--det-dir", args.det_dir)
       .Input("--split", args.split.empty() ? "" : ResolveSplitPath(args.split, args.kitti_root))
-      .Output("--json", args.json_path)
-      .Output("--stats-dir", args.stats_dir)
-      .Output("--plots", args.plots_dir)
+      .OutputFile("--json", args.json_path)
+      .OutputDir("--stats-dir", args.stats_dir)
+      .OutputDir("--plots", args.plots_dir)
       .Check();
+  std::optional<OutputSet> stats, plots;
+  if (!args.stats_dir.empty()) stats.emplace("--stats-dir", args.stats_dir, "eval --stats-dir", args.overwrite);
+  if (!args.plots_dir.empty()) plots.emplace("--plots", args.plots_dir, "eval --plots", args.overwrite);
 
   eval::EvalOptions options;
   options.classes = ParseEvalClasses(args.classes, args.overlaps);
@@ -69,8 +74,14 @@ int RunEval(const EvalArgs& args) {
   const eval::EvalResult result = eval::Evaluate(frames, options);
   if (!args.quiet) std::fputs(eval::FormatEvalTable(result).c_str(), stdout);
   if (!args.json_path.empty()) eval::WriteEvalJson(result, args.json_path);
-  if (!args.stats_dir.empty()) eval::WriteDevkitStats(result, args.stats_dir);
-  if (!args.plots_dir.empty()) eval::WritePrecisionPlots(result, args.plots_dir);
+  if (stats) {
+    eval::WriteDevkitStats(result, stats->path());
+    stats->Commit();
+  }
+  if (plots) {
+    eval::WritePrecisionPlots(result, plots->path());
+    plots->Commit();
+  }
   return 0;
 }
 
@@ -113,6 +124,9 @@ CommandRunner SetupEvalCommand(CLI::App* command) {
                     "Treat a missing result file as a frame without detections");
   command->add_flag("--lenient", args->lenient, "Skip malformed lines (and report how many)");
   command->add_flag("--quiet", args->quiet, "Do not print the table");
+  command->add_flag("--overwrite", args->overwrite,
+                    "Write into --stats-dir/--plots even when they hold files this command did not "
+                    "write (those are kept; files of the same name are replaced)");
   return [args] { return RunEval(*args); };
 }
 

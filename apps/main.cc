@@ -8,6 +8,8 @@
 #include <map>
 #include <string>
 
+#include <glog/logging.h>
+
 #include "apps/command.h"
 #include "apps/run_command.h"
 #include "core/error.h"
@@ -47,6 +49,12 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "train") {
     return monolss::apps::RunReportingErrors([&] { return monolss::apps::RunTrainProgram(argc - 1, argv + 1); });
   }
+  monolss::apps::StartInterruptWatcher();
+  // Ceres reports through glog. The refiner reports every outcome itself, so glog's warnings
+  // ("Logging before InitGoogleLogging", residual dumps) would only be noise on stderr.
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  google::InitGoogleLogging(argv[0]);
   // Fresh memory is slow on these machines (page faults): keep large buffers mapped.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);

@@ -2,6 +2,7 @@
 // side-by-side table, an optional per-term ablation and the depth error by distance.
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "core/eval/eval_report.h"
 #include "core/eval/evaluation.h"
 #include "core/kitti_root.h"
+#include "core/output_set.h"
 #include "core/parallel.h"
 #include "core/eval/pr_plot.h"
 
@@ -66,8 +68,11 @@ AblationRow MakeRow(const std::string& name, const eval::EvalResult& r, size_t c
 int RunRefineEval(const RefineEvalArgs& args) {
   RunPaths paths;
   DeclareRefineInputs(args.refine, &paths);
-  paths.Output("--out", args.out_dir).Output("--json", args.json_path).Output("--plots", args.plots_dir).Check();
+  paths.OutputDir("--out", args.out_dir).OutputFile("--json", args.json_path).OutputDir("--plots", args.plots_dir).Check();
   const geometry::RefineOptions options = MakeRefineOptions(args.refine);
+  std::optional<OutputSet> out, plots;
+  if (!args.out_dir.empty()) out.emplace("--out", args.out_dir, "refine", args.refine.overwrite);
+  if (!args.plots_dir.empty()) plots.emplace("--plots", args.plots_dir, "refine-eval --plots", args.refine.overwrite);
   eval::EvalOptions eval_options;
   eval_options.classes = ParseEvalClasses(args.classes, args.overlaps);
   eval_options.num_threads = args.refine.threads;
@@ -80,7 +85,7 @@ int RunRefineEval(const RefineEvalArgs& args) {
 
   const geometry::Refiner refiner(options);
   const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence);
-  if (!args.out_dir.empty()) WriteRefined(args.out_dir, inputs, run);
+  if (out) WriteRefined(out->path(), inputs, run);
 
   const std::vector<eval::EvalFrame> before_frames = MakeFrames(inputs, gt, InputDetections(inputs));
   const std::vector<eval::EvalFrame> after_frames = MakeFrames(inputs, gt, run.refined);
@@ -144,10 +149,12 @@ int RunRefineEval(const RefineEvalArgs& args) {
     if (!ablation.empty()) doc["ablation"] = rows;
     WriteFileAtomically(args.json_path, doc.dump(1) + "\n");
   }
-  if (!args.plots_dir.empty()) {
-    eval::WritePrecisionPlots(before, args.plots_dir + "/before");
-    eval::WritePrecisionPlots(after, args.plots_dir + "/refined");
+  if (plots) {
+    eval::WritePrecisionPlots(before, plots->path() + "/before");
+    eval::WritePrecisionPlots(after, plots->path() + "/refined");
+    plots->Commit();
   }
+  if (out) out->Commit();
   return 0;
 }
 

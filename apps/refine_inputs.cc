@@ -1,6 +1,8 @@
 #include "apps/refine_inputs.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -34,6 +36,22 @@ std::optional<std::pair<int, int>> ImageSize(const std::string& path) {
   if (!fs::exists(path)) return std::nullopt;
   if (auto size = PngSize(path)) return size;
   return ReadImageSize(path);
+}
+
+// Some frames with sidecars and some without is most often an incomplete copy: say which, and
+// what the refiner does for them.
+void WarnAboutMissingSidecars(const std::vector<std::string>& ids, const std::vector<char>& has_sidecar) {
+  std::vector<std::string> missing;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (!has_sidecar[i]) missing.push_back(ids[i]);
+  }
+  if (missing.empty() || missing.size() == ids.size()) return;
+  std::string examples;
+  for (size_t i = 0; i < std::min<size_t>(missing.size(), 5); ++i) examples += (i ? ", " : "") + missing[i];
+  std::fprintf(stderr,
+               "monolss: warning: %zu of %zu frames have no sidecar (%s%s): their objects are refined "
+               "with the depth-error model's sigma instead of the network's, and without depth samples\n",
+               missing.size(), ids.size(), examples.c_str(), missing.size() > 5 ? ", ..." : "");
 }
 
 }  // namespace
@@ -92,6 +110,9 @@ void AddRefineOptions(CLI::App* command, RefineArgs* args) {
       ->check(CLI::PositiveNumber);
   command->add_flag("--no-depth-samples", args->no_depth_samples,
                     "Ignore the sidecars' 49 depth samples (one Gaussian per object)");
+  command->add_flag("--overwrite", args->overwrite,
+                    "Write into output directories even when they hold files this command did not "
+                    "write (those are kept; files of the same name are replaced)");
 }
 
 geometry::RefineOptions MakeRefineOptions(const RefineArgs& args) {
@@ -138,6 +159,7 @@ std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
 
   std::vector<geometry::RefineInput> inputs(ids.size());
   std::vector<std::string> problems(ids.size());
+  std::vector<char> has_sidecar(ids.size(), 0);
   ParallelFor(static_cast<int>(ids.size()), args.threads, [&](int i) {
     const std::string& id = ids[i];
     geometry::RefineInput& in = inputs[i];
@@ -147,6 +169,10 @@ std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
       if (!fs::exists(txt)) throw Error(txt + ": missing result file for frame " + id);
       const std::string sidecar = args.sidecar_dir.empty() ? SidecarPath(txt)
                                                            : args.sidecar_dir + "/" + id + ".json";
+      has_sidecar[i] = fs::exists(sidecar);
+      if (!has_sidecar[i] && !args.sidecar_dir.empty()) {
+        throw Error(sidecar + ": missing sidecar for frame " + id + " (every frame needs one in --sidecar-dir)");
+      }
       in.detections = ReadDetections(txt, sidecar);
       const Calibration calib = ReadCalibrationFile(root.CalibPath(id));
       in.P2 = calib.P2();
@@ -167,6 +193,7 @@ std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
   for (const std::string& p : problems) {
     if (!p.empty()) throw Error(p);
   }
+  WarnAboutMissingSidecars(ids, has_sidecar);
   return inputs;
 }
 

@@ -24,6 +24,7 @@ struct RefineArgs {
   int max_iterations = 100;
   bool no_depth_samples = false;
   double depth_sigma_scale = 1;
+  bool overwrite = false;  // write into output directories that hold files monolss did not write
 };
 
 // The files and directories a refinement reads (for RunPaths: outputs must stay apart).

@@ -1,11 +1,13 @@
 // How a monolss program turns a parsed command into an exit code: bad user input
-// (monolss::Error) is one clear message and exit code 2, any other exception an internal error
-// (exit 1). Shared by `monolss` and `monolss-train`.
+// (monolss::Error) and a file system refusal (permission, full disk, a file in the way) are one
+// clear message and exit code 2; any other exception is an internal error (exit 1). Shared by `monolss` and `monolss-train`.
 #pragma once
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +31,11 @@ inline int RunReportingErrors(const std::function<int()>& run) {
     return run();
   } catch (const Error& e) {
     std::fprintf(stderr, "monolss: error: %s\n", e.what());
+    return kInputErrorExitCode;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::string paths = e.path1().string();
+    if (!e.path2().empty()) paths += " -> " + e.path2().string();
+    std::fprintf(stderr, "monolss: error: %s: %s\n", paths.c_str(), e.code().message().c_str());
     return kInputErrorExitCode;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "monolss: internal error: %s\n", e.what());

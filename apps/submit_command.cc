@@ -101,8 +101,8 @@ int RunSubmit(const SubmitArgs& args) {
       .Input("the testing images of --kitti-root", root.ImageDir(KittiPart::kTesting))
       .Input("the testing calibrations of --kitti-root", root.CalibDir(KittiPart::kTesting))
       .Input("--split", root.SplitPath(args.split))
-      .Output("--out", args.out)
-      .Output("--work-dir", work)
+      .OutputFile("--out", args.out)
+      .OutputDir("--work-dir", work)
       .Check();
   EnsureDirectory(work);
 
@@ -210,7 +210,7 @@ int RunMerge(const SubmitArgs& args) {
                                            : SplitIds(KittiRoot(args.kitti_root), args.split);
   RunPaths paths;
   for (const std::string& part : args.parts) paths.Input("--parts", part);
-  paths.Output("--out", args.merge_out).Check();
+  paths.OutputFile("--out", args.merge_out).Check();
   std::vector<std::string> files;
   std::vector<std::string> missing, doubled;
   for (const std::string& id : ids) {

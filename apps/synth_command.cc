@@ -9,6 +9,7 @@
 
 #include "apps/command.h"
 #include "core/error.h"
+#include "core/output_set.h"
 #include "core/run_paths.h"
 #include "core/eval/depth_error_model.h"
 #include "core/eval/eval_input.h"
@@ -23,6 +24,7 @@ struct ScenesArgs {
   std::string out, size, classes = "Car,Van,Truck,Pedestrian,Cyclist", preview;
   int frames = 100, first_id = 0, threads = 0;
   uint64_t seed = 0;
+  bool overwrite = false;
 };
 
 std::vector<std::string> SplitList(const std::string& text) {
@@ -48,10 +50,23 @@ int RunScenes(const ScenesArgs& args) {
     if (std::sscanf(args.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x') {
       throw Error("--size '" + args.size + "': expected WIDTHxHEIGHT, e.g. 1242x375");
     }
+    if (w < 64 || h < 64 || w > 8192 || h > 8192) {
+      throw Error("--size '" + args.size + "': width and height must be 64..8192 pixels");
+    }
     options.scene.width = w;
     options.scene.height = h;
   }
-  const synth::SynthDatasetSummary s = synth::WriteSynthDataset(args.out, options);
+  if (args.threads < 0) throw Error("--threads must be 0 (one per core) or more");
+  if (args.frames < 1 || args.frames > 1000000) throw Error("--frames must be 1..1000000");
+  if (args.first_id < 0 || args.first_id + args.frames > 1000000) {
+    throw Error("--first-id: the ids " + std::to_string(args.first_id) + ".." +
+                std::to_string(args.first_id + args.frames - 1) + " must fit in 6 digits (0..999999)");
+  }
+  if (const std::string problem = options.Validate(); !problem.empty()) throw Error("--classes: " + problem);
+  RunPaths().OutputDir("--out", args.out).OutputFile("--preview", args.preview).Check();
+  OutputSet out("--out", args.out, "synth scenes", args.overwrite);
+  const synth::SynthDatasetSummary s = synth::WriteSynthDataset(out.path(), options);
+  out.Commit();
   std::printf("wrote %d frames (%d labelled objects, %d DontCare) to %s in %.2f s (%.1f frames/s)\n",
               s.frames, s.objects, s.dontcare, args.out.c_str(), s.seconds, s.frames / s.seconds);
   return 0;
@@ -62,6 +77,7 @@ struct PredictionArgs {
   uint64_t seed = 0;
   int threads = 0;
   double false_positives = 0.6;
+  bool overwrite = false;
 };
 
 int RunPredictions(const PredictionArgs& args) {
@@ -79,9 +95,13 @@ int RunPredictions(const PredictionArgs& args) {
       .Input("the calibrations of --kitti-root", root.CalibDir())
       .Input("the image sizes of --kitti-root", root.PartDir(KittiPart::kTraining) + "/image_sizes.txt")
       .Input("--split", root.SplitPath(args.split))
-      .Output("--out", args.out)
+      .OutputDir("--out", args.out)
       .Check();
-  const synth::SynthPredictionSummary s = synth::WriteSynthPredictions(args.kitti_root, args.split, args.out, options);
+  if (args.threads < 0) throw Error("--threads must be 0 (one per core) or more");
+  OutputSet out("--out", args.out, "synth predictions", args.overwrite);
+  const synth::SynthPredictionSummary s =
+      synth::WriteSynthPredictions(args.kitti_root, args.split, out.path(), options);
+  out.Commit();
   std::printf("wrote %d detections for %d frames to %s (KITTI .txt + .json sidecars)\n",
               s.detections, s.frames, args.out.c_str());
   return 0;
@@ -107,7 +127,7 @@ int RunFit(const FitArgs& args) {
       .Input("the labels of --kitti-root", KittiRoot(args.kitti_root).LabelDir())
       .Input("--det-dir", args.det_dir)
       .Input("--compare-det-dir", args.compare_det_dir)
-      .Output("--plot", args.plot)
+      .OutputFile("--plot", args.plot)
       .Check();
   const eval::DepthErrorFit fit = FitOn(args.kitti_root, args.split, args.det_dir, args.type);
   std::printf("%s", eval::FormatDepthErrorFit(fit).c_str());
@@ -143,6 +163,9 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
   scenes->add_option("--threads", scenes_args->threads, "Worker threads (0: one per core)");
   scenes->add_option("--preview", scenes_args->preview,
                      "Write a contact sheet PNG of the first frames with their labels drawn");
+  scenes->add_flag("--overwrite", scenes_args->overwrite,
+                   "Write into --out even when it holds files synth scenes did not write (those "
+                   "are kept; files of the same name are replaced)");
 
   CLI::App* predictions = command->add_subcommand(
       "predictions", "Write detector-like predictions (KITTI results + sidecars) for a split");
@@ -155,6 +178,9 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
                           "Mean false positives per frame")
       ->capture_default_str();
   predictions->add_option("--threads", prediction_args->threads, "Worker threads (0: per core)");
+  predictions->add_flag("--overwrite", prediction_args->overwrite,
+                        "Write into --out even when it holds files synth predictions did not write "
+                        "(those are kept; files of the same name are replaced)");
 
   CLI::App* fit = command->add_subcommand(
       "fit-errors", "Fit the depth-error-vs-distance model to a detector's KITTI predictions");

@@ -13,11 +13,13 @@ add_library(monolss_core
   detection_viz.cc
   error.cc
   image_io.cc
+  interrupt_cleanup.cc
   iou.cc
   kitti_label.cc
   kitti_root.cc
   label_drawing.cc
   line_plot.cc
+  output_set.cc
   parallel.cc
   png_encoder.cc
   progress.cc

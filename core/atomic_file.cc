@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/interrupt_cleanup.h"
 
 namespace monolss {
 
@@ -16,8 +17,10 @@ void WriteFileAtomically(const std::string& path, std::string_view contents) {
   static std::atomic<unsigned> counter{0};
   const std::string temporary = path + ".tmp." + std::to_string(::getpid()) + "." +
                                 std::to_string(counter.fetch_add(1));
+  RegisterTemporaryPath(temporary);
   std::FILE* file = std::fopen(temporary.c_str(), "wb");
   if (file == nullptr) {
+    UnregisterTemporaryPath(temporary);
     throw Error(path + ": cannot write (" + std::strerror(errno) + ")");
   }
   const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
@@ -25,8 +28,10 @@ void WriteFileAtomically(const std::string& path, std::string_view contents) {
   if (!written || !closed || std::rename(temporary.c_str(), path.c_str()) != 0) {
     const std::string reason = std::strerror(errno);
     std::remove(temporary.c_str());
+    UnregisterTemporaryPath(temporary);
     throw Error(path + ": cannot write (" + reason + ")");
   }
+  UnregisterTemporaryPath(temporary);
 }
 
 void EnsureDirectory(const std::string& path) {

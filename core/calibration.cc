@@ -63,6 +63,32 @@ std::string FormatMatrix3x4(const std::string& key, const Eigen::Matrix<double, 
   return key + ": " + FormatValues(v, 12) + "\n";
 }
 
+// P2 must be a pinhole camera in KITTI's form K [I | t] = [fx s cx tx; 0 fy cy ty; 0 0 1 tz],
+// which the detector, the refiner and the evaluator all assume, with a plausible focal length.
+void CheckCameraMatrix(const Eigen::Matrix<double, 3, 4>& P, const TextLocation& where, const std::string& key) {
+  const double fx = P(0, 0), fy = P(1, 1);
+  if (!(fx > 0) || !(fy > 0)) {
+    ThrowLineError(where, key + ": focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) +
+                              " must be positive");
+  }
+  constexpr double kMinFocal = 10, kMaxFocal = 1e5;  // pixels; KITTI's is ~721
+  if (fx < kMinFocal || fy < kMinFocal || fx > kMaxFocal || fy > kMaxFocal) {
+    ThrowLineError(where, key + ": focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) +
+                              " are implausible (expected 10..100000 pixels)");
+  }
+  if (fx > 4 * fy || fy > 4 * fx) {
+    ThrowLineError(where, key + ": fx = " + std::to_string(fx) + " and fy = " + std::to_string(fy) +
+                              " differ by more than 4x; pixels that far from square are a wrong matrix");
+  }
+  if (P(1, 0) != 0 || P(2, 0) != 0 || P(2, 1) != 0 || P(2, 2) != 1) {
+    ThrowLineError(where, key + ": expected a camera matrix [fx s cx tx; 0 fy cy ty; 0 0 1 tz] (KITTI's form)");
+  }
+  if (std::abs(P(0, 2)) > kMaxFocal || std::abs(P(1, 2)) > kMaxFocal) {
+    ThrowLineError(where, key + ": the principal point (" + std::to_string(P(0, 2)) + ", " + std::to_string(P(1, 2)) +
+                              ") is implausible");
+  }
+}
+
 }  // namespace
 
 Eigen::Vector3d Calibration::VeloToRect(const Eigen::Vector3d& X) const {
@@ -104,6 +130,7 @@ Calibration ParseCalibration(std::string_view text, const std::string& source) {
     }
     if (p_index >= 0) {
       calib.P[p_index] = ToMatrix3x4(values, where, key);
+      if (p_index == 2) CheckCameraMatrix(calib.P[2], where, key);
     } else if (seen == &calib.has_R0_rect) {
       calib.R0_rect = ToRotation(values, where, key);
     } else if (seen == &calib.has_Tr_velo_to_cam) {
@@ -114,9 +141,6 @@ Calibration ParseCalibration(std::string_view text, const std::string& source) {
     *seen = true;
   }
   if (!calib.has_P[2]) ThrowLineError(TextLocation{source, 0}, "no P2 entry");
-  if (calib.P[2].row(2).leftCols<3>().isZero()) {
-    ThrowLineError(TextLocation{source, 0}, "P2 has a zero third row");
-  }
   return calib;
 }
 

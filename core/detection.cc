@@ -46,12 +46,41 @@ void WriteDetections(const std::string& dir, const std::string& frame_id,
 
 namespace {
 
-// A numeric field of a sidecar object, or an Error naming it.
-double Number(const nlohmann::json& object, const char* key, const std::string& where) {
+// Sidecar fields are checked here, by name, so that errors say which object and field is wrong
+// instead of passing on the JSON library's internal messages.
+const nlohmann::json& Member(const nlohmann::json& object, const char* key, const std::string& where) {
+  if (!object.is_object()) throw Error(where + ": must be a JSON object");
   const auto it = object.find(key);
   if (it == object.end()) throw Error(where + ": missing field " + key);
-  if (!it->is_number()) throw Error(where + ": " + key + " must be a number");
-  return it->get<double>();
+  return *it;
+}
+
+double Number(const nlohmann::json& object, const char* key, const std::string& where) {
+  const nlohmann::json& value = Member(object, key, where);
+  if (!value.is_number()) throw Error(where + ": " + key + " must be a number");
+  return value.get<double>();
+}
+
+std::array<double, kNumDepthSamples> SampleValues(const nlohmann::json& samples, const char* key,
+                                                  const std::string& where) {
+  const nlohmann::json& list = Member(samples, key, where + ": samples");
+  if (!list.is_array() || list.size() != kNumDepthSamples) {
+    throw Error(where + ": samples." + key + " must be a list of " + std::to_string(kNumDepthSamples) + " numbers");
+  }
+  std::array<double, kNumDepthSamples> values{};
+  for (int k = 0; k < kNumDepthSamples; ++k) {
+    if (!list[k].is_number()) {
+      throw Error(where + ": samples." + key + " value " + std::to_string(k + 1) + " must be a number");
+    }
+    values[k] = list[k].get<double>();
+  }
+  return values;
+}
+
+// "[json.exception.parse_error.101] parse error at line 1, ..." -> "parse error at line 1, ..."
+std::string WithoutLibraryTag(const std::string& message) {
+  const size_t end = message.find("] ");
+  return message.rfind("[json.exception", 0) == 0 && end != std::string::npos ? message.substr(end + 2) : message;
 }
 
 }  // namespace
@@ -74,60 +103,56 @@ std::vector<Detection> ReadDetections(const std::string& result_path, const std:
   try {
     doc = nlohmann::json::parse(ReadTextFile(sidecar));
   } catch (const nlohmann::json::exception& e) {
-    throw Error(sidecar + ": not valid JSON (" + e.what() + ")");
+    throw Error(sidecar + ": not valid JSON (" + WithoutLibraryTag(e.what()) + ")");
   }
-  try {
-    if (doc.value("schema", "") != "monolss.detections/1") {
-      throw Error(sidecar + ": schema is not monolss.detections/1");
+  if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != "monolss.detections/1") {
+    throw Error(sidecar + ": schema is not monolss.detections/1");
+  }
+  const std::string frame = std::filesystem::path(result_path).stem().string();
+  const nlohmann::json& frame_field = Member(doc, "frame", sidecar);
+  if (!frame_field.is_string() || frame_field.get<std::string>() != frame) {
+    throw Error(sidecar + ": frame is " + frame_field.dump() + ", but it belongs to " + result_path +
+                " (frame \"" + frame + "\"): a sidecar of another frame?");
+  }
+  const nlohmann::json& list = Member(doc, "objects", sidecar);
+  if (!list.is_array()) throw Error(sidecar + ": objects must be a list");
+  if (list.size() != detections.size()) {
+    throw Error(sidecar + ": " + std::to_string(list.size()) + " objects, but " + result_path + " has " +
+                std::to_string(detections.size()));
+  }
+  for (size_t i = 0; i < list.size(); ++i) {
+    const nlohmann::json& o = list[i];
+    const std::string where = sidecar + ": object " + std::to_string(i + 1);
+    const nlohmann::json& line = Member(o, "line", where);
+    const nlohmann::json& type = Member(o, "type", where);
+    if (!line.is_number_integer() || line.get<int64_t>() != static_cast<int64_t>(i + 1) || !type.is_string() ||
+        type.get<std::string>() != objects[i].type) {
+      throw Error(where + ": does not describe line " + std::to_string(i + 1) + " of " + result_path + " (a " +
+                  objects[i].type + ")");
     }
-    const nlohmann::json& list = doc.at("objects");
-    if (list.size() != detections.size()) {
-      throw Error(sidecar + ": " + std::to_string(list.size()) + " objects, but " + result_path +
-                  " has " + std::to_string(detections.size()));
+    Detection& d = detections[i];
+    d.depth = Number(o, "depth", where);
+    d.depth_sigma = Number(o, "depth_sigma", where);
+    if (!std::isfinite(d.depth) || !(d.depth > 0)) throw Error(where + ": depth must be > 0");
+    if (!std::isfinite(d.depth_sigma) || d.depth_sigma == 0 || (d.depth_sigma < 0 && d.depth_sigma != -1)) {
+      throw Error(where + ": depth_sigma must be > 0 (or -1: unknown)");
     }
-    for (size_t i = 0; i < list.size(); ++i) {
-      const nlohmann::json& o = list[i];
-      const std::string where = sidecar + ": object " + std::to_string(i + 1);
-      if (o.at("line").get<size_t>() != i + 1 || o.at("type").get<std::string>() != objects[i].type) {
-        throw Error(where + ": does not describe line " + std::to_string(i + 1) + " of " +
-                    result_path);
-      }
-      Detection& d = detections[i];
-      d.depth = Number(o, "depth", where);
-      d.depth_sigma = Number(o, "depth_sigma", where);
-      if (!std::isfinite(d.depth) || !(d.depth > 0)) throw Error(where + ": depth must be > 0");
-      if (!std::isfinite(d.depth_sigma) || d.depth_sigma == 0 ||
-          (d.depth_sigma < 0 && d.depth_sigma != -1)) {
-        throw Error(where + ": depth_sigma must be > 0 (or -1: unknown)");
-      }
-      if (o.contains("samples")) {
-        DepthSamples s;
-        const nlohmann::json& j = o.at("samples");
-        for (const char* key : {"depth", "sigma", "selection"}) {
-          if (j.at(key).size() != kNumDepthSamples) {
-            throw Error(where + ": samples." + key + " must hold " +
-                        std::to_string(kNumDepthSamples) + " values");
-          }
-        }
-        s.depth = j.at("depth").get<std::array<double, kNumDepthSamples>>();
-        s.sigma = j.at("sigma").get<std::array<double, kNumDepthSamples>>();
-        s.selection = j.at("selection").get<std::array<double, kNumDepthSamples>>();
-        double selection_sum = 0;
-        for (int k = 0; k < kNumDepthSamples; ++k) {
-          const std::string at = where + ": sample " + std::to_string(k + 1);
-          if (!std::isfinite(s.depth[k])) throw Error(at + ": depth is not finite");
-          if (!std::isfinite(s.sigma[k]) || !(s.sigma[k] > 0)) throw Error(at + ": sigma must be > 0");
-          if (!std::isfinite(s.selection[k]) || s.selection[k] < 0) {
-            throw Error(at + ": selection must be >= 0");
-          }
-          selection_sum += s.selection[k];
-        }
-        if (!(selection_sum > 0)) throw Error(where + ": the selection probabilities are all 0");
-        d.samples = s;
-      }
+    if (!o.contains("samples")) continue;
+    DepthSamples s;
+    const nlohmann::json& j = o["samples"];
+    s.depth = SampleValues(j, "depth", where);
+    s.sigma = SampleValues(j, "sigma", where);
+    s.selection = SampleValues(j, "selection", where);
+    double selection_sum = 0;
+    for (int k = 0; k < kNumDepthSamples; ++k) {
+      const std::string at = where + ": sample " + std::to_string(k + 1);
+      if (!std::isfinite(s.depth[k])) throw Error(at + ": depth is not finite");
+      if (!std::isfinite(s.sigma[k]) || !(s.sigma[k] > 0)) throw Error(at + ": sigma must be > 0");
+      if (!std::isfinite(s.selection[k]) || s.selection[k] < 0) throw Error(at + ": selection must be >= 0");
+      selection_sum += s.selection[k];
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(sidecar + ": " + e.what());
+    if (!(selection_sum > 0)) throw Error(where + ": the selection probabilities are all 0");
+    d.samples = s;
   }
   return detections;
 }

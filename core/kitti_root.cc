@@ -59,8 +59,15 @@ std::map<std::string, std::pair<int, int>> ReadImageSizes(const std::string& pat
     const std::vector<std::string_view> f = SplitFields(lines[n]);
     if (f.size() != 3) ThrowLineError(where, "expected 'id width height'");
     const int width = ParseIntegral(f[1], where, "width"), height = ParseIntegral(f[2], where, "height");
-    if (width <= 0 || height <= 0) ThrowLineError(where, "image size must be positive");
-    sizes[std::string(f[0])] = {width, height};
+    if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
+      ThrowLineError(where, "image size must be 1..100000 pixels each way");
+    }
+    const auto [it, inserted] = sizes.insert({std::string(f[0]), {width, height}});
+    if (!inserted && it->second != std::make_pair(width, height)) {
+      ThrowFieldError(where, "id", f[0],
+                      "appears twice with different sizes (" + std::to_string(it->second.first) + "x" +
+                          std::to_string(it->second.second) + " earlier)");
+    }
   }
   return sizes;
 }

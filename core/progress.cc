@@ -11,13 +11,11 @@ Progress::Progress(std::string label, int total)
 
 void Progress::Advance(int n) {
   done_ += n;
-  const int decile = total_ > 0 ? done_ * 10 / total_ : 10;
-  if (tty_ || decile != last_decile_) Print(false);
-  last_decile_ = decile;
+  if (tty_) Print(false);
 }
 
 void Progress::Finish() {
-  if (tty_ || last_printed_ != done_) Print(true);
+  if (tty_) Print(true);
 }
 
 void Progress::Print(bool final_line) {
@@ -25,9 +23,8 @@ void Progress::Print(bool final_line) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = seconds > 0 ? done_ / seconds : 0;
   const double eta = rate > 0 ? (total_ - done_) / rate : 0;
-  last_printed_ = done_;
-  std::fprintf(stderr, "%s%s %d/%d  %.2f/s  ETA %.0f s%s", tty_ ? "\r" : "", label_.c_str(), done_,
-               total_, rate, eta, (final_line || !tty_) ? "\n" : "   ");
+  std::fprintf(stderr, "\r%s %d/%d  %.2f/s  ETA %.0f s%s", label_.c_str(), done_, total_, rate, eta,
+               final_line ? "\n" : "   ");
   std::fflush(stderr);
 }
 

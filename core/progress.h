@@ -1,5 +1,5 @@
-// A progress line on stderr for long runs: done/total, items per second and ETA. Redrawn in
-// place on a terminal; otherwise printed every 10%.
+// A progress line on stderr for long runs: done/total, items per second and ETA, redrawn in
+// place. Only when stderr is a terminal: logs and pipes get no progress noise.
 #pragma once
 
 #include <chrono>
@@ -16,7 +16,7 @@ class Progress {
  private:
   void Print(bool final_line);
   std::string label_;
-  int total_, done_ = 0, last_decile_ = -1, last_printed_ = -1;
+  int total_, done_ = 0;
   bool tty_;
   std::chrono::steady_clock::time_point start_;
 };

@@ -1,5 +1,7 @@
 #include "core/run_paths.h"
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "core/error.h"
@@ -28,6 +30,31 @@ bool Within(const fs::path& inner, const fs::path& outer) {
   return true;
 }
 
+// Throws when the output cannot be written: wrong kind, or no writable directory to create it in.
+void CheckWritable(const std::string& what, const std::string& path, bool is_dir) {
+  std::error_code error;
+  const fs::path p = fs::absolute(path).lexically_normal();
+  const bool exists = fs::exists(p, error);
+  if (exists && is_dir && !fs::is_directory(p, error)) {
+    throw Error(what + " " + path + " is a file; give a directory");
+  }
+  if (exists && !is_dir && fs::is_directory(p, error)) {
+    throw Error(what + " " + path + " is a directory; give a file name");
+  }
+  if (!is_dir && !path.empty() && path.back() == '/') {
+    throw Error(what + " " + path + " ends in '/'; give a file name");
+  }
+  fs::path ancestor = p.parent_path();  // outputs are created (or staged) beside their target
+  while (!ancestor.empty() && !fs::exists(ancestor, error)) ancestor = ancestor.parent_path();
+  if (ancestor.empty()) ancestor = ".";
+  if (!fs::is_directory(ancestor, error)) {
+    throw Error(what + " " + path + ": " + ancestor.string() + " is a file, not a directory");
+  }
+  if (::access(ancestor.c_str(), W_OK | X_OK) != 0) {
+    throw Error(what + " " + path + ": cannot write in " + ancestor.string() + " (permission denied)");
+  }
+}
+
 }  // namespace
 
 RunPaths& RunPaths::Input(const std::string& what, const std::string& path) {
@@ -35,8 +62,13 @@ RunPaths& RunPaths::Input(const std::string& what, const std::string& path) {
   return *this;
 }
 
-RunPaths& RunPaths::Output(const std::string& what, const std::string& path) {
-  if (!path.empty()) outputs_.push_back({what, path});
+RunPaths& RunPaths::OutputFile(const std::string& what, const std::string& path) {
+  if (!path.empty()) outputs_.push_back({what, path, false});
+  return *this;
+}
+
+RunPaths& RunPaths::OutputDir(const std::string& what, const std::string& path) {
+  if (!path.empty()) outputs_.push_back({what, path, true});
   return *this;
 }
 
@@ -51,6 +83,16 @@ void RunPaths::Check() const {
                   ": an output never overwrites what the run reads; choose another path");
     }
   }
+  for (size_t a = 0; a < outputs_.size(); ++a) {
+    for (size_t b = a + 1; b < outputs_.size(); ++b) {
+      const fs::path pa = Resolved(outputs_[a].path), pb = Resolved(outputs_[b].path);
+      if (Within(pa, pb) || Within(pb, pa)) {
+        throw Error(outputs_[a].what + " " + outputs_[a].path + " and " + outputs_[b].what + " " +
+                    outputs_[b].path + " overlap; give each output its own place");
+      }
+    }
+  }
+  for (const Entry& out : outputs_) CheckWritable(out.what, out.path, out.is_dir);
 }
 
 }  // namespace monolss

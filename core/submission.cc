@@ -1,3 +1,4 @@
+#include "core/interrupt_cleanup.h"
 #include "core/submission.h"
 
 #include <unistd.h>
@@ -133,8 +134,10 @@ void WriteSubmissionZip(const std::string& zip_path, const std::vector<std::stri
   // Written and checked under another name first: a failed run leaves the archive that was
   // there before (and no invalid file) in place.
   const std::string staging = zip_path + ".unchecked." + std::to_string(::getpid());
+  RegisterTemporaryPath(staging);
   WriteZipAtomically(staging, entries);
   const std::vector<SubmissionProblem> problems = CheckSubmissionZip(staging, ids);
+  UnregisterTemporaryPath(staging);  // from here on removed below, or in place
   std::error_code ignored;
   if (!problems.empty()) {
     std::filesystem::remove(staging, ignored);

@@ -3,13 +3,16 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <system_error>
 
 namespace monolss {
 
 std::vector<std::string_view> SplitLines(std::string_view text) {
   std::vector<std::string_view> lines;
-  size_t start = 0;
+  constexpr std::string_view kUtf8ByteOrderMark = "\xEF\xBB\xBF";  // written by some editors
+  size_t start = text.substr(0, 3) == kUtf8ByteOrderMark ? 3 : 0;
   while (start < text.size()) {
     size_t end = text.find('\n', start);
     if (end == std::string_view::npos) end = text.size();
@@ -52,9 +55,13 @@ double ParseFiniteDouble(std::string_view text, const TextLocation& where,
   if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
     ThrowFieldError(where, field, text, "is not a number");
   }
-  if (ec == std::errc::result_out_of_range || !std::isfinite(value)) {
-    ThrowFieldError(where, field, text, "is not a finite number");
+  if (ec == std::errc::result_out_of_range) {
+    const double nearest = std::strtod(std::string(digits).c_str(), nullptr);
+    ThrowFieldError(where, field, text,
+                    std::fabs(nearest) < 1 ? "is too close to zero for a double (it underflows); write 0"
+                                           : "is too large for a double (it overflows)");
   }
+  if (!std::isfinite(value)) ThrowFieldError(where, field, text, "is not a finite number");
   return value;
 }
 

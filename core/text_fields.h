@@ -10,8 +10,9 @@
 
 namespace monolss {
 
-// Splits on '\n'; strips a trailing '\r' from each line (CRLF files). A final line without a
-// newline is kept; the empty string after a final newline is not.
+// Splits on '\n'; strips a trailing '\r' from each line (CRLF files) and a UTF-8 byte-order mark
+// at the start of the text. A final line without a newline is kept; the empty string after a
+// final newline is not.
 std::vector<std::string_view> SplitLines(std::string_view text);
 
 // Splits on spaces and tabs (any run of them); leading/trailing blanks are ignored.
@@ -21,7 +22,8 @@ std::vector<std::string_view> SplitFields(std::string_view line);
 bool IsBlank(std::string_view line);
 
 // Parses a finite double (decimal or scientific notation, optional leading '+');
-// anything else, NaN and infinities included, throws a field error.
+// anything else, NaN and infinities included, throws a field error; so do numbers beyond a
+// double's range, saying whether they overflow or underflow.
 double ParseFiniteDouble(std::string_view text, const TextLocation& where, std::string_view field);
 
 // Parses an integer-valued number ("0", "2", "1.0"); throws a field error otherwise.

@@ -57,8 +57,8 @@ int RunTrain(TrainArgs& a) {
       .Input("the calibrations of --kitti-root", root.CalibDir())
       .Input("--train-split", root.SplitPath(a.run.train_split))
       .Input("--val-split", a.run.val_split.empty() ? "" : root.SplitPath(a.run.val_split))
-      .Output("--out", a.run.out_dir)
-      .Output("--dump-batch", a.run.dump_batch_dir)
+      .OutputDir("--out", a.run.out_dir)
+      .OutputDir("--dump-batch", a.run.dump_batch_dir)
       .Check();
   if (config.threads > 0) torch::set_num_threads(config.threads);  // the program's choice
   std::signal(SIGINT, OnStopSignal);

@@ -83,7 +83,29 @@ TEST(Calibration, ErrorsNameTheProblem) {
   EXPECT_NE(ErrorOf(std::string(kCalib) + "P2: 1 0 0 0 0 1 0 0 0 0 1 0\n").find("appears twice"),
             std::string::npos);
   EXPECT_NE(ErrorOf("P2: 1 0 0 0 0 1 0 0 0 0 1 0 1 1 1 1\n").find("last row"), std::string::npos);
-  EXPECT_NE(ErrorOf("P2: 1 0 0 0 0 1 0 0 0 0 0 0\n").find("zero third row"), std::string::npos);
+}
+
+TEST(Calibration, CamerasThatCannotBeRealAreRefusedNamingTheLine) {
+  const std::string before = "P0: 700 0 600 0 0 700 170 0 0 0 1 0\n";  // P2 on line 2
+  auto error = [&](const std::string& p2) { return ErrorOf(before + "P2: " + p2 + "\n"); };
+  EXPECT_EQ(error("700 0 600 45 0 700 170 0.2 0 0 1 0.003"), "");
+  EXPECT_NE(error("0 0 600 45 0 0 170 0.2 0 0 1 0.003").find("c.txt:2: P2: focal lengths fx = 0.000000, fy = 0.000000 must be positive"),
+            std::string::npos);
+  EXPECT_NE(error("-700 0 600 45 0 700 170 0.2 0 0 1 0.003").find("must be positive"), std::string::npos);
+  EXPECT_NE(error("1 0 600 45 0 1 170 0.2 0 0 1 0.003").find("implausible"), std::string::npos);
+  EXPECT_NE(error("1e300 0 600 45 0 1e300 170 0.2 0 0 1 0.003").find("implausible"), std::string::npos);
+  EXPECT_NE(error("700 0 600 45 0 70 170 0.2 0 0 1 0.003").find("differ by more than 4x"), std::string::npos);
+  EXPECT_NE(error("700 0 600 45 0 700 170 0.2 0 0 0 0").find("KITTI's form"), std::string::npos);  // singular
+  EXPECT_NE(error("700 0 600 45 0 700 170 0.2 0 1 1 0").find("KITTI's form"), std::string::npos);
+  EXPECT_NE(error("700 0 1e9 45 0 700 170 0.2 0 0 1 0").find("principal point"), std::string::npos);
+  EXPECT_NE(error("700 0 600 45 0 700 170 1e-400 0 0 1 0").find("underflows"), std::string::npos);
+  EXPECT_NE(error("700 0 600 45 0 700 170 1e400 0 0 1 0").find("overflows"), std::string::npos);
+}
+
+TEST(Calibration, AByteOrderMarkIsStrippedNotTakenForPartOfTheFirstKey) {
+  const Calibration c = ParseCalibration("\xEF\xBB\xBF" + std::string(kCalib), "c.txt");
+  EXPECT_TRUE(c.has_P[0]);
+  EXPECT_DOUBLE_EQ(c.P2()(0, 0), 721.5377);
 }
 
 TEST(Calibration, FormatThenParseRoundTrips) {

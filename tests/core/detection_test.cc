@@ -107,7 +107,39 @@ TEST(Detection, BadSidecarValuesAreErrorsNamingFileAndField) {
   ExpectSidecarError(SidecarWith(dir, "\"sigma\":[1.0,", "\"sigma\":[0.0,"),
                      "sample 1: sigma must be > 0");
   ExpectSidecarError(SidecarWith(dir, "\"depth\":[20.0,", "\"depth\":[NaN,"), "not valid JSON");
-  ExpectSidecarError(SidecarWith(dir, "\"depth\":[20.0,", "\"depth\":[null,"), "000007.json");
+  ExpectSidecarError(SidecarWith(dir, "\"depth\":[20.0,", "\"depth\":[null,"),
+                     "object 1: samples.depth value 1 must be a number");
+  ExpectSidecarError(SidecarWith(dir, "\"line\":1", "\"line\":\"1\""), "object 1: does not describe line 1");
+  ExpectSidecarError(SidecarWith(dir, "\"selection\":[", "\"selection\":7,\"x\":["), "samples.selection must be a list");
+  ExpectSidecarError(SidecarWith(dir, "\"objects\":[", "\"objects\":7,\"x\":["), "objects must be a list");
+}
+
+TEST(Detection, ASidecarOfAnotherFrameIsRefused) {
+  testing::ScratchDir dir;
+  ExpectSidecarError(SidecarWith(dir, "\"frame\":\"000007\"", "\"frame\":\"000008\""),
+                     "frame is \"000008\", but it belongs to");
+  ExpectSidecarError(SidecarWith(dir, "\"frame\":\"000007\",", ""), "missing field frame");
+}
+
+TEST(Detection, JsonErrorsAreTranslatedNotPassedOn) {
+  testing::ScratchDir dir;
+  WriteDetections(dir.path(), "000007", {MakeDetection(0.9, true)});
+  dir.Write("000007.json", "{\"schema\": \"monolss.detections/1\",\n \"frame\": }");
+  try {
+    ReadDetections(dir.path() + "/000007.txt");
+    FAIL();
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("000007.json: not valid JSON (parse error at line 2"), std::string::npos) << message;
+    EXPECT_EQ(message.find("json.exception"), std::string::npos) << message;
+  }
+}
+
+TEST(Detection, AByteOrderMarkBeforeTheFirstResultLineLosesNothing) {
+  testing::ScratchDir dir;
+  const std::string line = "Car -1 -1 0.5 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 0.4 0.7\n";
+  const std::string path = dir.Write("000003.txt", "\xEF\xBB\xBF" + line + line);
+  EXPECT_EQ(ReadDetections(path).size(), 2u);
 }
 
 }  // namespace

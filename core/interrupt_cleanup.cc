@@ -1,0 +1,48 @@
+#include "core/interrupt_cleanup.h"
+
+#include <filesystem>
+#include <mutex>
+#include <set>
+
+namespace monolss {
+namespace {
+
+std::mutex& RegistryMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::set<std::string>& Registry() {
+  static std::set<std::string> paths;
+  return paths;
+}
+
+}  // namespace
+
+void RegisterTemporaryPath(const std::string& path) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry().insert(path);
+}
+
+void UnregisterTemporaryPath(const std::string& path) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry().erase(path);
+}
+
+void RemoveTemporaryPaths() {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  for (const std::string& path : Registry()) {
+    // Renamed first, so that threads still writing by path fail instead of refilling it.
+    const std::string doomed = path + ".removing";
+    std::error_code error;
+    std::filesystem::rename(path, doomed, error);
+    const std::string& target = error ? path : doomed;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      std::filesystem::remove_all(target, error);
+      if (!error) break;
+    }
+  }
+  Registry().clear();
+}
+
+}  // namespace monolss

@@ -1,0 +1,108 @@
+// Output sets: written beside the target and moved into place only when complete; foreign files
+// refused without --overwrite and never touched with it; dead runs' leftovers cleaned up.
+#include "core/output_set.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/interrupt_cleanup.h"
+#include "tests/core/test_support.h"
+
+namespace monolss {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Refusal(const std::string& target, const std::string& command, bool overwrite) {
+  try {
+    OutputSet set("--out", target, command, overwrite);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OutputSet, AppearsOnlyWhenCommittedAndReplacesItsOwnEarlierSet) {
+  testing::ScratchDir dir;
+  const std::string target = dir.path() + "/out";
+  {
+    OutputSet set("--out", target, "detect", false);
+    std::FILE* f = std::fopen((set.path() + "/000001.txt").c_str(), "w");
+    std::fputs("first\n", f);
+    std::fclose(f);
+    EXPECT_FALSE(fs::exists(target)) << "nothing appears before the commit";
+    set.Commit();
+  }
+  EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "first\n");
+  EXPECT_EQ(testing::ReadFile(target + "/" + kOutputSetManifest), "monolss detect\n000001.txt\n");
+  {  // A failed rerun leaves the earlier set as it was and no staging directory.
+    OutputSet set("--out", target, "detect", false);
+    fs::create_directories(set.path() + "/sub");
+    std::FILE* f = std::fopen((set.path() + "/sub/000002.txt").c_str(), "w");
+    std::fclose(f);
+  }
+  EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "first\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
+  {  // A complete rerun replaces the whole earlier set: stale files do not survive.
+    OutputSet set("--out", target + "/", "detect", false);
+    std::FILE* f = std::fopen((set.path() + "/000002.txt").c_str(), "w");
+    std::fclose(f);
+    set.Commit();
+  }
+  EXPECT_FALSE(fs::exists(target + "/000001.txt"));
+  EXPECT_TRUE(fs::exists(target + "/000002.txt"));
+  EXPECT_NE(Refusal(target, "refine", false).find("monolss refine did not write"), std::string::npos)
+      << "another command's set is foreign";
+}
+
+TEST(OutputSet, ForeignFilesAreRefusedWithoutOverwriteAndKeptWithIt) {
+  testing::ScratchDir dir;
+  dir.Write("root/training/label_2/000001.txt", "Car ...\n");
+  const std::string target = dir.path() + "/root";
+  const std::string refusal = Refusal(target, "synth scenes", false);
+  EXPECT_NE(refusal.find("--out " + target + " already holds 1 file(s) that monolss synth scenes did not write "
+                         "(e.g. training/label_2/000001.txt)"),
+            std::string::npos)
+      << refusal;
+  EXPECT_NE(refusal.find("--overwrite"), std::string::npos);
+  {
+    OutputSet set("--out", target, "synth scenes", true);
+    fs::create_directories(set.path() + "/training/calib");
+    std::FILE* f = std::fopen((set.path() + "/training/calib/000001.txt").c_str(), "w");
+    std::fclose(f);
+    set.Commit();
+  }
+  EXPECT_EQ(testing::ReadFile(target + "/training/label_2/000001.txt"), "Car ...\n");
+  EXPECT_TRUE(fs::exists(target + "/training/calib/000001.txt"));
+  EXPECT_EQ(Refusal(target + "/training/label_2/000001.txt", "x", false),
+            "--out " + target + "/training/label_2/000001.txt is a file; give a directory");
+  EXPECT_EQ(Refusal(dir.path() + "/empty", "detect", false), "");
+}
+
+TEST(OutputSet, LeftoversOfKilledRunsAreCleanedUpAndAMovedAsideSetIsRestored) {
+  testing::ScratchDir dir;
+  const std::string target = dir.path() + "/out";
+  const std::string dead = "999999999";  // beyond pid_max: never a live process
+  dir.Write("out.incomplete." + dead + "/000001.txt", "partial\n");
+  dir.Write("out.replaced." + dead + "/000001.txt", "earlier\n");
+  dir.Write("out.replaced." + dead + "/" + kOutputSetManifest, "monolss detect\n000001.txt\n");
+  { OutputSet set("--out", target, "detect", false); }
+  EXPECT_FALSE(fs::exists(target + ".incomplete." + dead));
+  EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "earlier\n");
+}
+
+TEST(OutputSet, InterruptCleanupRemovesTheStagingDirectory) {
+  testing::ScratchDir dir;
+  OutputSet set("--out", dir.path() + "/out", "detect", false);
+  dir.Write("out.incomplete.x", "");  // an unrelated name that only looks alike
+  std::FILE* f = std::fopen((set.path() + "/a.txt").c_str(), "w");
+  std::fclose(f);
+  RemoveTemporaryPaths();
+  EXPECT_FALSE(fs::exists(set.path()));
+  EXPECT_TRUE(fs::exists(dir.path() + "/out.incomplete.x"));
+}
+
+}  // namespace
+}  // namespace monolss
