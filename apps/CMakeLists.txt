@@ -13,6 +13,7 @@ add_library(monolss_apps_lib STATIC
   refine_inputs.cc
   refine_report.cc
   submit_command.cc
+  submit_record.cc
   synth_command.cc
   train_forwarding.cc
 )

@@ -8,6 +8,7 @@
 
 
 #include "apps/command.h"
+#include "apps/option_checks.h"
 #include "apps/refine_inputs.h"
 #include "apps/refine_report.h"
 #include "core/image_io.h"
@@ -124,9 +125,9 @@ CommandRunner SetupDemoCommand(CLI::App* command) {
                       "directory)");
   command->add_option("--frames", args->frames, "Number of frames")
       ->capture_default_str()
-      ->check(CLI::Range(4, 100000));
+      ->check(InRange(4, 100000));
   command->add_option("--seed", args->seed, "Random seed")->capture_default_str();
-  command->add_option("--threads", args->threads, "Worker threads (0: one per core)");
+  command->add_option("--threads", args->threads, "Worker threads (0: one per core)")->check(AtLeast(0));
   return [args] { return RunDemo(*args); };
 }
 

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "apps/command.h"
+#include "apps/option_checks.h"
 #include "core/image_io.h"
 #include "core/atomic_file.h"
 #include "core/detection.h"
@@ -81,9 +82,6 @@ int RunDetect(const DetectArgs& args) {
     }
   }
   paths.OutputDir("--out", args.out).OutputDir("--viz", args.viz).Check();
-  if (args.batch < 1 || args.batch > 64) throw Error("--batch must be 1..64");
-  if (!(args.threshold >= 0 && args.threshold <= 1)) throw Error("--threshold must be in [0, 1]");
-  if (args.threads < 0) throw Error("--threads must be 0 (one per core) or more");
   OutputSet out("--out", args.out, "detect", args.overwrite);
   std::optional<OutputSet> viz;
   if (!args.viz.empty()) viz.emplace("--viz", args.viz, "detect --viz", args.overwrite);
@@ -155,12 +153,13 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
   command->add_option("--part", args->part,
                       "training or testing (default: testing for the split 'test')");
   command->add_option("--out", args->out, "Output directory")->required();
-  command->add_option("--threshold", args->threshold, "Heatmap score threshold")->capture_default_str();
-  command->add_option("--threads", args->threads, "Threads (0: one per core)");
-  command->add_option("--batch", args->batch, "Images per network call")->capture_default_str();
+  command->add_option("--threshold", args->threshold, "Heatmap score threshold")->capture_default_str()->check(InRange(0, 1));
+  command->add_option("--threads", args->threads, "Threads (0: one per core)")->check(AtLeast(0));
+  command->add_option("--batch", args->batch, "Images per network call")->capture_default_str()->check(InRange(1, 64));
   command->add_option("--input-size", args->input_size, "Network input W H (a model trained at another size)")
       ->expected(2)
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(32, 8192));
   command->add_option("--viz", args->viz, "Write a picture per image: 3D boxes, bird's-eye view, LSS maps");
   command->add_flag("--overwrite", args->overwrite,
                     "Write into --out/--viz even when they hold files monolss detect did not write "

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "apps/command.h"
+#include "apps/option_checks.h"
 #include "apps/eval_options_parsing.h"
 #include "core/error.h"
 #include "core/output_set.h"
@@ -114,7 +115,7 @@ CommandRunner SetupEvalCommand(CLI::App* command) {
                       "'A,B,C' (2D,BEV,3D for all classes) or 'Car:A,B,C;Pedestrian:A,B,C'")
       ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: one per core)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   command->add_option("--json", args->json_path, "Write every number (curves included) as JSON");
   command->add_option("--stats-dir", args->stats_dir,
                       "Write the devkit's stats_<class>_*.txt files into this directory");

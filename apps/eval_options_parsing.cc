@@ -38,7 +38,13 @@ std::array<double, 3> ParseTriple(const std::string& text) {
 std::vector<eval::EvalClass> ParseEvalClasses(const std::string& classes, const std::string& overlaps) {
   const eval::OverlapSet set = overlaps == "loose" ? eval::OverlapSet::kLoose : eval::OverlapSet::kOfficial;
   std::vector<eval::EvalClass> result;
-  for (const std::string& name : Split(classes, ',')) result.push_back(eval::MakeEvalClass(name, set));
+  for (const std::string& name : Split(classes, ',')) {
+    try {
+      result.push_back(eval::MakeEvalClass(name, set));
+    } catch (const Error& e) {
+      throw Error(std::string("--classes: ") + e.what());
+    }
+  }
   if (overlaps == "official" || overlaps == "loose") return result;
 
   if (overlaps.find(':') == std::string::npos) {

@@ -1,4 +1,5 @@
 #include "apps/refine_inputs.h"
+#include "apps/option_checks.h"
 
 #include <algorithm>
 #include <chrono>
@@ -85,7 +86,7 @@ void AddRefineOptions(CLI::App* command, RefineArgs* args) {
                       "ROOT/training/image_sizes.txt when present)")
       ->check(CLI::ExistingFile);
   command->add_option("--threads", args->threads, "Images refined in parallel (0: one per core)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(AtLeast(0))
       ->capture_default_str();
   command->add_flag("--sequence", args->sequence,
                     "Solve each recording (frames with the same calibration) as one problem with "
@@ -101,13 +102,15 @@ void AddRefineOptions(CLI::App* command, RefineArgs* args) {
   command->add_option("--loss", args->loss, "Robust loss on data terms: huber, cauchy, none")
       ->capture_default_str();
   command->add_option("--loss-scale", args->loss_scale, "Robust loss scale, in sigmas")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Positive());
   command->add_option("--max-iterations", args->max_iterations, "Solver iterations")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(1, 100000));
   command->add_option("--depth-sigma-scale", args->depth_sigma_scale,
                       "Scale of the depth model's sigma for detections without their own (the "
                       "model is a monocular detector's; use ~0.1 for LiDAR-accurate boxes)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive());
   command->add_flag("--no-depth-samples", args->no_depth_samples,
                     "Ignore the sidecars' 49 depth samples (one Gaussian per object)");
   command->add_flag("--overwrite", args->overwrite,

@@ -1,6 +1,7 @@
 // monolss submit: a KITTI test-server submission from a testing set — detection (and refinement),
 // validated lines written atomically per id into a work directory (resumable, shardable), then
 // one deterministic zip. `monolss submit merge` joins the work directories of shards.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include <fmt/format.h>
 
 #include "apps/command.h"
+#include "apps/option_checks.h"
+#include "apps/submit_record.h"
 #include "core/image_io.h"
 #include "core/atomic_file.h"
 #include "core/calibration.h"
@@ -19,6 +22,7 @@
 #include "core/kitti_root.h"
 #include "core/progress.h"
 #include "core/split.h"
+#include "core/text_fields.h"
 #include "core/submission.h"
 #include "geometry/refiner.h"
 #include "nn/detect/detector.h"
@@ -116,6 +120,18 @@ int RunSubmit(const SubmitArgs& args) {
                             "use an empty work directory",
                             work, mine.size() - todo.size()));
   }
+  SubmitSettings settings{args.weights, args.threshold, args.refine, args.skip_missing, ids, shard.index, shard.count};
+  RecordOrCheckSubmitRun(work, MakeSubmitRecord(settings), todo.size() != mine.size());
+  // Results of the earlier run are checked now, not after hours of detection.
+  for (const std::string& id : mine) {
+    const std::string done = work + "/" + id + ".txt";
+    if (std::find(todo.begin(), todo.end(), id) != todo.end()) continue;
+    const std::vector<SubmissionProblem> problems = CheckSubmissionText(ReadTextFile(done), done);
+    if (!problems.empty()) {
+      throw Error(FormatProblem(problems.front()) + " (a damaged result of the earlier run: delete " + done +
+                  " and resume to detect it again)");
+    }
+  }
 
   detect::DetectorOptions options;
   options.weights_path = args.weights;
@@ -211,6 +227,7 @@ int RunMerge(const SubmitArgs& args) {
   RunPaths paths;
   for (const std::string& part : args.parts) paths.Input("--parts", part);
   paths.OutputFile("--out", args.merge_out).Check();
+  CheckSubmitPartsAgree(args.parts);
   std::vector<std::string> files;
   std::vector<std::string> missing, doubled;
   for (const std::string& id : ids) {
@@ -255,11 +272,11 @@ CommandRunner SetupSubmitCommand(CLI::App* command) {
   command->add_flag("--refine", args->refine, "Refine the boxes with the Ceres refiner first");
   command->add_flag("--resume", args->resume, "Continue a run: ids with a file in the work directory are done");
   command->add_option("--shard", args->shard, "This run's part I/N (0-based I): every N-th id from the I-th");
-  command->add_option("--shard-count", args->shard_count, "N for JOB_COMPLETION_INDEX (Kubernetes indexed Jobs)");
+  command->add_option("--shard-count", args->shard_count, "N for JOB_COMPLETION_INDEX (Kubernetes indexed Jobs)")->check(AtLeast(1));
   command->add_flag("--skip-missing", args->skip_missing,
                     "An id without calibration or readable image gets an empty file (listed) instead of stopping");
-  command->add_option("--threshold", args->threshold, "Heatmap score threshold")->capture_default_str();
-  command->add_option("--threads", args->threads, "Threads (0: one per core)");
+  command->add_option("--threshold", args->threshold, "Heatmap score threshold")->capture_default_str()->check(InRange(0, 1));
+  command->add_option("--threads", args->threads, "Threads (0: one per core)")->check(AtLeast(0));
 
   CLI::App* merge = command->add_subcommand("merge", "Join the work directories of shards into one archive");
   merge->add_option("--parts", args->parts, "The shards' work directories")->required()->expected(1, -1);

@@ -2,12 +2,15 @@
 // rendered street scenes with exact labels; `synth predictions` writes detector-like results
 // (with `monolss detect`'s sidecars) for a split; `synth fit-errors` fits the depth error model
 // to real predictions.
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <sstream>
 
 #include "apps/command.h"
+#include "apps/option_checks.h"
 #include "core/error.h"
 #include "core/output_set.h"
 #include "core/run_paths.h"
@@ -56,8 +59,6 @@ int RunScenes(const ScenesArgs& args) {
     options.scene.width = w;
     options.scene.height = h;
   }
-  if (args.threads < 0) throw Error("--threads must be 0 (one per core) or more");
-  if (args.frames < 1 || args.frames > 1000000) throw Error("--frames must be 1..1000000");
   if (args.first_id < 0 || args.first_id + args.frames > 1000000) {
     throw Error("--first-id: the ids " + std::to_string(args.first_id) + ".." +
                 std::to_string(args.first_id + args.frames - 1) + " must fit in 6 digits (0..999999)");
@@ -85,9 +86,6 @@ int RunPredictions(const PredictionArgs& args) {
   options.seed = args.seed;
   options.num_threads = args.threads;
   options.false_positives_per_frame = args.false_positives;
-  if (!(args.false_positives >= 0 && args.false_positives < 100)) {
-    throw Error("--false-positives must be in [0, 100)");
-  }
   const KittiRoot root(args.kitti_root);
   RunPaths()
       .Input("the labels of --kitti-root", root.LabelDir())
@@ -97,7 +95,6 @@ int RunPredictions(const PredictionArgs& args) {
       .Input("--split", root.SplitPath(args.split))
       .OutputDir("--out", args.out)
       .Check();
-  if (args.threads < 0) throw Error("--threads must be 0 (one per core) or more");
   OutputSet out("--out", args.out, "synth predictions", args.overwrite);
   const synth::SynthPredictionSummary s =
       synth::WriteSynthPredictions(args.kitti_root, args.split, out.path(), options);
@@ -129,7 +126,16 @@ int RunFit(const FitArgs& args) {
       .Input("--compare-det-dir", args.compare_det_dir)
       .OutputFile("--plot", args.plot)
       .Check();
+  static const char* const kKittiClasses[] = {"Car", "Van", "Truck", "Pedestrian", "Person_sitting",
+                                              "Cyclist", "Tram", "Misc"};
+  if (std::find(std::begin(kKittiClasses), std::end(kKittiClasses), args.type) == std::end(kKittiClasses)) {
+    throw Error("--class '" + args.type + "': not a KITTI class (Car, Van, Truck, Pedestrian, Person_sitting, "
+                "Cyclist, Tram, Misc)");
+  }
   const eval::DepthErrorFit fit = FitOn(args.kitti_root, args.split, args.det_dir, args.type);
+  if (fit.ground_truth == 0) {
+    throw Error("--class " + args.type + ": the split has no ground-truth objects of this class to fit to");
+  }
   std::printf("%s", eval::FormatDepthErrorFit(fit).c_str());
   std::optional<eval::DepthErrorFit> other;
   if (!args.compare_det_dir.empty()) {
@@ -152,15 +158,16 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
       "scenes", "Render synthetic street scenes as a KITTI object root with exact labels");
   auto scenes_args = std::make_shared<ScenesArgs>();
   scenes->add_option("--out", scenes_args->out, "Output KITTI root")->required();
-  scenes->add_option("--frames", scenes_args->frames, "Number of frames")->capture_default_str();
+  scenes->add_option("--frames", scenes_args->frames, "Number of frames")->capture_default_str()->check(InRange(1, 1000000));
   scenes->add_option("--seed", scenes_args->seed, "Random seed (same seed, same bytes)")
       ->capture_default_str();
   scenes->add_option("--first-id", scenes_args->first_id, "Id of the first frame")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, 999999));
   scenes->add_option("--size", scenes_args->size,
                      "Image size WIDTHxHEIGHT for every frame (default: each KITTI camera's own)");
   scenes->add_option("--classes", scenes_args->classes, "Classes to place")->capture_default_str();
-  scenes->add_option("--threads", scenes_args->threads, "Worker threads (0: one per core)");
+  scenes->add_option("--threads", scenes_args->threads, "Worker threads (0: one per core)")->check(AtLeast(0));
   scenes->add_option("--preview", scenes_args->preview,
                      "Write a contact sheet PNG of the first frames with their labels drawn");
   scenes->add_flag("--overwrite", scenes_args->overwrite,
@@ -176,8 +183,9 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
   predictions->add_option("--seed", prediction_args->seed, "Random seed")->capture_default_str();
   predictions->add_option("--false-positives", prediction_args->false_positives,
                           "Mean false positives per frame")
-      ->capture_default_str();
-  predictions->add_option("--threads", prediction_args->threads, "Worker threads (0: per core)");
+      ->capture_default_str()
+      ->check(InRange(0, 99));
+  predictions->add_option("--threads", prediction_args->threads, "Worker threads (0: per core)")->check(AtLeast(0));
   predictions->add_flag("--overwrite", prediction_args->overwrite,
                         "Write into --out even when it holds files synth predictions did not write "
                         "(those are kept; files of the same name are replaced)");

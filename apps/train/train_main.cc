@@ -3,12 +3,14 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 
 #include <CLI/CLI.hpp>
 #include <torch/torch.h>
 
+#include "apps/option_checks.h"
 #include "apps/run_command.h"
 #include "core/error.h"
 #include "core/kitti_root.h"
@@ -31,6 +33,25 @@ struct TrainArgs {
   int epochs = 0, batch_size = 0, threads = -1;
   bool print_config = false;
 };
+
+// Every id of a split has its image, calibration and label: checked before hours of training,
+// not when the first epoch reaches the frame.
+void CheckSplitHasItsFiles(const KittiRoot& root, const std::string& split, const std::string& option) {
+  const std::vector<std::string> ids = root.ReadSplit(split);
+  if (ids.empty()) throw Error(option + " " + root.SplitPath(split) + ": no ids");
+  int missing = 0;
+  std::string first;
+  for (const std::string& id : ids) {
+    for (const std::string& path : {root.ImagePath(id), root.CalibPath(id), root.LabelPath(id)}) {
+      if (std::filesystem::exists(path)) continue;
+      if (missing++ == 0) first = path;
+    }
+  }
+  if (missing > 0) {
+    throw Error(option + " " + root.SplitPath(split) + ": " + std::to_string(missing) +
+                " file(s) of its ids are missing, e.g. " + first);
+  }
+}
 
 int RunTrain(TrainArgs& a) {
   train::TrainConfig config = a.config.empty() ? train::TrainConfig{} : train::LoadTrainConfig(a.config);
@@ -60,6 +81,8 @@ int RunTrain(TrainArgs& a) {
       .OutputDir("--out", a.run.out_dir)
       .OutputDir("--dump-batch", a.run.dump_batch_dir)
       .Check();
+  CheckSplitHasItsFiles(root, a.run.train_split, "--train-split");
+  if (!a.run.val_split.empty()) CheckSplitHasItsFiles(root, a.run.val_split, "--val-split");
   if (config.threads > 0) torch::set_num_threads(config.threads);  // the program's choice
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);
@@ -86,9 +109,9 @@ CommandRunner SetupTrainCommand(CLI::App* command) {
   command->add_option("--out", args->run.out_dir, "Output directory (logs, curves, checkpoints)");
   command->add_option("--config", args->config, "YAML config laid out like the official kitti.yaml");
   command->add_option("--set", args->overrides, "Override a setting: section.key=value (repeatable)");
-  command->add_option("--epochs", args->epochs, "Shortcut for trainer.max_epoch");
-  command->add_option("--batch-size", args->batch_size, "Shortcut for dataset.batch_size");
-  command->add_option("--threads", args->threads, "Shortcut for trainer.threads");
+  command->add_option("--epochs", args->epochs, "Shortcut for trainer.max_epoch")->check(AtLeast(1));
+  command->add_option("--batch-size", args->batch_size, "Shortcut for dataset.batch_size")->check(AtLeast(1));
+  command->add_option("--threads", args->threads, "Shortcut for trainer.threads")->check(AtLeast(0));
   command->add_option("--resume", args->run.resume, "Continue from a checkpoint (ours or the official code's)");
   command->add_option("--init-weights", args->run.init_weights, "Start from these weights instead of the official init");
   command->add_option("--dump-batch", args->run.dump_batch_dir,
