@@ -1,0 +1,531 @@
+// Hostile inputs over every command, table-driven: each row damages or misuses something (in its
+// own directory, on copies of a small synthetic world), runs the command, and checks the exit
+// code, a fragment of the message, and that no file anywhere changed: every input byte-identical,
+// no earlier output replaced, nothing half-written or left over. Rows that succeed, and failed
+// submissions (which keep their work directory for --resume), name the one new path they may write.
+// check-submission answers 1 for an archive the server would refuse, 2 when it cannot check.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/apps/cli_support.h"
+#include "tests/apps/hostile_world.h"
+
+namespace monolss {
+namespace {
+
+using testing::HostileCase;
+
+struct Hostile {
+  const char* name;
+  enum Needs { kNothing, kWeights, kTraining } needs;
+  std::function<std::string(const HostileCase&)> command;  // prepares the case, returns the arguments
+  int exit_code;
+  const char* message;
+  // The one new path the run may create in its directory: its output when it succeeds, or the
+  // work directory a failed `submit` keeps for --resume (the results of the ids it finished).
+  const char* new_output = "";
+};
+
+// Frequently used argument lists.
+std::string Refine(const HostileCase& c, const std::string& root, const std::string& det, const std::string& out) {
+  (void)c;
+  return "refine --kitti-root " + root + " --split val --det-dir " + det + " --out " + out;
+}
+std::string Eval(const std::string& root, const std::string& det) {
+  return "eval --kitti-root " + root + " --split val --det-dir " + det;
+}
+std::string Detect(const HostileCase& c, const std::string& root) {
+  return "detect --weights " + c.world().weights + " --kitti-root " + root + " --split val";
+}
+std::string Submit(const HostileCase& c, const std::string& root, const std::string& threshold = "0.05") {
+  return "submit --weights " + c.world().weights + " --kitti-root " + root + " --threshold " + threshold + " --threads 2";
+}
+const char* const kBadCameraP2 = "P2: 0 0 200 45 0 0 80 0.2 0 0 1 0.003\n";
+const char* const kGoodLine = "Car -1 -1 0.5 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 0.4 0.7\n";
+
+const std::vector<Hostile>& Cases() {
+  using H = Hostile;
+  static const std::vector<Hostile> cases = {
+      // ---- eval
+      {"EvalMissingDetDir", H::kNothing, [](const HostileCase& c) { return Eval(c.world().root, c.Path("none")); }, 2, "none"},
+      {"EvalDetDirIsAFile", H::kNothing, [](const HostileCase& c) { return Eval(c.world().root, c.Write("f", "x")); }, 2, "f"},
+      {"EvalBadNumberInResult", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.txt", "Car -1 -1 0.5 10 20 110 80 1.5 1.6 x 2 1.7 33.5 0.4 0.7\n");
+         return Eval(c.world().root, det);
+       }, 2, "000003.txt:1: field"},
+      {"EvalWrongFieldCount", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.txt", "Car -1 -1 0.5 10 20 110 80 1.5\n");
+         return Eval(c.world().root, det);
+       }, 2, "000003.txt:1:"},
+      {"EvalUnderflowingNumber", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.txt", "Car -1 -1 0.5 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 1e-400 0.7\n");
+         return Eval(c.world().root, det);
+       }, 2, "underflows"},
+      {"EvalNanInResult", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000007.txt", "Car -1 -1 nan 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 0.4 0.7\n");
+         return Eval(c.world().root, det);
+       }, 2, "000007.txt:1: field"},
+      {"EvalMissingResultFile", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::remove(det + "/000007.txt");
+         return Eval(c.world().root, det);
+       }, 2, "000007"},
+      {"EvalUnknownSplit", H::kNothing, [](const HostileCase& c) {
+         return "eval --kitti-root " + c.world().root + " --split nosuch --det-dir " + c.world().pred; }, 2, "nosuch"},
+      {"EvalSplitWithDuplicateIds", H::kNothing, [](const HostileCase& c) {
+         return "eval --kitti-root " + c.world().root + " --split " + c.Write("s.txt", "000003\n000003\n") +
+                " --det-dir " + c.world().pred; }, 2, "appears twice"},
+      {"EvalJsonIsADirectory", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("j"));
+         return Eval(c.world().root, c.world().pred) + " --json " + c.Path("j"); }, 2, "is a directory"},
+      {"EvalJsonInsideTheDetections", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         return Eval(c.world().root, det) + " --json " + det + "/r.json"; }, 2, "lies inside the input --det-dir"},
+      {"EvalJsonOverAResultFile", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         return Eval(c.world().root, det) + " --json " + det + "/000003.txt"; }, 2, "lies inside the input --det-dir"},
+      {"EvalStatsDirHoldsOtherFiles", H::kNothing, [](const HostileCase& c) {
+         c.Write("stats/notes.txt", "mine\n");
+         return Eval(c.world().root, c.world().pred) + " --stats-dir " + c.Path("stats"); }, 2, "did not write (e.g. notes.txt)"},
+      {"EvalPlotsIsAFile", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --plots " + c.Write("p", "x"); }, 2, "is a file"},
+      {"EvalUnknownClass", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --classes Bus"; }, 2, "--classes: unknown evaluation class 'Bus'"},
+      {"EvalBadOverlaps", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --overlaps 0.7,x,0.7"; }, 2, "--overlaps"},
+      {"EvalNegativeThreads", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --threads -1"; }, 2, "--threads: must be 0 or more, got -1"},
+      {"EvalDamagedGroundTruth", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/label_2/000003.txt", "Car 0.0 x -1.5 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 0.4\n");
+         return Eval(root, c.world().pred); }, 2, "label_2/000003.txt:1: field"},
+      {"EvalFailingRunKeepsTheEarlierJson", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Succeed(Eval(c.world().root, det) + " --json " + c.Path("r.json"));
+         c.Write("pred/000003.txt", "Car -1 -1 0.5 10 20 110 80 1.5\n");
+         return Eval(c.world().root, det) + " --json " + c.Path("r.json"); }, 2, "000003.txt:1:"},
+      {"EvalFailingRunKeepsTheEarlierPlots", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Succeed(Eval(c.world().root, det) + " --plots " + c.Path("plots"));
+         c.Write("pred/000003.txt", "Car -1 -1 0.5 10 20 110 80 1.5\n");
+         return Eval(c.world().root, det) + " --plots " + c.Path("plots"); }, 2, "000003.txt:1:"},
+      {"EvalByteOrderMarkLosesNoLine", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.txt", "\xEF\xBB\xBF" + testing::ReadFile(det + "/000003.txt"));
+         return Eval(c.world().root, det) + " --json " + c.Path("out.json"); }, 0, "", "out.json"},
+
+      // ---- refine
+      {"RefineOutIsTheDetDir", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         return Refine(c, c.world().root, det, det); }, 2, "is the input --det-dir"},
+      {"RefineOutInsideTheLabels", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return Refine(c, root, c.world().pred, root + "/training/label_2"); }, 2, "the labels of --kitti-root"},
+      {"RefineOutIsTheKittiRoot", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return Refine(c, root, c.world().pred, root); }, 2, "contains the input"},
+      {"RefineOutHoldsOtherFiles", H::kNothing, [](const HostileCase& c) {
+         c.Write("out/keep.txt", "mine\n");
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")); }, 2, "did not write (e.g. keep.txt)"},
+      {"RefineOutIsAFile", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Write("out", "x")); }, 2, "is a file"},
+      {"RefineOutUnderAFile", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Write("f", "x") + "/out"); }, 2, "is a file, not a directory"},
+      {"RefineZeroFocalLength", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/calib/000003.txt", kBadCameraP2);
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "calib/000003.txt:1: P2: focal lengths fx = 0"},
+      {"RefineHugeFocalLength", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/calib/000003.txt", "P2: 1e308 0 200 45 0 1e308 80 0.2 0 0 1 0.003\n");
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "implausible"},
+      {"RefineSingularCamera", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/calib/000003.txt", "P2: 700 0 200 45 0 700 80 0.2 0 0 0 0\n");
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "KITTI's form"},
+      {"RefineNonFiniteCalibration", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/calib/000003.txt", "P2: 700 0 200 inf 0 700 80 0.2 0 0 1 0\n");
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "not a finite number"},
+      {"RefineCalibrationWithoutP2", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/calib/000007.txt", "P0: 700 0 200 0 0 700 80 0 0 0 1 0\n");
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "000007.txt: no P2"},
+      {"RefineMissingCalibration", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove(root + "/training/calib/000007.txt");
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "calib/000007.txt"},
+      {"RefineSidecarOfAnotherFrame", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::remove(det + "/000003.json");
+         std::filesystem::copy_file(det + "/000007.json", det + "/000003.json");
+         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "000003.json: frame is \"000007\""},
+      {"RefineSidecarNotJson", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.json", "{\"schema\": ");
+         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "000003.json: not valid JSON (parse error"},
+      {"RefineSidecarCountDiffers", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.txt", testing::ReadFile(det + "/000003.txt") + kGoodLine);
+         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "objects, but"},
+      {"RefineSidecarWrongType", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Edit(det + "/000003.json", "\"depth_sigma\"", "\"depth_sigma\": \"x\", \"was\"");
+         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "object 1: depth_sigma must be a number"},
+      {"RefineSidecarDirMissingOne", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::create_directories(c.Path("side"));
+         std::filesystem::copy_file(det + "/000003.json", c.Path("side/000003.json"));
+         return Refine(c, c.world().root, det, c.Path("out")) + " --sidecar-dir " + c.Path("side"); },
+       2, "side/000007.json: missing sidecar for frame 000007"},
+      {"RefineMissingResultFile", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::remove(det + "/000007.txt");
+         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "missing result file for frame 000007"},
+      {"RefineImageSizesDisagree", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove_all(root + "/training/image_2");
+         const std::string sizes = c.Write("sizes.txt", "000003 400 160\n000007 400 160\n000003 1242 375\n");
+         return Refine(c, root, c.world().pred, c.Path("out")) + " --image-sizes " + sizes; },
+       2, "sizes.txt:3: field id: '000003' appears twice with different sizes"},
+      {"RefineImageSizeZero", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove_all(root + "/training/image_2");
+         const std::string sizes = c.Write("sizes.txt", "000003 0 160\n000007 400 160\n");
+         return Refine(c, root, c.world().pred, c.Path("out")) + " --image-sizes " + sizes; }, 2, "sizes.txt:1:"},
+      {"RefineBadSigma", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --sigma box2d=abc"; }, 2, "--sigma: 'abc' is not a number"},
+      {"RefineUnknownTerm", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --enable gravity"; }, 2, "gravity"},
+      {"RefineUnknownLoss", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --loss l7"; }, 2, "--loss"},
+      {"RefineNegativeIterations", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --max-iterations -1"; }, 2, "--max-iterations: must be 1 or more"},
+      {"RefineZeroDepthSigmaScale", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --depth-sigma-scale 0"; }, 2, "--depth-sigma-scale: must be more than 0"},
+      {"RefineNegativeThreads", H::kNothing, [](const HostileCase& c) {
+         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --threads -2"; }, 2, "--threads: must be 0 or more"},
+      {"RefineFailingRunKeepsTheEarlierSet", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Succeed(Refine(c, root, c.world().pred, c.Path("out")));
+         c.Write("root/training/calib/000007.txt", kBadCameraP2);
+         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "must be positive"},
+      {"RefineMissingSidecarsAreNamed", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::remove(det + "/000007.json");
+         return Refine(c, c.world().root, det, c.Path("out")); }, 0, "1 of 2 frames have no sidecar (000007)", "out"},
+
+      // ---- refine-eval
+      {"RefineEvalOutIsTheDetDir", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         return "refine-eval --kitti-root " + c.world().root + " --split val --det-dir " + det + " --out " + det; },
+       2, "is the input --det-dir"},
+      {"RefineEvalJsonIsADirectory", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("j"));
+         return "refine-eval --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --json " + c.Path("j"); },
+       2, "is a directory"},
+      {"RefineEvalPlotsInsideOut", H::kNothing, [](const HostileCase& c) {
+         return "refine-eval --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --out " +
+                c.Path("o") + " --plots " + c.Path("o/plots"); }, 2, "overlap"},
+      {"RefineEvalDamagedGroundTruth", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/training/label_2/000007.txt", "Car 0.0 0 -1.5 10 20 110\n");
+         return "refine-eval --kitti-root " + root + " --split val --det-dir " + c.world().pred + " --out " + c.Path("o"); },
+       2, "label_2/000007.txt:1:"},
+      {"RefineEvalUnknownClass", H::kNothing, [](const HostileCase& c) {
+         return "refine-eval --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --classes Bus"; },
+       2, "--classes"},
+
+      // ---- detect
+      {"DetectOutIsTheCalibrations", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return Detect(c, root) + " --out " + root + "/training/calib"; }, 2, "the calibrations of --kitti-root"},
+      {"DetectOutIsTheLabels", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return Detect(c, root) + " --out " + root + "/training/label_2"; }, 2, "the labels of --kitti-root"},
+      {"DetectOutIsTheWeights", H::kWeights, [](const HostileCase& c) {
+         return "detect --weights " + c.world().weights + " --kitti-root " + c.world().root + " --split val --out " +
+                c.world().weights; }, 2, "is the input --weights"},
+      {"DetectOutHoldsOtherFiles", H::kWeights, [](const HostileCase& c) {
+         c.Write("out/000003.txt", "my results\n");
+         return Detect(c, c.world().root) + " --out " + c.Path("out"); }, 2, "did not write (e.g. 000003.txt)"},
+      {"DetectVizIsOut", H::kWeights, [](const HostileCase& c) {
+         return Detect(c, c.world().root) + " --out " + c.Path("o") + " --viz " + c.Path("o"); }, 2, "overlap"},
+      {"DetectTruncatedWeights", H::kWeights, [](const HostileCase& c) {
+         const std::string bytes = testing::ReadFile(c.world().weights);
+         const std::string w = c.Write("w.pth", bytes.substr(0, bytes.size() / 2));
+         return "detect --weights " + w + " --kitti-root " + c.world().root + " --split val --out " + c.Path("o"); },
+       2, "w.pth"},
+      {"DetectFlippedBytesInWeights", H::kWeights, [](const HostileCase& c) {
+         std::string bytes = testing::ReadFile(c.world().weights);
+         for (size_t i = bytes.size() / 2; i < bytes.size() / 2 + 64; ++i) bytes[i] = static_cast<char>(~bytes[i]);
+         const std::string w = c.Write("w.pth", bytes);
+         return "detect --weights " + w + " --kitti-root " + c.world().root + " --split val --out " + c.Path("o"); },
+       2, "CRC"},
+      {"DetectWeightsAreText", H::kWeights, [](const HostileCase& c) {
+         const std::string w = c.Write("w.pth", "not a checkpoint\n");
+         return "detect --weights " + w + " --kitti-root " + c.world().root + " --split val --out " + c.Path("o"); },
+       2, "w.pth"},
+      {"DetectMissingWeights", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights " + c.Path("none.pth") + " --kitti-root " + c.world().root + " --split val --out " + c.Path("o"); },
+       2, "none.pth"},
+      {"DetectTruncatedImage", H::kWeights, [](const HostileCase& c) {
+         const std::string bytes = testing::ReadFile(c.world().root + "/training/image_2/000003.png");
+         const std::string image = c.Write("cut.png", bytes.substr(0, bytes.size() / 2));
+         return "detect --weights " + c.world().weights + " --image " + image + " --calib " + c.world().root +
+                "/training/calib/000003.txt --out " + c.Path("o"); }, 2, "cut.png: cannot read the image: corrupt or truncated PNG"},
+      {"DetectImageIsText", H::kWeights, [](const HostileCase& c) {
+         return "detect --weights " + c.world().weights + " --image " + c.Write("a.png", "hello\n") + " --calib " +
+                c.world().root + "/training/calib/000003.txt --out " + c.Path("o"); }, 2, "not a PNG or JPEG"},
+      {"DetectZeroFocalLength", H::kWeights, [](const HostileCase& c) {
+         return "detect --weights " + c.world().weights + " --image " + c.world().root + "/training/image_2/000003.png --calib " +
+                c.Write("calib.txt", kBadCameraP2) + " --out " + c.Path("o"); }, 2, "calib.txt:1: P2: focal lengths"},
+      {"DetectSplitFrameWithoutImage", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove(root + "/training/image_2/000007.png");
+         return Detect(c, root) + " --out " + c.Path("o"); }, 2, "000007.png"},
+      {"DetectFailingRunKeepsTheEarlierSet", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Succeed(Detect(c, root) + " --out " + c.Path("o") + " --viz " + c.Path("v"));
+         c.Write("root/training/calib/000007.txt", kBadCameraP2);
+         return Detect(c, root) + " --out " + c.Path("o") + " --viz " + c.Path("v"); }, 2, "must be positive"},
+      {"DetectZeroBatch", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --kitti-root " + c.world().root + " --split val --out " + c.Path("o") + " --batch 0"; },
+       2, "--batch: must be 1 or more"},
+      {"DetectThresholdAboveOne", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --kitti-root " + c.world().root + " --split val --out " + c.Path("o") + " --threshold 2"; },
+       2, "--threshold: must be 0 or more and at most 1, got 2"},
+      {"DetectZeroInputSize", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --kitti-root " + c.world().root + " --split val --out " + c.Path("o") + " --input-size 0 0"; },
+       2, "--input-size"},
+      {"DetectImageWithoutCalib", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --image " + c.world().root + "/training/image_2/000003.png --out " + c.Path("o"); },
+       2, "give --image with --calib"},
+      {"DetectUnknownPart", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --kitti-root " + c.world().root + " --split val --part validation --out " + c.Path("o"); },
+       2, "--part must be training or testing"},
+      {"DetectOutIsAFile", H::kWeights, [](const HostileCase& c) {
+         return Detect(c, c.world().root) + " --out " + c.Write("o", "x"); }, 2, "is a file"},
+
+      // ---- submit, merge, check-submission
+      {"SubmitOutIsTheWeights", H::kWeights, [](const HostileCase& c) {
+         return Submit(c, c.world().root) + " --out " + c.world().weights; }, 2, "is the input --weights"},
+      {"SubmitOutIsADirectory", H::kWeights, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("z"));
+         return Submit(c, c.world().root) + " --out " + c.Path("z"); }, 2, "is a directory"},
+      {"SubmitOutUnderAFile", H::kWeights, [](const HostileCase& c) {
+         return Submit(c, c.world().root) + " --out " + c.Write("f", "x") + "/s.zip"; }, 2, "is a file, not a directory"},
+      {"SubmitWorkDirHoldsResultsWithoutResume", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
+         return Submit(c, c.world().root) + " --out " + c.Path("s.zip"); }, 2, "pass --resume"},
+      {"SubmitResumeWithAnotherThreshold", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
+         return Submit(c, c.world().root, "0.3") + " --out " + c.Path("s.zip") + " --resume"; },
+       2, "threshold was 0.05, now 0.3"},
+      {"SubmitResumeWithRefine", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
+         return Submit(c, c.world().root) + " --out " + c.Path("s.zip") + " --resume --refine"; }, 2, "refine was no, now yes"},
+      {"SubmitResumeWithOtherWeights", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
+         const std::string w = c.Write("other.pth", testing::ReadFile(c.world().weights) + "\n");
+         return "submit --weights " + w + " --kitti-root " + c.world().root + " --threshold 0.05 --out " + c.Path("s.zip") +
+                " --resume"; }, 2, "weights was crc32"},
+      {"SubmitResumeOverADamagedResult", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
+         c.Write("s.zip.work/000003.txt", "Car -1 -1 0.5 10 20 110\n");
+         return Submit(c, c.world().root) + " --out " + c.Path("s.zip") + " --resume"; }, 2, "a damaged result of the earlier run"},
+      {"SubmitBadShard", H::kWeights, [](const HostileCase& c) {
+         return Submit(c, c.world().root) + " --work-dir " + c.Path("w") + " --shard 3/2"; }, 2, "need 0 <= I < N"},
+      {"SubmitShardNotIOverN", H::kWeights, [](const HostileCase& c) {
+         return Submit(c, c.world().root) + " --work-dir " + c.Path("w") + " --shard half"; }, 2, "--shard: expected I/N"},
+      {"SubmitZeroFocalLength", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Write("root/testing/calib/000007.txt", kBadCameraP2);
+         return Submit(c, root) + " --out " + c.Path("s.zip"); }, 2, "must be positive", "s.zip.work"},
+      {"SubmitMissingImage", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove(root + "/testing/image_2/000007.png");
+         return Submit(c, root) + " --out " + c.Path("s.zip"); }, 2, "missing image", "s.zip.work"},
+      {"SubmitFailingRunKeepsTheEarlierArchive", H::kWeights, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         c.Succeed(Submit(c, root) + " --out " + c.Path("s.zip") + " --work-dir " + c.Path("w1"));
+         c.Write("root/testing/calib/000007.txt", kBadCameraP2);
+         return Submit(c, root) + " --out " + c.Path("s.zip") + " --work-dir " + c.Path("w2"); }, 2, "must be positive", "w2"},
+      {"MergeBadLineKeepsTheEarlierArchive", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("a") + " --shard 0/2");
+         c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("b") + " --shard 1/2");
+         const std::string merge = "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " " +
+                                   c.Path("b") + " --out " + c.Path("m.zip");
+         c.Succeed(merge);
+         c.Write("b/000007.txt", "Car -1 -1 0.5 10 20 110\n");
+         return merge; }, 2, "not written, the archive would be invalid"},
+      {"MergeMissingIds", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("a") + " --shard 0/2");
+         return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " --out " + c.Path("m.zip"); },
+       2, "do not cover every id"},
+      {"MergePartsOfDifferentRuns", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("a") + " --shard 0/2");
+         c.Succeed(Submit(c, c.world().root, "0.3") + " --work-dir " + c.Path("b") + " --shard 1/2");
+         return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " " + c.Path("b") +
+                " --out " + c.Path("m.zip"); }, 2, "other settings"},
+      {"MergeTheSameShardTwice", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("a") + " --shard 0/2");
+         std::filesystem::copy(c.Path("a"), c.Path("b"));
+         return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " " + c.Path("b") +
+                " --out " + c.Path("m.zip"); }, 2, "given twice"},
+      {"MergeOutInsideAPart", H::kNothing, [](const HostileCase& c) {
+         c.Write("a/000003.txt", "");
+         return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " --out " + c.Path("a/m.zip"); },
+       2, "lies inside the input --parts"},
+      {"MergeAFolderThatIsNoWorkDir", H::kNothing, [](const HostileCase& c) {
+         c.Write("a/000003.txt", "");
+         c.Write("a/000007.txt", "");
+         return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " --out " + c.Path("m.zip"); },
+       2, "a monolss submit work directory?"},
+      {"CheckSubmissionMemberFailsItsCrc", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
+         std::string bytes = testing::ReadFile(c.Path("s.zip"));
+         bytes[40] = static_cast<char>(bytes[40] ^ 0x55);  // inside the first member's data
+         std::filesystem::remove(c.Path("s.zip"));
+         c.Write("bad.zip", bytes);
+         return "check-submission " + c.Path("bad.zip") + " --split " + c.world().root + "/ImageSets/test.txt"; },
+       1, "bad.zip"},
+      {"CheckSubmissionNotAZip", H::kNothing, [](const HostileCase& c) {
+         return "check-submission " + c.Write("s.zip", "PK not really\n"); }, 1, "s.zip: not a readable zip archive"},
+      {"CheckSubmissionMissingArchive", H::kNothing, [](const HostileCase& c) {
+         return "check-submission " + c.Path("none.zip"); }, 2, "none.zip"},
+
+      // ---- synth
+      {"SynthScenesOntoAKittiRoot", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --out " + c.CopyRoot(); }, 2, "did not write"},
+      {"SynthScenesSizeZero", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --size 0x0 --out " + c.Path("r"); }, 2, "--size '0x0'"},
+      {"SynthScenesSizeTiny", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --size 10x10 --out " + c.Path("r"); }, 2, "64..8192"},
+      {"SynthScenesSizeNotWxH", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --size 640 --out " + c.Path("r"); }, 2, "expected WIDTHxHEIGHT"},
+      {"SynthScenesZeroFrames", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 0 --out " + c.Path("r"); }, 2, "--frames: must be 1 or more"},
+      {"SynthScenesNegativeFrames", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames -1 --out " + c.Path("r"); }, 2, "--frames"},
+      {"SynthScenesUnknownClass", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --classes Car,Bus --out " + c.Path("r"); }, 2, "cannot place class 'Bus'"},
+      {"SynthScenesIdsBeyondSixDigits", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 5 --first-id 999998 --out " + c.Path("r"); }, 2, "--first-id"},
+      {"SynthScenesOutIsAFile", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --out " + c.Write("r", "x"); }, 2, "is a file"},
+      {"SynthScenesPreviewIsADirectory", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("p"));
+         return "synth scenes --frames 2 --out " + c.Path("r") + " --preview " + c.Path("p"); }, 2, "is a directory"},
+      {"SynthPredictionsOverTheLabels", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return "synth predictions --kitti-root " + root + " --split val --out " + root + "/training/label_2"; },
+       2, "the labels of --kitti-root"},
+      {"SynthPredictionsOutHoldsOtherFiles", H::kNothing, [](const HostileCase& c) {
+         c.Write("o/readme.md", "mine\n");
+         return "synth predictions --kitti-root " + c.world().root + " --split val --out " + c.Path("o"); },
+       2, "did not write (e.g. readme.md)"},
+      {"SynthPredictionsNegativeFalsePositives", H::kNothing, [](const HostileCase& c) {
+         return "synth predictions --kitti-root " + c.world().root + " --split val --out " + c.Path("o") +
+                " --false-positives -1"; }, 2, "--false-positives"},
+      {"SynthPredictionsUnknownSplit", H::kNothing, [](const HostileCase& c) {
+         return "synth predictions --kitti-root " + c.world().root + " --split nosuch --out " + c.Path("o"); }, 2, "nosuch"},
+      {"FitErrorsUnknownClass", H::kNothing, [](const HostileCase& c) {
+         return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --class Bus"; },
+       2, "--class 'Bus': not a KITTI class"},
+      {"FitErrorsClassWithoutGroundTruth", H::kNothing, [](const HostileCase& c) {
+         return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --class Tram"; },
+       2, "no ground-truth objects"},
+      {"FitErrorsPlotIsADirectory", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("p"));
+         return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred +
+                " --plot " + c.Path("p"); }, 2, "is a directory"},
+      {"FitErrorsMissingDetDir", H::kNothing, [](const HostileCase& c) {
+         return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.Path("none"); }, 2, "none"},
+
+      // ---- demo
+      {"DemoOutHoldsOtherFiles", H::kNothing, [](const HostileCase& c) {
+         c.Write("d/thesis.tex", "mine\n");
+         return "demo --frames 8 --out " + c.Path("d"); }, 2, "did not write (e.g. thesis.tex)"},
+      {"DemoTooFewFrames", H::kNothing, [](const HostileCase& c) {
+         return "demo --frames 2 --out " + c.Path("d"); }, 2, "--frames: must be 4 or more"},
+
+      // ---- train (the monolss-train program)
+      {"TrainNegativeEpochs", H::kTraining, [](const HostileCase& c) {
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --epochs -1"; },
+       2, "--epochs: must be 1 or more, got -1"},
+      {"TrainZeroBatchSize", H::kTraining, [](const HostileCase& c) {
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --batch-size 0"; },
+       2, "--batch-size: must be 1 or more, got 0"},
+      {"TrainSplitWithMissingFiles", H::kTraining, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove(root + "/training/label_2/000003.txt");
+         return "train --kitti-root " + root + " --train-split train --val-split val --out " + c.Path("t"); },
+       2, "--val-split"},
+      {"TrainOutIsTheImages", H::kTraining, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return "train --kitti-root " + root + " --train-split train --out " + root + "/training/image_2"; },
+       2, "the images of --kitti-root"},
+      {"TrainUnknownSetting", H::kTraining, [](const HostileCase& c) {
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --set trainer.nope=1"; },
+       2, "trainer.nope"},
+  };
+  return cases;
+}
+
+void PrintTo(const Hostile& h, std::ostream* os) { *os << h.name; }
+
+class HostileInput : public ::testing::TestWithParam<Hostile> {};
+
+TEST_P(HostileInput, IsRefusedClearlyAndChangesNothing) {
+  const Hostile& h = GetParam();
+  if (h.needs != Hostile::kNothing) MONOLSS_REQUIRE_SHARED();
+  if (h.needs == Hostile::kTraining && !std::filesystem::exists(std::string(MONOLSS_BINARY) + "-train")) {
+    GTEST_SKIP() << "SKIPPED: this build has no monolss-train (MONOLSS_WITH_TORCH=OFF)";
+  }
+  const testing::HostileWorld& world = testing::World();
+  HostileCase c;
+  const std::string args = h.command(c);
+  ASSERT_FALSE(::testing::Test::HasFailure()) << "the case's preparation failed";
+  const auto world_before = testing::Snapshot(world.dir), case_before = testing::Snapshot(c.dir().path());
+
+  const testing::RunResult r = testing::RunMonolss(args);
+
+  EXPECT_EQ(r.exit_code, h.exit_code) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find(h.message), std::string::npos) << "expected '" << h.message << "' in:\n" << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  EXPECT_EQ(testing::SnapshotDifference(world_before, testing::Snapshot(world.dir)), "");
+  auto case_after = testing::Snapshot(c.dir().path());
+  if (*h.new_output) {
+    EXPECT_TRUE(case_after.count(h.new_output)) << h.new_output << " was not written";
+    for (auto it = case_after.begin(); it != case_after.end();) {
+      const bool inside = it->first == h.new_output || it->first.rfind(std::string(h.new_output) + "/", 0) == 0;
+      it = inside ? case_after.erase(it) : std::next(it);
+    }
+  }
+  EXPECT_EQ(testing::SnapshotDifference(case_before, case_after), "") << args;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllCommands, HostileInput, ::testing::ValuesIn(Cases()),
+                         [](const ::testing::TestParamInfo<Hostile>& info) { return std::string(info.param.name); });
+
+TEST(HostileInputTable, HasAtLeastEightyCasesOverEveryCommand) {
+  EXPECT_GE(Cases().size(), 80u);
+  for (const char* prefix : {"Eval", "Refine", "RefineEval", "Detect", "Submit", "Merge", "CheckSubmission",
+                             "SynthScenes", "SynthPredictions", "FitErrors", "Demo", "Train"}) {
+    int rows = 0;
+    for (const Hostile& h : Cases()) rows += std::string(h.name).rfind(prefix, 0) == 0;
+    EXPECT_GE(rows, 2) << "too few cases for " << prefix;
+  }
+}
+
+}  // namespace
+}  // namespace monolss
