@@ -28,7 +28,7 @@ target_link_libraries(monolss_core_tests PRIVATE monolss_core monolss_eval monol
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
-add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/hostile_inputs_test.cc apps/hostile_world.cc
+add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/hostile_inputs_test.cc apps/hostile_world.cc apps/interrupt_test.cc
   apps/cli_support.cc core/test_support.cc)
 target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
 if(MONOLSS_WITH_TORCH)
