@@ -90,18 +90,25 @@ std::vector<Detection> ReadDetections(const std::string& result_path) {
 }
 
 std::vector<Detection> ReadDetections(const std::string& result_path, const std::string& sidecar) {
-  const std::vector<KittiObject> objects =
-      ReadLabelFile(result_path, {LabelFormat::kResult, false});
+  const std::string result_text = ReadTextFile(result_path);
+  if (!std::filesystem::exists(sidecar)) return ParseDetections(result_text, result_path, nullptr, sidecar);
+  const std::string sidecar_text = ReadTextFile(sidecar);
+  return ParseDetections(result_text, result_path, &sidecar_text, sidecar);
+}
+
+std::vector<Detection> ParseDetections(std::string_view result_text, const std::string& result_path,
+                                       const std::string* sidecar_text, const std::string& sidecar) {
+  const std::vector<KittiObject> objects = ParseLabels(result_text, result_path, {LabelFormat::kResult, false});
   std::vector<Detection> detections(objects.size());
   for (size_t i = 0; i < objects.size(); ++i) {
     detections[i].object = objects[i];
     detections[i].depth = objects[i].box3d.z;
   }
-  if (!std::filesystem::exists(sidecar)) return detections;
+  if (sidecar_text == nullptr) return detections;
 
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(ReadTextFile(sidecar));
+    doc = nlohmann::json::parse(*sidecar_text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(sidecar + ": not valid JSON (" + WithoutLibraryTag(e.what()) + ")");
   }

@@ -11,6 +11,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/kitti_label.h"
@@ -48,5 +49,9 @@ void WriteDetections(const std::string& dir, const std::string& frame_id,
 std::vector<Detection> ReadDetections(const std::string& result_path);
 // The same with the sidecar at another path (used when it exists).
 std::vector<Detection> ReadDetections(const std::string& result_path, const std::string& sidecar_path);
+// The same from memory: the texts of the result file and of its sidecar (nullptr: none); the
+// paths name them in errors (the sidecar's frame must be the result file's name).
+std::vector<Detection> ParseDetections(std::string_view result_text, const std::string& result_path,
+                                       const std::string* sidecar_text, const std::string& sidecar_path);
 
 }  // namespace monolss
