@@ -94,7 +94,8 @@ CommandRunner SetupEvalCommand(CLI::App* command) {
       "Evaluate KITTI-format results (one <id>.txt per frame, 16 fields, score last) against "
       "ground truth with the official devkit's rules: 2D, AOS, BEV and 3D average precision, "
       "R40 and R11, Easy/Moderate/Hard. The frames are those of --split, or every label file "
-      "of the ground-truth directory.");
+      "of the ground-truth directory. --json is replaced atomically; --stats-dir and --plots appear "
+      "complete or not at all (docs/data_safety.md).");
   command->add_option("--gt-dir", args->gt_dir, "Ground-truth label directory")
       ->check(CLI::ExistingDirectory);
   command->add_option("--kitti-root", args->kitti_root,

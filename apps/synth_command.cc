@@ -157,6 +157,10 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
   CLI::App* scenes = command->add_subcommand(
       "scenes", "Render synthetic street scenes as a KITTI object root with exact labels");
   auto scenes_args = std::make_shared<ScenesArgs>();
+  scenes->footer(
+      "Writes OUT/training/{image_2,label_2,calib}/<id>, OUT/training/image_sizes.txt and "
+      "OUT/ImageSets/{train,val,trainval}.txt as one set: it appears when complete, and a rerun "
+      "replaces the earlier set. A directory holding other files is refused unless --overwrite.");
   scenes->add_option("--out", scenes_args->out, "Output KITTI root")->required();
   scenes->add_option("--frames", scenes_args->frames, "Number of frames")->capture_default_str()->check(InRange(1, 1000000));
   scenes->add_option("--seed", scenes_args->seed, "Random seed (same seed, same bytes)")
@@ -177,6 +181,9 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
   CLI::App* predictions = command->add_subcommand(
       "predictions", "Write detector-like predictions (KITTI results + sidecars) for a split");
   auto prediction_args = std::make_shared<PredictionArgs>();
+  predictions->footer(
+      "Writes OUT/<id>.txt (KITTI results) and OUT/<id>.json (sidecars) for every id of the split, "
+      "as one set: it appears when complete, and a rerun replaces the earlier set.");
   predictions->add_option("--kitti-root", prediction_args->kitti_root, "KITTI root")->required();
   predictions->add_option("--split", prediction_args->split, "Split name or file")->required();
   predictions->add_option("--out", prediction_args->out, "Output directory")->required();

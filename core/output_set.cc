@@ -19,8 +19,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Absolute, with symlinks resolved: a target that is a link to a directory elsewhere is replaced
+// there, and the link is kept.
 std::string Normalized(const std::string& path) {
-  std::string text = fs::absolute(path).lexically_normal().string();
+  std::error_code error;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(path), error);
+  if (error) resolved = fs::absolute(path).lexically_normal();
+  std::string text = resolved.string();
   while (text.size() > 1 && text.back() == '/') text.pop_back();
   return text;
 }

@@ -93,6 +93,20 @@ TEST(OutputSet, LeftoversOfKilledRunsAreCleanedUpAndAMovedAsideSetIsRestored) {
   EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "earlier\n");
 }
 
+TEST(OutputSet, ATargetThatIsALinkIsReplacedWhereItPointsAndTheLinkKept) {
+  testing::ScratchDir dir;
+  fs::create_directories(dir.path() + "/disk/out");
+  fs::create_directory_symlink(dir.path() + "/disk/out", dir.path() + "/out");
+  {
+    OutputSet set("--out", dir.path() + "/out", "detect", false);
+    std::FILE* f = std::fopen((set.path() + "/a.txt").c_str(), "w");
+    std::fclose(f);
+    set.Commit();
+  }
+  EXPECT_TRUE(fs::is_symlink(dir.path() + "/out"));
+  EXPECT_TRUE(fs::exists(dir.path() + "/disk/out/a.txt"));
+}
+
 TEST(OutputSet, InterruptCleanupRemovesTheStagingDirectory) {
   testing::ScratchDir dir;
   OutputSet set("--out", dir.path() + "/out", "detect", false);
