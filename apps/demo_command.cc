@@ -33,6 +33,7 @@ struct DemoArgs {
   int frames = 200;
   uint64_t seed = 2024;
   int threads = 0;
+  bool overwrite = false;
 };
 
 int RunDemo(const DemoArgs& args) {
@@ -43,7 +44,7 @@ int RunDemo(const DemoArgs& args) {
     target = pattern;
   }
   RunPaths().OutputDir("--out", target).Check();
-  OutputSet set("--out", target, "demo", false);
+  OutputSet set("--out", target, "demo", args.overwrite);
   const std::string out = set.path();
   const std::string root = out + "/kitti", predictions = out + "/predictions";
   synth::SynthDatasetOptions scenes;
@@ -128,6 +129,9 @@ CommandRunner SetupDemoCommand(CLI::App* command) {
       ->check(InRange(4, 100000));
   command->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: one per core)")->check(AtLeast(0));
+  command->add_flag("--overwrite", args->overwrite,
+                    "Write into --out even when it holds files demo did not write (those are kept; "
+                    "files of the same name are replaced)");
   return [args] { return RunDemo(*args); };
 }
 

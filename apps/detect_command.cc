@@ -10,6 +10,7 @@
 #include "apps/option_checks.h"
 #include "core/image_io.h"
 #include "core/atomic_file.h"
+#include "core/calibration.h"
 #include "core/detection.h"
 #include "core/detection_viz.h"
 #include "core/error.h"
@@ -82,6 +83,11 @@ int RunDetect(const DetectArgs& args) {
     }
   }
   paths.OutputDir("--out", args.out).OutputDir("--viz", args.viz).Check();
+  // Every frame's files before the network loads, not when the run reaches the frame.
+  for (const Frame& frame : frames) {
+    if (!std::filesystem::exists(frame.image_path)) throw Error(frame.image_path + ": missing image of frame " + frame.id);
+    ReadCalibrationFile(frame.calib_path);
+  }
   OutputSet out("--out", args.out, "detect", args.overwrite);
   std::optional<OutputSet> viz;
   if (!args.viz.empty()) viz.emplace("--viz", args.viz, "detect --viz", args.overwrite);

@@ -108,7 +108,6 @@ int RunSubmit(const SubmitArgs& args) {
       .OutputFile("--out", args.out)
       .OutputDir("--work-dir", work)
       .Check();
-  EnsureDirectory(work);
 
   std::vector<std::string> mine, todo;
   for (size_t i = shard.index; i < ids.size(); i += shard.count) mine.push_back(ids[i]);
@@ -120,6 +119,15 @@ int RunSubmit(const SubmitArgs& args) {
                             "use an empty work directory",
                             work, mine.size() - todo.size()));
   }
+  if (!args.skip_missing) {  // every id's files before the network loads, not hours later
+    for (const std::string& id : todo) {
+      const std::string image = root.ImagePath(id, KittiPart::kTesting), calib = root.CalibPath(id, KittiPart::kTesting);
+      if (!fs::exists(calib)) throw Error("id " + id + ": missing calibration " + calib + " (--skip-missing writes an empty file)");
+      ReadCalibrationFile(calib);
+      if (!fs::exists(image)) throw Error("id " + id + ": missing image " + image + " (--skip-missing writes an empty file)");
+    }
+  }
+  EnsureDirectory(work);
   SubmitSettings settings{args.weights, args.threshold, args.refine, args.skip_missing, ids, shard.index, shard.count};
   RecordOrCheckSubmitRun(work, MakeSubmitRecord(settings), todo.size() != mine.size());
   // Results of the earlier run are checked now, not after hours of detection.

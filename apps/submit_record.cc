@@ -68,13 +68,13 @@ SubmitRecord MakeSubmitRecord(const SubmitSettings& s) {
 
 void RecordOrCheckSubmitRun(const std::string& work_dir, const SubmitRecord& record, bool has_results) {
   const std::string path = work_dir + "/" + kSubmitRecordName;
-  if (!std::filesystem::exists(path)) {
-    if (has_results) {
-      throw Error(path + ": missing, so the results already in " + work_dir +
-                  " cannot be matched to this run's settings; start again in an empty work directory");
-    }
+  if (!has_results) {  // a new run (or one that failed before its first result): this run's record
     WriteFileAtomically(path, FormatRecord(record));
     return;
+  }
+  if (!std::filesystem::exists(path)) {
+    throw Error(path + ": missing, so the results already in " + work_dir +
+                " cannot be matched to this run's settings; start again in an empty work directory");
   }
   const SubmitRecord found = ReadRecord(path);
   const std::string difference = FirstDifference(record, found);

@@ -25,8 +25,8 @@ struct SubmitSettings {
 };
 SubmitRecord MakeSubmitRecord(const SubmitSettings& settings);
 
-// A fresh work directory gets the record; a resumed one must hold the same record (else Error
-// naming the first setting that differs); one with results but no record is refused.
+// A work directory without results gets this run's record; one with results must hold the same
+// record (else Error naming the first setting that differs), or is refused without one.
 void RecordOrCheckSubmitRun(const std::string& work_dir, const SubmitRecord& record, bool has_results);
 
 // The parts of a merge must come from one run: the same settings, each shard once.

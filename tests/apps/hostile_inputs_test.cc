@@ -1,8 +1,8 @@
 // Hostile inputs over every command, table-driven: each row damages or misuses something (in its
 // own directory, on copies of a small synthetic world), runs the command, and checks the exit
 // code, a fragment of the message, and that no file anywhere changed: every input byte-identical,
-// no earlier output replaced, nothing half-written or left over. Rows that succeed, and failed
-// submissions (which keep their work directory for --resume), name the one new path they may write.
+// no earlier output replaced, nothing half-written or left over. Rows that succeed name the one
+// new path they may write.
 // check-submission answers 1 for an archive the server would refuse, 2 when it cannot check.
 #include <filesystem>
 #include <functional>
@@ -25,8 +25,7 @@ struct Hostile {
   std::function<std::string(const HostileCase&)> command;  // prepares the case, returns the arguments
   int exit_code;
   const char* message;
-  // The one new path the run may create in its directory: its output when it succeeds, or the
-  // work directory a failed `submit` keeps for --resume (the results of the ids it finished).
+  // With exit code 0: the one new path the run may create in its directory.
   const char* new_output = "";
 };
 
@@ -349,16 +348,16 @@ const std::vector<Hostile>& Cases() {
       {"SubmitZeroFocalLength", H::kWeights, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Write("root/testing/calib/000007.txt", kBadCameraP2);
-         return Submit(c, root) + " --out " + c.Path("s.zip"); }, 2, "must be positive", "s.zip.work"},
+         return Submit(c, root) + " --out " + c.Path("s.zip"); }, 2, "must be positive"},
       {"SubmitMissingImage", H::kWeights, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          std::filesystem::remove(root + "/testing/image_2/000007.png");
-         return Submit(c, root) + " --out " + c.Path("s.zip"); }, 2, "missing image", "s.zip.work"},
+         return Submit(c, root) + " --out " + c.Path("s.zip"); }, 2, "missing image"},
       {"SubmitFailingRunKeepsTheEarlierArchive", H::kWeights, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Succeed(Submit(c, root) + " --out " + c.Path("s.zip") + " --work-dir " + c.Path("w1"));
          c.Write("root/testing/calib/000007.txt", kBadCameraP2);
-         return Submit(c, root) + " --out " + c.Path("s.zip") + " --work-dir " + c.Path("w2"); }, 2, "must be positive", "w2"},
+         return Submit(c, root) + " --out " + c.Path("s.zip") + " --work-dir " + c.Path("w2"); }, 2, "must be positive"},
       {"MergeBadLineKeepsTheEarlierArchive", H::kWeights, [](const HostileCase& c) {
          c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("a") + " --shard 0/2");
          c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("b") + " --shard 1/2");
