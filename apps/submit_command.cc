@@ -235,7 +235,7 @@ int RunMerge(const SubmitArgs& args) {
   RunPaths paths;
   for (const std::string& part : args.parts) paths.Input("--parts", part);
   paths.OutputFile("--out", args.merge_out).Check();
-  CheckSubmitPartsAgree(args.parts);
+  const bool recorded = CheckSubmitPartsAgree(args.parts);
   std::vector<std::string> files;
   std::vector<std::string> missing, doubled;
   for (const std::string& id : ids) {
@@ -256,8 +256,9 @@ int RunMerge(const SubmitArgs& args) {
     throw Error(message);
   }
   WriteSubmissionZip(args.merge_out, ids, files);  // checked before it replaces an earlier archive
-  std::printf("wrote %s: %zu files from %zu parts, checked\n", args.merge_out.c_str(), ids.size(),
-              args.parts.size());
+  std::printf("wrote %s: %zu files from %zu parts, checked%s\n", args.merge_out.c_str(), ids.size(),
+              args.parts.size(), recorded ? "" : " (the parts are not monolss submit work directories: their lines are checked, "
+                                                 "their settings cannot be)");
   return 0;
 }
 

@@ -85,12 +85,18 @@ void RecordOrCheckSubmitRun(const std::string& work_dir, const SubmitRecord& rec
   }
 }
 
-void CheckSubmitPartsAgree(const std::vector<std::string>& work_dirs) {
+bool CheckSubmitPartsAgree(const std::vector<std::string>& work_dirs) {
+  int recorded = 0;
+  for (const std::string& dir : work_dirs) recorded += std::filesystem::exists(dir + "/" + kSubmitRecordName);
+  if (recorded == 0) return false;
   std::set<std::string> shards;
   SubmitRecord first;
   for (size_t i = 0; i < work_dirs.size(); ++i) {
     const std::string path = work_dirs[i] + "/" + kSubmitRecordName;
-    if (!std::filesystem::exists(path)) throw Error(path + ": missing; is " + work_dirs[i] + " a monolss submit work directory?");
+    if (!std::filesystem::exists(path)) {
+      throw Error(path + ": missing, while other parts have theirs: is " + work_dirs[i] +
+                  " a work directory of the same monolss submit run?");
+    }
     const SubmitRecord record = ReadRecord(path);
     if (i == 0) first = record;
     if (const std::string difference = FirstDifference(record, first); !difference.empty()) {
@@ -99,6 +105,7 @@ void CheckSubmitPartsAgree(const std::vector<std::string>& work_dirs) {
     }
     if (!shards.insert(record.shard).second) throw Error(path + ": shard " + record.shard + " is given twice");
   }
+  return true;
 }
 
 }  // namespace monolss::apps

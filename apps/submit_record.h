@@ -29,7 +29,9 @@ SubmitRecord MakeSubmitRecord(const SubmitSettings& settings);
 // record (else Error naming the first setting that differs), or is refused without one.
 void RecordOrCheckSubmitRun(const std::string& work_dir, const SubmitRecord& record, bool has_results);
 
-// The parts of a merge must come from one run: the same settings, each shard once.
-void CheckSubmitPartsAgree(const std::vector<std::string>& work_dirs);
+// The parts of a merge must come from one run: the same settings, each shard once. Parts without
+// records (results of another program) are accepted when no part has one; returns whether the
+// parts had records.
+bool CheckSubmitPartsAgree(const std::vector<std::string>& work_dirs);
 
 }  // namespace monolss::apps

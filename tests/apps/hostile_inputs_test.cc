@@ -384,11 +384,16 @@ const std::vector<Hostile>& Cases() {
          c.Write("a/000003.txt", "");
          return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " --out " + c.Path("a/m.zip"); },
        2, "lies inside the input --parts"},
-      {"MergeAFolderThatIsNoWorkDir", H::kNothing, [](const HostileCase& c) {
+      {"MergeARecordedPartWithAForeignOne", H::kWeights, [](const HostileCase& c) {
+         c.Succeed(Submit(c, c.world().root) + " --work-dir " + c.Path("a") + " --shard 0/2");
+         c.Write("b/000007.txt", "");
+         return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " " + c.Path("b") +
+                " --out " + c.Path("m.zip"); }, 2, "b/.monolss-submit: missing, while other parts have theirs"},
+      {"MergeForeignResultsIsAllowed", H::kNothing, [](const HostileCase& c) {
          c.Write("a/000003.txt", "");
          c.Write("a/000007.txt", "");
          return "submit merge --kitti-root " + c.world().root + " --parts " + c.Path("a") + " --out " + c.Path("m.zip"); },
-       2, "a monolss submit work directory?"},
+       0, "their settings cannot be", "m.zip"},
       {"CheckSubmissionMemberFailsItsCrc", H::kWeights, [](const HostileCase& c) {
          c.Succeed(Submit(c, c.world().root) + " --out " + c.Path("s.zip"));
          std::string bytes = testing::ReadFile(c.Path("s.zip"));
