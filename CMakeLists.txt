@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(monolss VERSION 0.1.0 LANGUAGES CXX)
+project(monolss VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -13,7 +13,12 @@ option(MONOLSS_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(MONOLSS_BUILD_BENCH "Build the benchmarks" ON)
 option(MONOLSS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(MONOLSS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(BUILD_SHARED_LIBS "Shared libraries (with SONAMEs), as `cmake --install` and the .deb ship them" ON)
 option(MONOLSS_WITH_TORCH "Build training (nn/train, monolss-train): the only part that needs LibTorch" ON)
+
+# Installed programs find the installed libraries beside them (PREFIX/bin -> PREFIX/lib).
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -52,8 +57,22 @@ if(MONOLSS_WITH_TORCH)
   find_package(Torch REQUIRED)  # here: its imported targets must be visible to nn, tests and bench
 endif()
 
-# Every module includes its headers as "core/label.h", "geometry/...", "nn/...".
+# Library headers are included as "monolss/core/...", "monolss/geometry/...", "monolss/nn/...", the
+# form they have once installed (PREFIX/include/monolss/...). In the build tree that prefix is a
+# link to the source directory. Programs, tests and benchmarks also include "apps/...", "tests/...".
 set(MONOLSS_INCLUDE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/include/monolss SYMBOLIC)
+set(MONOLSS_PUBLIC_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>)
+# The headers a user of the libraries includes (installed, and each compiled on its own by the
+# tests): everything in core/, geometry/ and nn/ but internal/ folders (and training's LibTorch
+# half without MONOLSS_WITH_TORCH).
+file(GLOB_RECURSE MONOLSS_PUBLIC_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+     core/*.h geometry/*.h nn/*.h)
+list(FILTER MONOLSS_PUBLIC_HEADERS EXCLUDE REGEX "/internal/")
+if(NOT MONOLSS_WITH_TORCH)
+  list(FILTER MONOLSS_PUBLIC_HEADERS EXCLUDE REGEX "^nn/train/[^/]+\\.h$")
+endif()
 
 add_subdirectory(core)
 add_subdirectory(geometry)
@@ -70,3 +89,4 @@ endif()
 if(MONOLSS_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
+include(cmake/monolss_install.cmake)

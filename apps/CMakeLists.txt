@@ -23,11 +23,13 @@ target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_eval monolss_
 
 add_executable(monolss main.cc)
 target_link_libraries(monolss PRIVATE monolss_apps_lib glog::glog)
+target_compile_definitions(monolss PRIVATE MONOLSS_VERSION="${PROJECT_VERSION}")
 set_target_properties(monolss PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(MONOLSS_WITH_TORCH)
   # Training: the one program that loads LibTorch. It sits beside `monolss`, which runs it.
   add_executable(monolss-train train/train_main.cc)
+  target_include_directories(monolss-train PRIVATE ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss-train PRIVATE monolss_train CLI11::CLI11)
   set_target_properties(monolss-train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   add_dependencies(monolss monolss-train)

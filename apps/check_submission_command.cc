@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "apps/command.h"
-#include "core/split.h"
-#include "core/submission.h"
+#include "monolss/core/split.h"
+#include "monolss/core/submission.h"
 
 namespace monolss::apps {
 namespace {

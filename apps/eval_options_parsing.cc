@@ -4,8 +4,8 @@
 
 #include <sstream>
 
-#include "core/error.h"
-#include "core/text_fields.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss::apps {
 namespace {

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "apps/command.h"
-#include "core/interrupt_cleanup.h"
+#include "monolss/core/interrupt_cleanup.h"
 
 namespace monolss::apps {
 

@@ -12,7 +12,7 @@
 
 #include "apps/command.h"
 #include "apps/run_command.h"
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace {
 
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   mallopt(M_TOP_PAD, 64 << 20);
   CLI::App app{"monolss: MonoLSS monocular 3D detection, refinement and KITTI evaluation in C++"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "monolss 0.1.0");
+  app.set_version_flag("--version", "monolss " MONOLSS_VERSION);
   std::map<CLI::App*, monolss::apps::CommandRunner> runners;
   for (const CommandEntry& entry : kCommands) {
     CLI::App* command = app.add_subcommand(entry.name, entry.summary);

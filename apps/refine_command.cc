@@ -4,7 +4,7 @@
 
 #include "apps/command.h"
 #include "apps/refine_inputs.h"
-#include "core/output_set.h"
+#include "monolss/core/output_set.h"
 
 namespace monolss::apps {
 namespace {

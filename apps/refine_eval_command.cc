@@ -11,14 +11,14 @@
 #include "apps/eval_options_parsing.h"
 #include "apps/refine_inputs.h"
 #include "apps/refine_report.h"
-#include "core/atomic_file.h"
-#include "core/eval/depth_error_model.h"
-#include "core/eval/eval_report.h"
-#include "core/eval/evaluation.h"
-#include "core/kitti_root.h"
-#include "core/output_set.h"
-#include "core/parallel.h"
-#include "core/eval/pr_plot.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/eval/depth_error_model.h"
+#include "monolss/core/eval/eval_report.h"
+#include "monolss/core/eval/evaluation.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/output_set.h"
+#include "monolss/core/parallel.h"
+#include "monolss/core/eval/pr_plot.h"
 
 namespace monolss::apps {
 namespace {

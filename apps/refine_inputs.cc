@@ -10,11 +10,11 @@
 
 #include <fmt/format.h>
 
-#include "core/image_io.h"
-#include "core/calibration.h"
-#include "core/error.h"
-#include "core/kitti_root.h"
-#include "core/parallel.h"
+#include "monolss/core/image_io.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/parallel.h"
 
 namespace monolss::apps {
 namespace fs = std::filesystem;

@@ -8,8 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/run_paths.h"
-#include "geometry/refiner.h"
+#include "monolss/core/run_paths.h"
+#include "monolss/geometry/refiner.h"
 
 namespace monolss::apps {
 

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/eval/depth_error_model.h"
-#include "core/eval/evaluation.h"
+#include "monolss/core/eval/depth_error_model.h"
+#include "monolss/core/eval/evaluation.h"
 
 namespace monolss::apps {
 

@@ -11,7 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::apps {
 

@@ -5,10 +5,10 @@
 
 #include <fmt/format.h>
 
-#include "core/atomic_file.h"
-#include "core/crc32.h"
-#include "core/error.h"
-#include "core/text_fields.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/crc32.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss::apps {
 namespace {

@@ -11,14 +11,14 @@
 
 #include "apps/command.h"
 #include "apps/option_checks.h"
-#include "core/error.h"
-#include "core/output_set.h"
-#include "core/run_paths.h"
-#include "core/eval/depth_error_model.h"
-#include "core/eval/eval_input.h"
-#include "core/kitti_root.h"
-#include "core/synth/synth_dataset.h"
-#include "core/synth/synth_predictions.h"
+#include "monolss/core/error.h"
+#include "monolss/core/output_set.h"
+#include "monolss/core/run_paths.h"
+#include "monolss/core/eval/depth_error_model.h"
+#include "monolss/core/eval/eval_input.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/synth/synth_dataset.h"
+#include "monolss/core/synth/synth_predictions.h"
 
 namespace monolss::apps {
 namespace {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "apps/command.h"
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::apps {
 

@@ -28,11 +28,11 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bench/bench_timing.h"
-#include "core/calibration.h"
-#include "nn/detect/detector.h"
-#include "nn/torchio/torch_file.h"
-#include "nn/train/internal/detect_net.h"
-#include "nn/train/internal/state_dict.h"
+#include "monolss/core/calibration.h"
+#include "monolss/nn/detect/detector.h"
+#include "monolss/nn/torchio/torch_file.h"
+#include "monolss/nn/train/internal/detect_net.h"
+#include "monolss/nn/train/internal/state_dict.h"
 
 int main(int argc, char** argv) {
   std::string weights, image_path, calib_path;

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/eval_input.h"
-#include "core/eval/evaluation.h"
-#include "core/kitti_root.h"
+#include "monolss/core/eval/eval_input.h"
+#include "monolss/core/eval/evaluation.h"
+#include "monolss/core/kitti_root.h"
 
 namespace {
 

@@ -11,10 +11,10 @@
 
 #include "bench/bench_timing.h"
 
-#include "core/kitti_label.h"
-#include "core/png_encoder.h"
-#include "core/synth/synth_render.h"
-#include "core/synth/synth_scene.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/core/png_encoder.h"
+#include "monolss/core/synth/synth_render.h"
+#include "monolss/core/synth/synth_scene.h"
 
 namespace {
 

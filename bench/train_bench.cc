@@ -17,13 +17,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bench/bench_timing.h"
-#include "core/calibration.h"
-#include "core/kitti_root.h"
-#include "nn/train/internal/detect_net.h"
-#include "nn/train/internal/losses.h"
-#include "nn/train/internal/official_init.h"
-#include "nn/train/internal/train_batch.h"
-#include "nn/train/internal/train_checkpoint.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/nn/train/internal/detect_net.h"
+#include "monolss/nn/train/internal/losses.h"
+#include "monolss/nn/train/internal/official_init.h"
+#include "monolss/nn/train/internal/train_batch.h"
+#include "monolss/nn/train/internal/train_checkpoint.h"
 
 using monolss::bench::Median;
 using monolss::bench::Seconds;

@@ -29,7 +29,7 @@ add_library(monolss_core
   text_fields.cc
   zip_writer.cc
 )
-target_include_directories(monolss_core PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_include_directories(monolss_core PUBLIC ${MONOLSS_PUBLIC_INCLUDES})
 target_link_libraries(monolss_core
   PUBLIC Eigen3::Eigen Threads::Threads opencv_core opencv_imgproc
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBZIP fmt::fmt)

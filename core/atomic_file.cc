@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "monolss/core/atomic_file.h"
 
 #include <unistd.h>
 
@@ -8,8 +8,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/error.h"
-#include "core/interrupt_cleanup.h"
+#include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
 
 namespace monolss {
 

@@ -1,4 +1,4 @@
-#include "core/box3d.h"
+#include "monolss/core/box3d.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "core/box2d.h"
+#include "monolss/core/box2d.h"
 
 namespace monolss {
 

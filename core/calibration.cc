@@ -1,11 +1,11 @@
-#include "core/calibration.h"
+#include "monolss/core/calibration.h"
 
 #include <cstdio>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/text_fields.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss {
 namespace {

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "core/box3d.h"
+#include "monolss/core/box3d.h"
 
 namespace monolss {
 

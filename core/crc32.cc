@@ -1,4 +1,4 @@
-#include "core/crc32.h"
+#include "monolss/core/crc32.h"
 
 #include <zlib.h>
 
@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 

@@ -1,13 +1,13 @@
-#include "core/detection.h"
+#include "monolss/core/detection.h"
 
 #include <cmath>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/text_fields.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss {
 

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/kitti_label.h"
+#include "monolss/core/kitti_label.h"
 
 namespace monolss {
 

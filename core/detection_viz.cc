@@ -1,12 +1,12 @@
-#include "core/detection_viz.h"
+#include "monolss/core/detection_viz.h"
 
 #include <algorithm>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/iou.h"
-#include "core/label_drawing.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/label_drawing.h"
 
 namespace monolss {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 namespace {

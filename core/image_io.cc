@@ -1,4 +1,4 @@
-#include "core/image_io.h"
+#include "monolss/core/image_io.h"
 
 #include <csetjmp>
 #include <cstdlib>
@@ -10,9 +10,9 @@
 #include <jpeglib.h>
 #include <png.h>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/png_encoder.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+#include "monolss/core/png_encoder.h"
 
 namespace monolss {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/interrupt_cleanup.h"
+#include "monolss/core/interrupt_cleanup.h"
 
 #include <filesystem>
 #include <mutex>

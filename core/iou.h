@@ -10,8 +10,8 @@
 
 #include <Eigen/Core>
 
-#include "core/box2d.h"
-#include "core/box3d.h"
+#include "monolss/core/box2d.h"
+#include "monolss/core/box3d.h"
 
 namespace monolss {
 

@@ -1,10 +1,10 @@
-#include "core/kitti_label.h"
+#include "monolss/core/kitti_label.h"
 
 #include <cstdio>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/text_fields.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss {
 namespace {

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/box2d.h"
-#include "core/box3d.h"
+#include "monolss/core/box2d.h"
+#include "monolss/core/box3d.h"
 
 namespace monolss {
 

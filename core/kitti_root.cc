@@ -1,11 +1,11 @@
-#include "core/kitti_root.h"
+#include "monolss/core/kitti_root.h"
 
 #include <algorithm>
 #include <filesystem>
 
-#include "core/error.h"
-#include "core/split.h"
-#include "core/text_fields.h"
+#include "monolss/core/error.h"
+#include "monolss/core/split.h"
+#include "monolss/core/text_fields.h"
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,4 @@
-#include "core/label_drawing.h"
+#include "monolss/core/label_drawing.h"
 
 #include <opencv2/imgproc.hpp>
 

@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/kitti_label.h"
+#include "monolss/core/kitti_label.h"
 
 namespace monolss {
 

@@ -1,5 +1,5 @@
-#include "core/png_encoder.h"
-#include "core/line_plot.h"
+#include "monolss/core/png_encoder.h"
+#include "monolss/core/line_plot.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/output_set.h"
+#include "monolss/core/output_set.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -11,8 +11,8 @@
 #include <sstream>
 #include <vector>
 
-#include "core/error.h"
-#include "core/interrupt_cleanup.h"
+#include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
 
 namespace monolss {
 namespace {

@@ -1,11 +1,11 @@
-#include "core/png_encoder.h"
+#include "monolss/core/png_encoder.h"
 
 #include <png.h>
 #include <zlib.h>
 
 #include <vector>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 namespace {

@@ -1,10 +1,10 @@
-#include "core/run_paths.h"
+#include "monolss/core/run_paths.h"
 
 #include <unistd.h>
 
 #include <filesystem>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 namespace {

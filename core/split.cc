@@ -1,9 +1,9 @@
-#include "core/split.h"
+#include "monolss/core/split.h"
 
 #include <set>
 
-#include "core/error.h"
-#include "core/text_fields.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss {
 

@@ -1,5 +1,5 @@
-#include "core/interrupt_cleanup.h"
-#include "core/submission.h"
+#include "monolss/core/interrupt_cleanup.h"
+#include "monolss/core/submission.h"
 
 #include <unistd.h>
 
@@ -12,10 +12,10 @@
 #include <fmt/format.h>
 #include <zip.h>
 
-#include "core/crc32.h"
-#include "core/error.h"
-#include "core/text_fields.h"
-#include "core/zip_writer.h"
+#include "monolss/core/crc32.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
+#include "monolss/core/zip_writer.h"
 
 namespace monolss {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/kitti_label.h"
+#include "monolss/core/kitti_label.h"
 
 namespace monolss {
 

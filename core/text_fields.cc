@@ -1,4 +1,4 @@
-#include "core/text_fields.h"
+#include "monolss/core/text_fields.h"
 
 #include <charconv>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "core/zip_writer.h"
+#include "monolss/core/zip_writer.h"
 
 #include <unistd.h>
 #include <zip.h>
@@ -7,7 +7,7 @@
 #include <ctime>
 #include <filesystem>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 namespace {

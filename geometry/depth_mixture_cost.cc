@@ -2,8 +2,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
-#include "geometry/internal/refine_costs.h"
+#include "monolss/core/error.h"
+#include "monolss/geometry/internal/refine_costs.h"
 
 namespace monolss::geometry {
 

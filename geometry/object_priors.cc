@@ -1,14 +1,14 @@
-#include "geometry/object_priors.h"
+#include "monolss/geometry/object_priors.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <Eigen/Dense>
 
-#include "core/box3d.h"
-#include "core/calibration.h"
-#include "core/kitti_label.h"
-#include "core/kitti_root.h"
+#include "monolss/core/box3d.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/core/kitti_root.h"
 
 namespace monolss::geometry {
 namespace {
@@ -68,7 +68,7 @@ ObjectPriors ObjectPriors::KittiTrainDefaults() {
     d.count = count;
     p.dimensions[type] = d;
   };
-#include "geometry/kitti_train_priors.inc"
+#include "monolss/geometry/kitti_train_priors.inc"
   return p;
 }
 

@@ -1,10 +1,10 @@
-#include "geometry/refine_options.h"
+#include "monolss/geometry/refine_options.h"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::geometry {
 namespace {

@@ -5,7 +5,7 @@
 #include <array>
 #include <string>
 
-#include "core/eval/depth_error_model.h"
+#include "monolss/core/eval/depth_error_model.h"
 
 namespace monolss::geometry {
 

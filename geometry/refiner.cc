@@ -1,4 +1,4 @@
-#include "geometry/refiner.h"
+#include "monolss/geometry/refiner.h"
 
 #include <chrono>
 #include <deque>
@@ -7,10 +7,10 @@
 
 #include <ceres/ceres.h>
 
-#include "core/error.h"
-#include "core/iou.h"
-#include "core/parallel.h"
-#include "geometry/internal/refine_costs.h"
+#include "monolss/core/error.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/parallel.h"
+#include "monolss/geometry/internal/refine_costs.h"
 
 namespace monolss::geometry {
 namespace {

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "core/calibration.h"
-#include "core/detection.h"
-#include "geometry/object_priors.h"
-#include "geometry/refine_options.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/detection.h"
+#include "monolss/geometry/object_priors.h"
+#include "monolss/geometry/refine_options.h"
 
 namespace monolss::geometry {
 

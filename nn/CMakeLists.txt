@@ -11,7 +11,7 @@ add_library(monolss_torchio
   torchio/torch_file.cc
   torchio/torch_file_writer.cc
 )
-target_include_directories(monolss_torchio PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_include_directories(monolss_torchio PUBLIC ${MONOLSS_PUBLIC_INCLUDES})
 target_link_libraries(monolss_torchio PUBLIC monolss_core PRIVATE PkgConfig::LIBZIP)
 
 # oneDNN (Debian's libdnnl, the library LibTorch itself runs on), linked directly: Debian's CMake
@@ -31,7 +31,7 @@ add_library(monolss_detect
   detect/roi_align.cc
   detect/roi_stage.cc
 )
-target_include_directories(monolss_detect PUBLIC ${MONOLSS_INCLUDE_ROOT} PRIVATE ${DNNL_INCLUDE_DIR})
+target_include_directories(monolss_detect PUBLIC ${MONOLSS_PUBLIC_INCLUDES} PRIVATE ${DNNL_INCLUDE_DIR})
 target_link_libraries(monolss_detect PUBLIC monolss_core
                       PRIVATE monolss_torchio ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgproc)
 
@@ -45,7 +45,7 @@ add_library(monolss_train_data
   train/data/train_frame.cc
   train/data/train_targets.cc
 )
-target_include_directories(monolss_train_data PUBLIC ${MONOLSS_INCLUDE_ROOT})
+target_include_directories(monolss_train_data PUBLIC ${MONOLSS_PUBLIC_INCLUDES})
 target_link_libraries(monolss_train_data PUBLIC monolss_core monolss_detect PRIVATE yaml-cpp)
 
 if(MONOLSS_WITH_TORCH)
@@ -67,7 +67,7 @@ if(MONOLSS_WITH_TORCH)
     train/train_checkpoint.cc
     train/trainer.cc
   )
-  target_include_directories(monolss_train PUBLIC ${MONOLSS_INCLUDE_ROOT})
+  target_include_directories(monolss_train PUBLIC ${MONOLSS_PUBLIC_INCLUDES})
   target_link_libraries(monolss_train PUBLIC monolss_train_data monolss_detect monolss_torchio monolss_eval torch)
   # c10d's Gloo process group (compiled into Debian's LibTorch) needs its flag and Gloo's headers.
   set_source_files_properties(train/distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)

@@ -33,6 +33,7 @@ add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/h
 target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
 if(MONOLSS_WITH_TORCH)
   target_sources(monolss_cli_tests PRIVATE apps/train_cli_test.cc)
+  target_link_libraries(monolss_cli_tests PRIVATE monolss_torchio)
 endif()
 target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -80,3 +81,20 @@ target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT
 target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry monolss_synth Ceres::ceres GTest::gtest_main)
 target_compile_definitions(monolss_geometry_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# Every public header compiles on its own, included the way a user of the installed package
+# includes it ("monolss/core/...", nothing before it): a header that forgets an include breaks
+# the build here, not in someone else's project.
+set(header_checks)
+foreach(header IN LISTS MONOLSS_PUBLIC_HEADERS)
+  string(MAKE_C_IDENTIFIER ${header} name)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/header_checks/${name}.cc)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include \"monolss/${header}\"\n")
+  list(APPEND header_checks ${source})
+endforeach()
+add_library(monolss_header_checks OBJECT ${header_checks})
+target_link_libraries(monolss_header_checks PRIVATE monolss_core monolss_eval monolss_synth monolss_geometry
+                      monolss_torchio monolss_detect monolss_train_data)
+if(MONOLSS_WITH_TORCH)
+  target_link_libraries(monolss_header_checks PRIVATE monolss_train)
+endif()

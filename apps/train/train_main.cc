@@ -12,11 +12,11 @@
 
 #include "apps/option_checks.h"
 #include "apps/run_command.h"
-#include "core/error.h"
-#include "core/kitti_root.h"
-#include "core/run_paths.h"
-#include "nn/train/data/train_config.h"
-#include "nn/train/trainer.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/run_paths.h"
+#include "monolss/nn/train/data/train_config.h"
+#include "monolss/nn/train/trainer.h"
 
 namespace monolss::apps {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/eval/depth_error_model.h"
+#include "monolss/core/eval/depth_error_model.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
-#include "core/atomic_file.h"
-#include "core/iou.h"
-#include "core/png_encoder.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/png_encoder.h"
 
 namespace monolss::eval {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/evaluation.h"
+#include "monolss/core/eval/evaluation.h"
 
 namespace monolss::eval {
 

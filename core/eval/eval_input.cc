@@ -1,4 +1,4 @@
-#include "core/eval/eval_input.h"
+#include "monolss/core/eval/eval_input.h"
 
 #include <unistd.h>
 
@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <mutex>
 
-#include "core/error.h"
-#include "core/parallel.h"
+#include "monolss/core/error.h"
+#include "monolss/core/parallel.h"
 
 namespace monolss::eval {
 

@@ -1,4 +1,4 @@
-#include "core/eval/eval_report.h"
+#include "monolss/core/eval/eval_report.h"
 
 #include <cctype>
 #include <cstdio>
@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
+#include "monolss/core/atomic_file.h"
 
 namespace monolss::eval {
 namespace {

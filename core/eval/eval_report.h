@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "core/eval/evaluation.h"
+#include "monolss/core/eval/evaluation.h"
 
 namespace monolss::eval {
 

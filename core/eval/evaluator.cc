@@ -10,10 +10,10 @@
 #include <cstdlib>
 #include <limits>
 
-#include "core/error.h"
-#include "core/eval/evaluation.h"
-#include "core/iou.h"
-#include "core/parallel.h"
+#include "monolss/core/error.h"
+#include "monolss/core/eval/evaluation.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/parallel.h"
 
 namespace monolss::eval {
 namespace {

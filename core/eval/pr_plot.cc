@@ -1,13 +1,13 @@
-#include "core/png_encoder.h"
-#include "core/eval/pr_plot.h"
+#include "monolss/core/png_encoder.h"
+#include "monolss/core/eval/pr_plot.h"
 
 #include <cstdio>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
 
 namespace monolss::eval {
 namespace {

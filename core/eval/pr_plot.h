@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "core/eval/evaluation.h"
+#include "monolss/core/eval/evaluation.h"
 
 namespace monolss::eval {
 

@@ -1,4 +1,4 @@
-#include "core/synth/kitti_cameras.h"
+#include "monolss/core/synth/kitti_cameras.h"
 
 namespace monolss::synth {
 namespace {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/calibration.h"
+#include "monolss/core/calibration.h"
 
 namespace monolss::synth {
 

@@ -1,5 +1,5 @@
-#include "core/image_io.h"
-#include "core/synth/synth_dataset.h"
+#include "monolss/core/image_io.h"
+#include "monolss/core/synth/synth_dataset.h"
 
 #include <atomic>
 #include <chrono>
@@ -8,12 +8,12 @@
 #include <vector>
 
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/label_drawing.h"
-#include "core/parallel.h"
-#include "core/png_encoder.h"
-#include "core/synth/synth_render.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+#include "monolss/core/label_drawing.h"
+#include "monolss/core/parallel.h"
+#include "monolss/core/png_encoder.h"
+#include "monolss/core/synth/synth_render.h"
 
 namespace monolss::synth {
 namespace {

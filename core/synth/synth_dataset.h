@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "core/synth/synth_scene.h"
+#include "monolss/core/synth/synth_scene.h"
 
 namespace monolss::synth {
 

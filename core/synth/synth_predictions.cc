@@ -1,5 +1,5 @@
-#include "core/image_io.h"
-#include "core/synth/synth_predictions.h"
+#include "monolss/core/image_io.h"
+#include "monolss/core/synth/synth_predictions.h"
 
 #include <algorithm>
 #include <atomic>
@@ -9,11 +9,11 @@
 #include <random>
 
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/kitti_root.h"
-#include "core/parallel.h"
-#include "core/synth/synth_scene.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/parallel.h"
+#include "monolss/core/synth/synth_scene.h"
 
 namespace monolss::synth {
 namespace {

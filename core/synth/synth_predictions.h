@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "core/calibration.h"
-#include "core/eval/depth_error_model.h"
-#include "core/detection.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/eval/depth_error_model.h"
+#include "monolss/core/detection.h"
 
 namespace monolss::synth {
 

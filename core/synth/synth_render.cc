@@ -1,4 +1,4 @@
-#include "core/synth/synth_render.h"
+#include "monolss/core/synth/synth_render.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/synth/synth_scene.h"
+#include "monolss/core/synth/synth_scene.h"
 
 namespace monolss::synth {
 

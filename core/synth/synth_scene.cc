@@ -1,4 +1,4 @@
-#include "core/synth/synth_scene.h"
+#include "monolss/core/synth/synth_scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/iou.h"
+#include "monolss/core/iou.h"
 
 namespace monolss::synth {
 namespace {

@@ -12,8 +12,8 @@
 
 #include <Eigen/Core>
 
-#include "core/synth/kitti_cameras.h"
-#include "core/kitti_label.h"
+#include "monolss/core/synth/kitti_cameras.h"
+#include "monolss/core/kitti_label.h"
 
 namespace monolss::synth {
 

@@ -1,4 +1,4 @@
-#include "nn/detect/decode.h"
+#include "monolss/nn/detect/decode.h"
 
 #include <algorithm>
 #include <cmath>

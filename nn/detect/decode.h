@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "core/detection.h"
+#include "monolss/core/detection.h"
 
 namespace monolss::detect {
 

@@ -1,4 +1,4 @@
-#include "nn/detect/internal/dense_graph.h"
+#include "monolss/nn/detect/internal/dense_graph.h"
 
 #include <algorithm>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "nn/detect/detector.h"
+#include "monolss/nn/detect/detector.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,13 +7,13 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/error.h"
-#include "nn/detect/decode.h"
-#include "nn/detect/internal/network.h"
-#include "nn/detect/internal/peaks.h"
-#include "nn/detect/preprocess.h"
-#include "nn/detect/internal/roi_stage.h"
-#include "nn/detect/internal/thread_scope.h"
+#include "monolss/core/error.h"
+#include "monolss/nn/detect/decode.h"
+#include "monolss/nn/detect/internal/network.h"
+#include "monolss/nn/detect/internal/peaks.h"
+#include "monolss/nn/detect/preprocess.h"
+#include "monolss/nn/detect/internal/roi_stage.h"
+#include "monolss/nn/detect/internal/thread_scope.h"
 
 namespace monolss::detect {
 

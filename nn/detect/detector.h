@@ -16,8 +16,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/calibration.h"
-#include "core/detection.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/detection.h"
 
 namespace monolss::detect {
 

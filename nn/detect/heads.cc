@@ -1,4 +1,4 @@
-#include "nn/detect/internal/heads.h"
+#include "monolss/nn/detect/internal/heads.h"
 
 #include <algorithm>
 #include <stdexcept>

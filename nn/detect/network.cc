@@ -1,4 +1,4 @@
-#include "nn/detect/internal/network.h"
+#include "monolss/nn/detect/internal/network.h"
 
 #include <utility>
 

@@ -1,9 +1,9 @@
-#include "nn/detect/internal/network_weights.h"
+#include "monolss/nn/detect/internal/network_weights.h"
 
 #include <cmath>
 #include <utility>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::detect {
 

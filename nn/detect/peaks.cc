@@ -1,4 +1,4 @@
-#include "nn/detect/internal/peaks.h"
+#include "monolss/nn/detect/internal/peaks.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
-#include "nn/detect/preprocess.h"
+#include "monolss/nn/detect/preprocess.h"
 
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::detect {
 

@@ -1,4 +1,4 @@
-#include "nn/detect/roi_align.h"
+#include "monolss/nn/detect/roi_align.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
-#include "nn/detect/internal/roi_stage.h"
+#include "monolss/nn/detect/internal/roi_stage.h"
 
 #include <algorithm>
 
-#include "nn/detect/internal/heads.h"
+#include "monolss/nn/detect/internal/heads.h"
 
 namespace monolss::detect {
 

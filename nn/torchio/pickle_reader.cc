@@ -1,9 +1,9 @@
-#include "nn/torchio/pickle_reader.h"
+#include "monolss/nn/torchio/pickle_reader.h"
 
 #include <algorithm>
 #include <cstring>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::torchio::pickle {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "nn/torchio/pickle_value.h"
+#include "monolss/nn/torchio/pickle_value.h"
 
 namespace monolss::torchio::pickle {
 

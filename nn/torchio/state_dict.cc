@@ -1,8 +1,8 @@
-#include "nn/torchio/state_dict.h"
+#include "monolss/nn/torchio/state_dict.h"
 
 #include <cstring>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::torchio {
 

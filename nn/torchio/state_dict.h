@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 namespace monolss::torchio {
 

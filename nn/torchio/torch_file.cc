@@ -1,4 +1,4 @@
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 #include <zip.h>
 
@@ -8,10 +8,10 @@
 #include <cstring>
 #include <memory>
 
-#include "core/crc32.h"
-#include "core/error.h"
-#include "core/text_fields.h"
-#include "nn/torchio/pickle_reader.h"
+#include "monolss/core/crc32.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
+#include "monolss/nn/torchio/pickle_reader.h"
 
 namespace monolss::torchio {
 namespace {

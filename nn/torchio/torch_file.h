@@ -9,7 +9,7 @@
 #include <map>
 #include <string>
 
-#include "nn/torchio/pickle_value.h"
+#include "monolss/nn/torchio/pickle_value.h"
 
 namespace monolss::torchio {
 

@@ -1,10 +1,10 @@
-#include "nn/torchio/torch_file_writer.h"
+#include "monolss/nn/torchio/torch_file_writer.h"
 
 
 #include <cstring>
 
-#include "core/error.h"
-#include "core/zip_writer.h"
+#include "monolss/core/error.h"
+#include "monolss/core/zip_writer.h"
 
 namespace monolss::torchio {
 namespace {

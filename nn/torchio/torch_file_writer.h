@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 namespace monolss::torchio {
 

@@ -1,9 +1,9 @@
-#include "nn/train/internal/decode.h"
+#include "monolss/nn/train/internal/decode.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "nn/train/internal/roi_align.h"
+#include "monolss/nn/train/internal/roi_align.h"
 
 namespace monolss::train {
 

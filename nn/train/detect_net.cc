@@ -1,12 +1,12 @@
-#include "nn/train/internal/detect_net.h"
+#include "monolss/nn/train/internal/detect_net.h"
 
 #include <cstring>
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/error.h"
-#include "nn/detect/preprocess.h"
-#include "nn/train/internal/decode.h"
+#include "monolss/core/error.h"
+#include "monolss/nn/detect/preprocess.h"
+#include "monolss/nn/train/internal/decode.h"
 
 namespace monolss::train {
 

@@ -1,4 +1,4 @@
-#include "nn/train/internal/distributed.h"
+#include "monolss/nn/train/internal/distributed.h"
 
 #include <cstdlib>
 #include <string>
@@ -6,7 +6,7 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::train {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/train/internal/dla34.h"
+#include "monolss/nn/train/internal/dla34.h"
 
 namespace monolss::train {
 namespace {

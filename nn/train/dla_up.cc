@@ -1,4 +1,4 @@
-#include "nn/train/internal/dla_up.h"
+#include "monolss/nn/train/internal/dla_up.h"
 
 namespace monolss::train {
 

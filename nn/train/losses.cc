@@ -1,4 +1,4 @@
-#include "nn/train/internal/losses.h"
+#include "monolss/nn/train/internal/losses.h"
 
 namespace monolss::train {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/train/internal/lss.h"
+#include "monolss/nn/train/internal/lss.h"
 
 namespace monolss::train {
 

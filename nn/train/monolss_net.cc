@@ -1,4 +1,4 @@
-#include "nn/train/internal/monolss_net.h"
+#include "monolss/nn/train/internal/monolss_net.h"
 
 namespace monolss::train {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/train/internal/official_init.h"
+#include "monolss/nn/train/internal/official_init.h"
 
 #include <cmath>
 #include <string>

@@ -1,6 +1,6 @@
-#include "nn/train/internal/roi_align.h"
+#include "monolss/nn/train/internal/roi_align.h"
 
-#include "nn/detect/roi_align.h"
+#include "monolss/nn/detect/roi_align.h"
 
 namespace monolss::train {
 namespace {

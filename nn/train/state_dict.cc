@@ -1,10 +1,10 @@
-#include "nn/train/internal/state_dict.h"
+#include "monolss/nn/train/internal/state_dict.h"
 
 #include <map>
 
-#include "core/error.h"
-#include "nn/torchio/torch_file_writer.h"
-#include "nn/train/internal/torch_tensors.h"
+#include "monolss/core/error.h"
+#include "monolss/nn/torchio/torch_file_writer.h"
+#include "monolss/nn/train/internal/torch_tensors.h"
 
 namespace monolss::train {
 

@@ -1,4 +1,4 @@
-#include "nn/train/internal/torch_tensors.h"
+#include "monolss/nn/train/internal/torch_tensors.h"
 
 namespace monolss::train {
 namespace {

@@ -1,8 +1,8 @@
-#include "nn/train/internal/train_batch.h"
+#include "monolss/nn/train/internal/train_batch.h"
 
 #include <cstring>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::train {
 namespace {

@@ -1,9 +1,9 @@
-#include "nn/train/internal/train_checkpoint.h"
+#include "monolss/nn/train/internal/train_checkpoint.h"
 
-#include "core/error.h"
-#include "nn/train/internal/state_dict.h"
-#include "nn/torchio/torch_file_writer.h"
-#include "nn/train/internal/torch_tensors.h"
+#include "monolss/core/error.h"
+#include "monolss/nn/train/internal/state_dict.h"
+#include "monolss/nn/torchio/torch_file_writer.h"
+#include "monolss/nn/train/internal/torch_tensors.h"
 
 namespace monolss::train {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/train/trainer.h"
+#include "monolss/nn/train/trainer.h"
 
 #include <chrono>
 #include <cmath>
@@ -9,23 +9,23 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "core/image_io.h"
-#include "core/atomic_file.h"
-#include "core/calibration.h"
-#include "core/error.h"
-#include "core/eval/evaluation.h"
-#include "core/kitti_root.h"
-#include "core/line_plot.h"
-#include "core/progress.h"
-#include "nn/train/data/batch_loader.h"
-#include "nn/train/internal/detect_net.h"
-#include "nn/train/internal/distributed.h"
-#include "nn/train/internal/losses.h"
-#include "nn/train/internal/official_init.h"
-#include "nn/train/internal/state_dict.h"
-#include "nn/train/data/target_drawing.h"
-#include "nn/train/internal/train_batch.h"
-#include "nn/train/internal/train_checkpoint.h"
+#include "monolss/core/image_io.h"
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/error.h"
+#include "monolss/core/eval/evaluation.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/line_plot.h"
+#include "monolss/core/progress.h"
+#include "monolss/nn/train/data/batch_loader.h"
+#include "monolss/nn/train/internal/detect_net.h"
+#include "monolss/nn/train/internal/distributed.h"
+#include "monolss/nn/train/internal/losses.h"
+#include "monolss/nn/train/internal/official_init.h"
+#include "monolss/nn/train/internal/state_dict.h"
+#include "monolss/nn/train/data/target_drawing.h"
+#include "monolss/nn/train/internal/train_batch.h"
+#include "monolss/nn/train/internal/train_checkpoint.h"
 
 namespace monolss::train {
 namespace {

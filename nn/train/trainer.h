@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "nn/train/data/train_config.h"
+#include "monolss/nn/train/data/train_config.h"
 
 namespace monolss::train {
 

@@ -10,9 +10,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/calibration.h"
-#include "core/detection.h"
-#include "core/kitti_label.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/detection.h"
+#include "monolss/core/kitti_label.h"
 #include "tests/apps/cli_support.h"
 #include "tests/core/test_support.h"
 

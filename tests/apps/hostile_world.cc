@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/crc32.h"
+#include "monolss/core/crc32.h"
 #include "tests/apps/cli_support.h"
 
 namespace monolss::testing {

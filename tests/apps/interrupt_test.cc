@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/kitti_label.h"
-#include "core/submission.h"
-#include "core/text_fields.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/core/submission.h"
+#include "monolss/core/text_fields.h"
 #include "tests/apps/cli_support.h"
 #include "tests/apps/hostile_world.h"
 #include "tests/core/test_support.h"

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/kitti_label.h"
+#include "monolss/core/kitti_label.h"
 #include "tests/apps/cli_support.h"
 #include "tests/core/test_support.h"
 

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/split.h"
-#include "nn/torchio/torch_file.h"
+#include "monolss/core/split.h"
+#include "monolss/nn/torchio/torch_file.h"
 #include "tests/apps/cli_support.h"
 #include "tests/core/test_support.h"
 

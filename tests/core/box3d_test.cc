@@ -1,14 +1,14 @@
-#include "core/box3d.h"
+#include "monolss/core/box3d.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "core/calibration.h"
-#include "core/iou.h"
-#include "core/kitti_label.h"
-#include "core/kitti_root.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/core/kitti_root.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,8 +1,8 @@
-#include "core/calibration.h"
+#include "monolss/core/calibration.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "core/eval/eval_input.h"
-#include "core/eval/eval_report.h"
-#include "core/eval/evaluation.h"
-#include "core/kitti_root.h"
+#include "monolss/core/eval/eval_input.h"
+#include "monolss/core/eval/eval_report.h"
+#include "monolss/core/eval/evaluation.h"
+#include "monolss/core/kitti_root.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,9 +1,9 @@
 // The devkit's rules on small hand-made frames, each test isolating one rule.
-#include "core/eval/evaluation.h"
+#include "monolss/core/eval/evaluation.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss {
 namespace {

@@ -1,6 +1,6 @@
 // core/image_io against OpenCV's imgcodecs, the reference decoder: the same pixels for the
 // KITTI PNGs and for the PNG and JPEG variants people have; clear errors for damaged files.
-#include "core/image_io.h"
+#include "monolss/core/image_io.h"
 
 #include <filesystem>
 
@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,4 +1,4 @@
-#include "core/iou.h"
+#include "monolss/core/iou.h"
 
 #include <cmath>
 #include <random>

@@ -1,11 +1,11 @@
-#include "core/line_plot.h"
+#include "monolss/core/line_plot.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

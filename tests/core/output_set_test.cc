@@ -1,13 +1,13 @@
 // Output sets: written beside the target and moved into place only when complete; foreign files
 // refused without --overwrite and never touched with it; dead runs' leftovers cleaned up.
-#include "core/output_set.h"
+#include "monolss/core/output_set.h"
 
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/interrupt_cleanup.h"
+#include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

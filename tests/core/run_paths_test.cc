@@ -1,6 +1,6 @@
 // The one rule for outputs: an output that is, contains or lies inside an input is refused,
 // naming both, symlinks and relative spellings included.
-#include "core/run_paths.h"
+#include "monolss/core/run_paths.h"
 
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,9 +1,9 @@
-#include "core/split.h"
+#include "monolss/core/split.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/kitti_root.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_root.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,5 +1,5 @@
-#include "core/submission.h"
-#include "core/zip_writer.h"
+#include "monolss/core/submission.h"
+#include "monolss/core/zip_writer.h"
 
 #include <zip.h>
 
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

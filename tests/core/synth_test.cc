@@ -7,16 +7,16 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/eval/depth_error_model.h"
-#include "core/detection.h"
-#include "core/eval/eval_input.h"
-#include "core/eval/evaluation.h"
-#include "core/iou.h"
-#include "core/kitti_root.h"
-#include "core/synth/synth_dataset.h"
-#include "core/synth/synth_predictions.h"
-#include "core/synth/synth_render.h"
-#include "core/synth/synth_scene.h"
+#include "monolss/core/eval/depth_error_model.h"
+#include "monolss/core/detection.h"
+#include "monolss/core/eval/eval_input.h"
+#include "monolss/core/eval/evaluation.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/synth/synth_dataset.h"
+#include "monolss/core/synth/synth_predictions.h"
+#include "monolss/core/synth/synth_render.h"
+#include "monolss/core/synth/synth_scene.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <string_view>
 
-#include "core/calibration.h"
-#include "core/error.h"
-#include "core/kitti_label.h"
-#include "core/split.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/core/split.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

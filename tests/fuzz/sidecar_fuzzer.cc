@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "core/detection.h"
-#include "core/error.h"
+#include "monolss/core/detection.h"
+#include "monolss/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string kResult =

@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <string>
 
-#include "core/error.h"
-#include "core/submission.h"
+#include "monolss/core/error.h"
+#include "monolss/core/submission.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = "/tmp/monolss_submission_fuzz." + std::to_string(::getpid()) + ".zip";

@@ -1,11 +1,11 @@
-#include "geometry/object_priors.h"
+#include "monolss/geometry/object_priors.h"
 
 #include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
 
-#include "core/split.h"
+#include "monolss/core/split.h"
 #include "tests/core/test_support.h"
 
 namespace monolss::geometry {

@@ -1,14 +1,14 @@
 // Every cost functor's derivatives against central finite differences, and the residuals'
 // values at known points.
-#include "geometry/internal/refine_costs.h"
+#include "monolss/geometry/internal/refine_costs.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "core/box3d.h"
-#include "core/error.h"
-#include "core/synth/kitti_cameras.h"
+#include "monolss/core/box3d.h"
+#include "monolss/core/error.h"
+#include "monolss/core/synth/kitti_cameras.h"
 
 namespace monolss::geometry {
 namespace {

@@ -1,12 +1,12 @@
-#include "geometry/refiner.h"
+#include "monolss/geometry/refiner.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/iou.h"
-#include "core/synth/kitti_cameras.h"
+#include "monolss/core/error.h"
+#include "monolss/core/iou.h"
+#include "monolss/core/synth/kitti_cameras.h"
 
 namespace monolss::geometry {
 namespace {

@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/box3d.h"
-#include "core/calibration.h"
-#include "core/kitti_label.h"
-#include "core/kitti_root.h"
-#include "core/synth/synth_dataset.h"
-#include "nn/train/data/augment.h"
-#include "nn/train/data/train_frame.h"
+#include "monolss/core/box3d.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/core/synth/synth_dataset.h"
+#include "monolss/nn/train/data/augment.h"
+#include "monolss/nn/train/data/train_frame.h"
 #include "tests/core/test_support.h"
 
 namespace monolss::train {

@@ -7,15 +7,15 @@
 #include <cmath>
 #include <random>
 
-#include "core/error.h"
-#include "nn/detect/decode.h"
-#include "nn/detect/detector.h"
-#include "nn/detect/internal/network.h"
-#include "nn/detect/internal/peaks.h"
-#include "nn/detect/internal/roi_stage.h"
-#include "nn/detect/preprocess.h"
-#include "nn/detect/roi_align.h"
-#include "nn/torchio/torch_file.h"
+#include "monolss/core/error.h"
+#include "monolss/nn/detect/decode.h"
+#include "monolss/nn/detect/detector.h"
+#include "monolss/nn/detect/internal/network.h"
+#include "monolss/nn/detect/internal/peaks.h"
+#include "monolss/nn/detect/internal/roi_stage.h"
+#include "monolss/nn/detect/preprocess.h"
+#include "monolss/nn/detect/roi_align.h"
+#include "monolss/nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
 

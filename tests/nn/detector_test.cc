@@ -8,11 +8,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/calibration.h"
-#include "core/error.h"
-#include "core/kitti_label.h"
-#include "nn/detect/detector.h"
-#include "nn/detect/internal/thread_scope.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/nn/detect/detector.h"
+#include "monolss/nn/detect/internal/thread_scope.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "nn/torchio/state_dict.h"
+#include "monolss/nn/torchio/state_dict.h"
 #include "tests/core/test_support.h"
 
 namespace monolss::testing {

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 namespace monolss::testing {
 

@@ -5,18 +5,18 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/calibration.h"
-#include "core/kitti_label.h"
-#include "nn/train/internal/decode.h"
-#include "nn/detect/detector.h"
-#include "nn/train/internal/detect_net.h"
-#include "nn/train/internal/monolss_net.h"
-#include "nn/train/internal/roi_align.h"
-#include "nn/train/internal/state_dict.h"
-#include "nn/train/internal/torch_tensors.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/nn/train/internal/decode.h"
+#include "monolss/nn/detect/detector.h"
+#include "monolss/nn/train/internal/detect_net.h"
+#include "monolss/nn/train/internal/monolss_net.h"
+#include "monolss/nn/train/internal/roi_align.h"
+#include "monolss/nn/train/internal/state_dict.h"
+#include "monolss/nn/train/internal/torch_tensors.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,11 +1,11 @@
 // The preprocessing reproduces the official (PIL) network input byte for byte.
-#include "nn/detect/preprocess.h"
+#include "monolss/nn/detect/preprocess.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -1,15 +1,15 @@
 // Reading torch.save files: the fixture's checkpoint and the pickle-feature files in both
 // formats, compared with the expected tensors; corrupt and truncated files.
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/text_fields.h"
-#include "nn/torchio/pickle_reader.h"
-#include "nn/torchio/torch_file_writer.h"
+#include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
+#include "monolss/nn/torchio/pickle_reader.h"
+#include "monolss/nn/torchio/torch_file_writer.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -3,12 +3,12 @@
 // outputs, every loss term with LSS off and on, the LSS mask and the gradients.
 #include <gtest/gtest.h>
 
-#include "core/kitti_root.h"
-#include "nn/train/internal/losses.h"
-#include "nn/train/internal/lss.h"
-#include "nn/train/internal/state_dict.h"
-#include "nn/train/internal/torch_tensors.h"
-#include "nn/train/internal/train_batch.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/nn/train/internal/losses.h"
+#include "monolss/nn/train/internal/lss.h"
+#include "monolss/nn/train/internal/state_dict.h"
+#include "monolss/nn/train/internal/torch_tensors.h"
+#include "monolss/nn/train/internal/train_batch.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

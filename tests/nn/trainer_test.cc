@@ -8,12 +8,12 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "nn/train/internal/official_init.h"
-#include "nn/train/internal/state_dict.h"
-#include "nn/train/internal/torch_tensors.h"
-#include "nn/train/internal/train_checkpoint.h"
-#include "nn/train/trainer.h"
+#include "monolss/core/error.h"
+#include "monolss/nn/train/internal/official_init.h"
+#include "monolss/nn/train/internal/state_dict.h"
+#include "monolss/nn/train/internal/torch_tensors.h"
+#include "monolss/nn/train/internal/train_checkpoint.h"
+#include "monolss/nn/train/trainer.h"
 #include "tests/core/test_support.h"
 
 namespace monolss {

@@ -4,13 +4,13 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/kitti_label.h"
-#include "nn/train/data/htl.h"
-#include "nn/train/data/lr_schedule.h"
-#include "nn/detect/preprocess.h"
-#include "nn/train/data/train_config.h"
-#include "nn/train/data/train_targets.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/nn/train/data/htl.h"
+#include "monolss/nn/train/data/lr_schedule.h"
+#include "monolss/nn/detect/preprocess.h"
+#include "monolss/nn/train/data/train_config.h"
+#include "monolss/nn/train/data/train_targets.h"
 
 namespace monolss::train {
 namespace {

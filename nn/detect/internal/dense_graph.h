@@ -15,7 +15,7 @@
 #include <memory>
 #include <vector>
 
-#include "nn/detect/internal/network_weights.h"
+#include "monolss/nn/detect/internal/network_weights.h"
 
 namespace monolss::detect {
 

@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "nn/detect/internal/network_weights.h"
+#include "monolss/nn/detect/internal/network_weights.h"
 
 namespace monolss::detect {
 

@@ -10,10 +10,10 @@
 #include <memory>
 #include <string>
 
-#include "nn/detect/internal/dense_graph.h"
-#include "nn/detect/internal/heads.h"
-#include "nn/detect/internal/network_weights.h"
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/detect/internal/dense_graph.h"
+#include "monolss/nn/detect/internal/heads.h"
+#include "monolss/nn/detect/internal/network_weights.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 namespace monolss::detect {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "nn/torchio/state_dict.h"
+#include "monolss/nn/torchio/state_dict.h"
 
 namespace monolss::detect {
 

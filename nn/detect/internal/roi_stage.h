@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "nn/detect/roi_align.h"
+#include "monolss/nn/detect/roi_align.h"
 
 namespace monolss::detect {
 

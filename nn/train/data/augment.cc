@@ -1,11 +1,11 @@
-#include "nn/train/data/augment.h"
+#include "monolss/nn/train/data/augment.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <Eigen/SVD>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::train {
 namespace {

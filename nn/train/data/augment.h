@@ -12,8 +12,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/box3d.h"
-#include "core/kitti_label.h"
+#include "monolss/core/box3d.h"
+#include "monolss/core/kitti_label.h"
 
 namespace monolss::train {
 

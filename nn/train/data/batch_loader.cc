@@ -1,10 +1,10 @@
-#include "nn/train/data/batch_loader.h"
+#include "monolss/nn/train/data/batch_loader.h"
 
 #include <algorithm>
 #include <numeric>
 #include <random>
 
-#include "core/parallel.h"
+#include "monolss/core/parallel.h"
 
 namespace monolss::train {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/kitti_root.h"
-#include "nn/train/data/train_config.h"
-#include "nn/train/data/train_frame.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/nn/train/data/train_config.h"
+#include "monolss/nn/train/data/train_frame.h"
 
 namespace monolss::train {
 

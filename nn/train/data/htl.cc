@@ -1,4 +1,4 @@
-#include "nn/train/data/htl.h"
+#include "monolss/nn/train/data/htl.h"
 
 #include <algorithm>
 #include <cmath>

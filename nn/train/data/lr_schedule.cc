@@ -1,4 +1,4 @@
-#include "nn/train/data/lr_schedule.h"
+#include "monolss/nn/train/data/lr_schedule.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "nn/train/data/target_drawing.h"
+#include "monolss/nn/train/data/target_drawing.h"
 
 #include <algorithm>
 #include <cstdio>

@@ -5,7 +5,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "nn/train/data/train_frame.h"
+#include "monolss/nn/train/data/train_frame.h"
 
 namespace monolss::train {
 

@@ -1,4 +1,4 @@
-#include "nn/train/data/train_config.h"
+#include "monolss/nn/train/data/train_config.h"
 
 #include <cmath>
 #include <fstream>
@@ -9,7 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "core/error.h"
+#include "monolss/core/error.h"
 
 namespace monolss::train {
 namespace {

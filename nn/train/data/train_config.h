@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "nn/train/data/augment.h"
-#include "nn/train/data/lr_schedule.h"
+#include "monolss/nn/train/data/augment.h"
+#include "monolss/nn/train/data/lr_schedule.h"
 
 namespace monolss::train {
 

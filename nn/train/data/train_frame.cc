@@ -1,12 +1,12 @@
-#include "nn/train/data/train_frame.h"
+#include "monolss/nn/train/data/train_frame.h"
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/image_io.h"
-#include "core/calibration.h"
-#include "core/error.h"
-#include "core/kitti_label.h"
-#include "nn/detect/preprocess.h"
+#include "monolss/core/image_io.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/error.h"
+#include "monolss/core/kitti_label.h"
+#include "monolss/nn/detect/preprocess.h"
 
 namespace monolss::train {
 

@@ -12,10 +12,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/box3d.h"
-#include "core/kitti_root.h"
-#include "nn/train/data/augment.h"
-#include "nn/train/data/train_targets.h"
+#include "monolss/core/box3d.h"
+#include "monolss/core/kitti_root.h"
+#include "monolss/nn/train/data/augment.h"
+#include "monolss/nn/train/data/train_targets.h"
 
 namespace monolss::train {
 

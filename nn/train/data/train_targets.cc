@@ -1,4 +1,4 @@
-#include "nn/train/data/train_targets.h"
+#include "monolss/nn/train/data/train_targets.h"
 
 #include <algorithm>
 #include <cmath>

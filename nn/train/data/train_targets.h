@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/box3d.h"
-#include "core/kitti_label.h"
+#include "monolss/core/box3d.h"
+#include "monolss/core/kitti_label.h"
 
 namespace monolss::train {
 

@@ -10,8 +10,8 @@
 
 #include <torch/torch.h>
 
-#include "nn/detect/decode.h"
-#include "nn/train/internal/monolss_net.h"
+#include "monolss/nn/detect/decode.h"
+#include "monolss/nn/train/internal/monolss_net.h"
 
 namespace monolss::train {
 

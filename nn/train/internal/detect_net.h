@@ -8,10 +8,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/calibration.h"
-#include "core/detection.h"
-#include "nn/detect/detector.h"  // DetectorOptions
-#include "nn/train/internal/monolss_net.h"
+#include "monolss/core/calibration.h"
+#include "monolss/core/detection.h"
+#include "monolss/nn/detect/detector.h"  // DetectorOptions
+#include "monolss/nn/train/internal/monolss_net.h"
 
 namespace monolss::train {
 

@@ -9,8 +9,8 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/internal/lss.h"
-#include "nn/train/internal/train_batch.h"
+#include "monolss/nn/train/internal/lss.h"
+#include "monolss/nn/train/internal/train_batch.h"
 
 namespace monolss::train {
 

@@ -6,8 +6,8 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/internal/dla34.h"
-#include "nn/train/internal/dla_up.h"
+#include "monolss/nn/train/internal/dla34.h"
+#include "monolss/nn/train/internal/dla_up.h"
 
 namespace monolss::train {
 

@@ -4,7 +4,7 @@
 // with bias 0, 3D heads Xavier-uniform with bias 0. Uses LibTorch's default generator.
 #pragma once
 
-#include "nn/train/internal/monolss_net.h"
+#include "monolss/nn/train/internal/monolss_net.h"
 
 namespace monolss::train {
 

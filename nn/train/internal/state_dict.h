@@ -7,7 +7,7 @@
 
 #include <torch/torch.h>
 
-#include "nn/torchio/state_dict.h"
+#include "monolss/nn/torchio/state_dict.h"
 
 namespace monolss::train {
 

@@ -7,7 +7,7 @@
 
 #include <torch/torch.h>
 
-#include "nn/torchio/torch_file.h"
+#include "monolss/nn/torchio/torch_file.h"
 
 namespace monolss::train {
 

@@ -6,9 +6,9 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/internal/decode.h"
-#include "nn/train/internal/monolss_net.h"
-#include "nn/train/data/train_frame.h"
+#include "monolss/nn/train/internal/decode.h"
+#include "monolss/nn/train/internal/monolss_net.h"
+#include "monolss/nn/train/data/train_frame.h"
 
 namespace monolss::train {
 

@@ -11,8 +11,8 @@
 
 #include <torch/torch.h>
 
-#include "nn/train/data/htl.h"
-#include "nn/train/internal/monolss_net.h"
+#include "monolss/nn/train/data/htl.h"
+#include "monolss/nn/train/internal/monolss_net.h"
 
 namespace monolss::train {
 

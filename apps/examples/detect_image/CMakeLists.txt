@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(detect_image LANGUAGES CXX)
+find_package(monolss 0.2 REQUIRED COMPONENTS core detect)
+add_executable(detect_image detect_image.cc)
+target_link_libraries(detect_image PRIVATE monolss::core monolss::detect)

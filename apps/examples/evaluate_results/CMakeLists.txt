@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(evaluate_results LANGUAGES CXX)
+find_package(monolss 0.2 REQUIRED COMPONENTS core)
+add_executable(evaluate_results evaluate_results.cc)
+target_link_libraries(evaluate_results PRIVATE monolss::core monolss::eval)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(refine_results LANGUAGES CXX)
+find_package(monolss 0.2 REQUIRED COMPONENTS core geometry)
+add_executable(refine_results refine_results.cc)
+target_link_libraries(refine_results PRIVATE monolss::core monolss::geometry)
