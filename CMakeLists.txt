@@ -14,6 +14,7 @@ option(MONOLSS_BUILD_BENCH "Build the benchmarks" ON)
 option(MONOLSS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(MONOLSS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 option(BUILD_SHARED_LIBS "Shared libraries (with SONAMEs), as `cmake --install` and the .deb ship them" ON)
+option(MONOLSS_WITH_PYTHON "Build the Python module (pybind11), when pybind11 is found" ON)
 option(MONOLSS_WITH_TORCH "Build training (nn/train, monolss-train): the only part that needs LibTorch" ON)
 
 # Installed programs find the installed libraries beside them (PREFIX/bin -> PREFIX/lib).
@@ -78,6 +79,20 @@ add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(nn)
 add_subdirectory(apps)
+# The Python module (apps/python): not in sanitizer or fuzz builds, whose runtimes an ordinary
+# interpreter does not load.
+if(MONOLSS_WITH_PYTHON AND NOT MONOLSS_SANITIZE AND NOT MONOLSS_BUILD_FUZZERS)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, with python3-numpy and python3-pytest
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(apps/python)
+  else()
+    message(STATUS "pybind11 not found: the Python module is not built (install pybind11-dev)")
+  endif()
+endif()
 
 if(MONOLSS_BUILD_TESTS)
   enable_testing()

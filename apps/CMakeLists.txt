@@ -18,6 +18,7 @@ add_library(monolss_apps_lib STATIC
   train_forwarding.cc
 )
 target_include_directories(monolss_apps_lib PUBLIC ${MONOLSS_INCLUDE_ROOT})
+set_target_properties(monolss_apps_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)  # also in the Python module
 target_link_libraries(monolss_apps_lib PUBLIC monolss_core monolss_eval monolss_synth monolss_geometry monolss_detect CLI11::CLI11
                       PRIVATE fmt::fmt)
 

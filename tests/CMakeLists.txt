@@ -98,3 +98,11 @@ target_link_libraries(monolss_header_checks PRIVATE monolss_core monolss_eval mo
 if(MONOLSS_WITH_TORCH)
   target_link_libraries(monolss_header_checks PRIVATE monolss_train)
 endif()
+
+# The Python module's tests (pytest), against the command and the shared data.
+if(TARGET _monolss)
+  add_test(NAME Python.pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.pytest PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MONOLSS_BINARY=$<TARGET_FILE:monolss>;MONOLSS_SHARED_DIR=${MONOLSS_SHARED_DIR}")
+endif()

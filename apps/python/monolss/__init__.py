@@ -1,0 +1,27 @@
+"""monolss: MonoLSS monocular 3D detection, Ceres box refinement and devkit-exact KITTI evaluation.
+
+evaluate(gt_dir, det_dir, ...)      KITTI evaluation of result files, exactly like the official devkit
+evaluate_frames(gt, dt, ...)        the same in memory, from per-frame annotation dicts
+Refiner(**options)                  the Ceres refiner: .refine(frames), .refine_dir(root, split, det_dir)
+Detector(weights, ...)              MonoLSS on one image: .detect(image, P2); read_image(path)
+synth.scenes(...), synth.predictions(...)   synthetic KITTI roots and predictions
+compat.kitti_object_eval_python     get_official_eval_result(), a drop-in with the devkit's numbers
+Error                               bad input (a ValueError), with file, line and field
+"""
+import json as _json
+
+from ._monolss import Detector, Error, EvalResult, Refiner, evaluate, evaluate_frames, read_image, synth
+
+__version__ = "0.2.0"
+
+
+def _as_dict(self):
+    """Every number of `monolss eval --json`, as Python objects."""
+    return _json.loads(self.to_json())
+
+
+EvalResult.as_dict = _as_dict
+
+__all__ = ["Detector", "Error", "EvalResult", "Refiner", "evaluate", "evaluate_frames", "read_image", "synth", "compat"]
+
+from . import compat  # noqa: E402  (after the names it uses)

@@ -1,0 +1,208 @@
+"""The Python module against the monolss command on the real files of ../shared: evaluation
+(from files and in memory), the kitti-object-eval-python drop-in, refinement, detection,
+synthetic data, and bad input raising monolss.Error."""
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import monolss
+from monolss.compat.kitti_object_eval_python import get_official_eval_result
+
+SHARED = os.environ.get("MONOLSS_SHARED_DIR", "")
+KITTI = os.path.join(SHARED, "kitti")
+MONOLSS = os.environ["MONOLSS_BINARY"]
+needs_shared = pytest.mark.skipif(not os.path.isdir(KITTI), reason="SKIPPED: the shared data directory is absent")
+PREDICTIONS = {"lidar_car_val": "val", "monodle_val_dev": "val_dev"}
+
+
+def run(*args):
+    return subprocess.run([MONOLSS, *args], check=True, capture_output=True, text=True).stdout
+
+
+def split_ids(name):
+    with open(os.path.join(KITTI, "ImageSets", name + ".txt")) as f:
+        return [line.strip() for line in f if line.strip()]
+
+
+def read_annos(folder, ids, with_score, dimensions="hwl"):
+    """Label or result files as annotation dicts (what kitti-object-eval-python's get_label_annos gives)."""
+    annos = []
+    for frame_id in ids:
+        path = os.path.join(folder, frame_id + ".txt")
+        rows = [r for r in (line.split() for line in open(path))] if os.path.exists(path) else []
+        rows = [r for r in rows if r]
+        numbers = np.array([[float(v) for v in r[1:]] for r in rows]) if rows else np.zeros((0, 15))
+        hwl = numbers[:, 7:10]
+        anno = {
+            "name": np.array([r[0] for r in rows], dtype="U"),
+            "truncated": numbers[:, 0],
+            "occluded": numbers[:, 1],
+            "alpha": numbers[:, 2],
+            "bbox": numbers[:, 3:7],
+            "dimensions": hwl if dimensions == "hwl" else hwl[:, [2, 0, 1]],
+            "location": numbers[:, 10:13],
+            "rotation_y": numbers[:, 13],
+        }
+        if with_score:
+            anno["score"] = numbers[:, 14] if numbers.shape[1] > 14 else np.ones(len(rows))
+        annos.append(anno)
+    return annos
+
+
+@needs_shared
+@pytest.mark.parametrize("predictions", sorted(PREDICTIONS))
+def test_evaluate_equals_the_command(predictions, tmp_path):
+    det = os.path.join(KITTI, "predictions", predictions, "data")
+    split = PREDICTIONS[predictions]
+    table = run("eval", "--kitti-root", KITTI, "--split", split, "--det-dir", det, "--json", str(tmp_path / "r.json"))
+    result = monolss.evaluate(os.path.join(KITTI, "training", "label_2"), det,
+                              split=os.path.join(KITTI, "ImageSets", split + ".txt"))
+    assert result.table() == table
+    assert result.to_json().rstrip("\n") == (tmp_path / "r.json").read_text().rstrip("\n")
+    assert result.ap("Car", "3d", "moderate") == result.as_dict()["results"]["Car"]["3d"]["R40"][1]
+    assert result.curve("Car", "3d").shape == (3, 41)
+
+
+@needs_shared
+def test_evaluate_frames_from_arrays_equals_evaluate_from_files():
+    ids = split_ids("val_dev")
+    det = os.path.join(KITTI, "predictions", "monodle_val_dev", "data")
+    gt = read_annos(os.path.join(KITTI, "training", "label_2"), ids, with_score=False)
+    dt = read_annos(det, ids, with_score=True)
+    from_files = monolss.evaluate(os.path.join(KITTI, "training", "label_2"), det, split=ids)
+    in_memory = monolss.evaluate_frames(gt, dt)
+    assert in_memory.to_json() == from_files.to_json()
+
+
+@needs_shared
+def test_the_kitti_object_eval_python_drop_in_gives_the_devkits_numbers():
+    ids = split_ids("val_dev")
+    det = os.path.join(KITTI, "predictions", "monodle_val_dev", "data")
+    gt = read_annos(os.path.join(KITTI, "training", "label_2"), ids, False, dimensions="lhw")
+    dt = read_annos(det, ids, True, dimensions="lhw")
+    details = {}
+    result_str, ret_dict = get_official_eval_result(gt, dt, [0], PR_detail_dict=details)
+    devkit = monolss.evaluate(os.path.join(KITTI, "training", "label_2"), det, split=ids, classes=["Car"])
+    loose = monolss.evaluate(os.path.join(KITTI, "training", "label_2"), det, split=ids, classes=["Car"], overlaps="loose")
+    for d in ("easy", "moderate", "hard"):
+        assert ret_dict[f"Car_3d/{d}_R40"] == devkit.ap("Car", "3d", d)
+        assert ret_dict[f"Car_bev/{d}_R40"] == devkit.ap("Car", "bev", d)
+        assert ret_dict[f"Car_image/{d}_R40"] == devkit.ap("Car", "2d", d)
+        assert ret_dict[f"Car_3d/{d}"] == devkit.ap("Car", "3d", d, points=11)
+    assert "Car AP@0.70, 0.70, 0.70:\nbbox AP:" in result_str
+    assert "Car AP_R40@0.70, 0.50, 0.50:\n" in result_str
+    assert f"3d   AP:{loose.ap('Car', '3d', 'easy'):.4f}, " in result_str
+    assert details["3d"].shape == (1, 3, 2, 41)
+    # Classes by name give the same.
+    assert get_official_eval_result(gt, dt, "Car")[1] == ret_dict
+
+
+@needs_shared
+def test_refine_dir_writes_what_the_command_writes(tmp_path):
+    ids = split_ids("val_dev")[:150]
+    split = tmp_path / "split.txt"
+    split.write_text("\n".join(ids) + "\n")
+    det = os.path.join(KITTI, "predictions", "monodle_val_dev", "data")
+    run("refine", "--quiet", "--kitti-root", KITTI, "--split", str(split), "--det-dir", det, "--out", str(tmp_path / "cli"))
+    refined, summary = monolss.Refiner().refine_dir(KITTI, str(split), det, out_dir=str(tmp_path / "py"))
+    for frame_id in ids:
+        for ext in (".txt", ".json"):
+            assert (tmp_path / "py" / (frame_id + ext)).read_bytes() == (tmp_path / "cli" / (frame_id + ext)).read_bytes()
+    assert len(refined) == len(ids) and summary["outcome"].shape == summary["depth_change"].shape
+    # In memory, from the arrays the directory call returned, the refiner gives the same boxes again.
+    frame = ids[0]
+    with open(os.path.join(KITTI, "training", "calib", frame + ".txt")) as f:
+        p2 = next(np.array(line.split()[1:], dtype=float).reshape(3, 4) for line in f if line.startswith("P2:"))
+    with open(os.path.join(KITTI, "training", "image_sizes.txt")) as f:
+        width, height = next((int(w), int(h)) for i, w, h in (line.split() for line in f) if i == frame)
+    again, _ = monolss.Refiner().refine([{"id": frame, "P2": p2, "width": width, "height": height,
+                                          "detections": read_annos(det, [frame], True)[0]}])
+    assert np.allclose(again[0]["location"], refined[frame]["location"], atol=1e-9)
+
+
+@needs_shared
+def test_detect_gives_what_the_command_writes(tmp_path):
+    weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
+    detector = monolss.Detector(weights, threads=2)
+    ids = ["000000", "000001", "000002", "000003", "000004", "000005"]
+    for frame_id in ids:
+        image_path = os.path.join(KITTI, "training", "image_2", frame_id + ".png")
+        calib = os.path.join(KITTI, "training", "calib", frame_id + ".txt")
+        run("detect", "--weights", weights, "--image", image_path, "--calib", calib, "--threads", "2",
+            "--out", str(tmp_path / frame_id))
+        expected = read_annos(str(tmp_path / frame_id), [frame_id], True)[0]
+        got = detector.detect(monolss.read_image(image_path), calib)
+        assert list(got["name"]) == list(expected["name"])
+        for key in ("bbox", "dimensions", "location", "rotation_y", "alpha"):
+            assert np.allclose(got[key], expected[key], atol=0.0051), key
+        assert np.allclose(got["score"], expected["score"], atol=5.1e-5)
+        if len(got["name"]):
+            assert got["samples_depth"].shape == (len(got["name"]), 49)
+    # RGB input with rgb=True is the same detection.
+    image = monolss.read_image(os.path.join(KITTI, "training", "image_2", "000001.png"))
+    calib = os.path.join(KITTI, "training", "calib", "000001.txt")
+    assert np.array_equal(detector.detect(image[:, :, ::-1].copy(), calib, rgb=True)["bbox"],
+                          detector.detect(image, calib)["bbox"])
+
+
+def test_synthetic_scenes_and_predictions_evaluate(tmp_path):
+    summary = monolss.synth.scenes(str(tmp_path / "root"), frames=8, size=(400, 160), seed=3)
+    assert summary["frames"] == 8
+    monolss.synth.predictions(str(tmp_path / "root"), "val", str(tmp_path / "pred"))
+    result = monolss.evaluate(str(tmp_path / "root/training/label_2"), str(tmp_path / "pred"),
+                              split=str(tmp_path / "root/ImageSets/val.txt"))
+    assert result.num_frames == 2
+    with pytest.raises(monolss.Error, match="did not write"):
+        monolss.synth.scenes(str(tmp_path / "pred"), frames=2)
+
+
+def one_frame(n=2):
+    return {"name": np.array(["Car"] * n), "truncated": np.zeros(n), "occluded": np.zeros(n), "alpha": np.zeros(n),
+            "bbox": np.tile([10.0, 20.0, 110.0, 80.0], (n, 1)), "dimensions": np.tile([1.5, 1.6, 3.9], (n, 1)),
+            "location": np.tile([2.0, 1.7, 33.5], (n, 1)), "rotation_y": np.zeros(n), "score": np.ones(n)}
+
+
+def test_bad_input_raises_monolss_error_with_the_field():
+    assert issubclass(monolss.Error, ValueError)
+    bad = one_frame()
+    bad["bbox"] = np.zeros((2, 3))
+    with pytest.raises(monolss.Error, match=r"dt\[0\]\['bbox'\]: expected shape \(2, 4\), got \(2, 3\)"):
+        monolss.evaluate_frames([one_frame()], [bad])
+    nan = one_frame()
+    nan["location"][1, 2] = np.nan
+    with pytest.raises(monolss.Error, match=r"gt\[0\]\['location'\]: value 5 is not finite"):
+        monolss.evaluate_frames([nan], [one_frame()])
+    with pytest.raises(monolss.Error, match="unknown evaluation class 'Bus'"):
+        monolss.evaluate_frames([one_frame()], [one_frame()], classes=["Bus"])
+    no_score = one_frame()
+    del no_score["score"]
+    with pytest.raises(monolss.Error, match=r"dt\[0\]: missing field 'score'"):
+        monolss.evaluate_frames([one_frame()], [no_score])
+    with pytest.raises(monolss.Error, match="same number of frames"):
+        monolss.evaluate_frames([one_frame()], [])
+    with pytest.raises(monolss.Error, match="cannot open"):
+        monolss.Detector("/nonexistent.pth")
+    with pytest.raises(monolss.Error, match="unknown option 'gravity'"):
+        monolss.Refiner(gravity=1)
+    with pytest.raises(monolss.Error, match="focal lengths"):
+        monolss.Refiner().refine([{"P2": np.zeros((3, 4)) + [[0, 0, 1, 0], [0, 0, 1, 0], [0, 0, 1, 0]],
+                                   "width": 10, "height": 10, "detections": one_frame()}])
+    result = monolss.evaluate_frames([one_frame()], [one_frame()])
+    with pytest.raises(monolss.Error, match="difficulty"):
+        result.ap("Car", "3d", "impossible")
+
+
+@needs_shared
+def test_detection_loads_no_libtorch():
+    weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
+    monolss.Detector(weights, threads=1)
+    with open("/proc/self/maps") as maps:
+        assert "libtorch" not in maps.read()
+
+
+def test_help_explains_every_argument():
+    for argument in ("gt_dir", "det_dir", "split", "classes", "overlaps", "threads", "missing_as_empty"):
+        assert argument in monolss.evaluate.__doc__
+    assert "dimensions" in monolss.evaluate_frames.__doc__
