@@ -13,6 +13,12 @@ namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+std::string ShapeOf(const Array& array) {
+  std::string text = "(";
+  for (py::ssize_t d = 0; d < array.ndim(); ++d) text += (d ? ", " : "") + std::to_string(array.shape(d));
+  return text + (array.ndim() == 1 ? ",)" : ")");
+}
+
 // The field as a float64 array of shape (n) or (n, columns); n < 0 takes the field's own length.
 Array Field(const py::dict& annotation, const char* key, const std::string& what, long n, long columns) {
   if (!annotation.contains(key)) throw Error(what + ": missing field '" + key + "'");
@@ -22,14 +28,12 @@ Array Field(const py::dict& annotation, const char* key, const std::string& what
   } catch (const py::error_already_set&) {
   }
   if (!array) throw Error(what + "['" + key + "']: not an array of numbers");
-  const bool shape_ok = columns == 0 ? array.ndim() == 1 : (array.ndim() == 2 && array.shape(1) == columns) ||
-                                                              (array.ndim() == 1 && array.shape(0) == 0);
+  const bool empty = array.ndim() == 1 && array.shape(0) == 0;  // np.zeros(0) stands for (0, columns) too
+  const bool shape_ok = columns == 0 ? array.ndim() == 1 : (array.ndim() == 2 && array.shape(1) == columns) || empty;
   if (!shape_ok || (n >= 0 && array.shape(0) != n)) {
-    std::string got = "(";
-    for (py::ssize_t d = 0; d < array.ndim(); ++d) got += (d ? ", " : "") + std::to_string(array.shape(d));
-    throw Error(what + "['" + key + "']: expected shape (" + (n >= 0 ? std::to_string(n) : std::string("N")) +
-                (columns ? ", " + std::to_string(columns) : std::string(columns == 0 ? "," : "")) + "), got " + got +
-                (array.ndim() == 1 ? ",)" : ")"));
+    const std::string rows = n >= 0 ? std::to_string(n) : "N";
+    const std::string expected = columns ? "(" + rows + ", " + std::to_string(columns) + ")" : "(" + rows + ",)";
+    throw Error(what + "['" + key + "']: expected shape " + expected + ", got " + ShapeOf(array));
   }
   const double* data = array.data();
   for (py::ssize_t i = 0; i < array.size(); ++i) {
