@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -213,11 +214,15 @@ TEST(Interrupt, TrainingStoppedSavesACheckpointToResumeFrom) {
   ScratchDir dir;
   const std::string root = dir.path() + "/root", out = dir.path() + "/out";
   ASSERT_EQ(RunMonolss("synth scenes --out " + root + " --frames 16 --seed 4").exit_code, 0);
-  const auto start = std::chrono::steady_clock::now();
+  // Ready a second after training started (its config written, its signal handling in place).
+  std::optional<std::chrono::steady_clock::time_point> started;
   const Stopped s = RunAndStop("train --kitti-root " + root + " --train-split train --out " + out +
                                    " --epochs 50 --batch-size 4 --threads 2 --quiet --set model.input_width=256 "
                                    "--set model.input_height=96",
-                               SIGTERM, [&] { return std::chrono::steady_clock::now() - start > std::chrono::seconds(4); });
+                               SIGTERM, [&] {
+                                 if (!started && fs::exists(out + "/config.yaml")) started = std::chrono::steady_clock::now();
+                                 return started && std::chrono::steady_clock::now() - *started > std::chrono::seconds(1);
+                               });
   EXPECT_TRUE(s.was_ready) << s.output;
   EXPECT_EQ(s.exit_code, 130) << s.output;
   EXPECT_NE(s.output.find("continue with --resume"), std::string::npos) << s.output;
