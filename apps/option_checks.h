@@ -20,7 +20,9 @@ inline CLI::Validator InRange(double lowest, double highest, bool strict_lowest 
         const bool low_ok = strict_lowest ? value > lowest : value >= lowest;
         return low_ok && value <= highest ? std::string() : rule + ", got " + text;
       },
-      rule);
+      // Shown in --help after the type, e.g. "FLOAT in [0, 1]".
+      highest < 1e300 ? "in " + std::string(strict_lowest ? "(" : "[") + show(lowest) + ", " + show(highest) + "]"
+                      : std::string(strict_lowest ? "> " : ">= ") + show(lowest));
 }
 
 inline CLI::Validator AtLeast(double lowest) { return InRange(lowest, 1e308); }
