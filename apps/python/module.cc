@@ -1,6 +1,7 @@
 // The `monolss` Python module's native part (_monolss): evaluation, refinement, detection and
 // synthetic data over the C++ libraries. Long calls release the GIL; monolss::Error becomes
-// monolss.Error (a ValueError) with the same file/line/field message.
+// monolss.Error (a ValueError) with the same file/line/field message, and so do file system
+// refusals (permission, full disk), with the path.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -453,7 +454,18 @@ void BindSynth(py::module_& m) {
 
 PYBIND11_MODULE(_monolss, m) {
   m.doc() = "monolss: MonoLSS detection, Ceres refinement and devkit-exact KITTI evaluation";
-  py::register_exception<Error>(m, "Error", PyExc_ValueError);
+  static py::exception<Error> error(m, "Error", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    } catch (const std::filesystem::filesystem_error& e) {  // permission, full disk: the user's to fix
+      std::string paths = e.path1().string();
+      if (!e.path2().empty()) paths += " -> " + e.path2().string();
+      PyErr_SetString(error.ptr(), (paths + ": " + e.code().message()).c_str());
+    }
+  });
   BindEvaluation(m);
   BindRefinement(m);
   BindDetection(m);

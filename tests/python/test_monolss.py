@@ -189,6 +189,8 @@ def test_bad_input_raises_monolss_error_with_the_field():
     with pytest.raises(monolss.Error, match="focal lengths"):
         monolss.Refiner().refine([{"P2": np.zeros((3, 4)) + [[0, 0, 1, 0], [0, 0, 1, 0], [0, 0, 1, 0]],
                                    "width": 10, "height": 10, "detections": one_frame()}])
+    with pytest.raises(monolss.Error, match="is a file"):
+        monolss.synth.scenes(__file__, frames=2)
     result = monolss.evaluate_frames([one_frame()], [one_frame()])
     with pytest.raises(monolss.Error, match="difficulty"):
         result.ap("Car", "3d", "impossible")
