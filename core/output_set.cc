@@ -149,7 +149,11 @@ void OutputSet::Commit() {
       throw Error(what_ + " " + target_ + " received files from another program during the run; nothing was moved");
     }
   } catch (const fs::filesystem_error& e) {
-    throw Error(what_ + " " + target_ + ": cannot move the finished outputs into place (" + e.code().message() + ")");
+    // The run's work is kept where it is (e.g. a target that is a mount point cannot be swapped).
+    committed_ = true;
+    UnregisterTemporaryPath(staging_);
+    throw Error(what_ + " " + target_ + ": cannot move the finished outputs into place (" + e.code().message() +
+                "); they are complete in " + staging_);
   }
   committed_ = true;
   UnregisterTemporaryPath(staging_);

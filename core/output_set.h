@@ -28,7 +28,8 @@ class OutputSet {
   // Where the run writes its set.
   const std::string& path() const { return staging_; }
 
-  // Moves the set into the target; throws Error (target unchanged) when that fails.
+  // Moves the set into the target. When that fails (a target that is a mount point, say) it
+  // throws Error, leaving the complete set in the staging directory and saying so.
   void Commit();
 
  private:
