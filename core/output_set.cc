@@ -153,7 +153,7 @@ void OutputSet::Commit() {
     committed_ = true;
     UnregisterTemporaryPath(staging_);
     throw Error(what_ + " " + target_ + ": cannot move the finished outputs into place (" + e.code().message() +
-                "); they are complete in " + staging_);
+                "); they are complete in " + staging_ + " (move them away before the next run into " + target_ + ")");
   }
   committed_ = true;
   UnregisterTemporaryPath(staging_);
