@@ -34,6 +34,7 @@ struct DetectArgs {
 
 struct Frame {
   std::string id, image_path, calib_path;
+  Calibration calib;  // read before the run starts
 };
 
 struct LoadedFrame {
@@ -44,7 +45,7 @@ struct LoadedFrame {
 LoadedFrame Load(const Frame& f) {
   LoadedFrame loaded;
   loaded.image = ReadImage(f.image_path);
-  loaded.calib = ReadCalibrationFile(f.calib_path);
+  loaded.calib = f.calib;
   return loaded;
 }
 
@@ -53,7 +54,7 @@ std::vector<Frame> Frames(const DetectArgs& args) {
     if (args.calib.empty() || !args.kitti_root.empty()) {
       throw Error("give --image with --calib, or --kitti-root with --split");
     }
-    return {{std::filesystem::path(args.image).stem().string(), args.image, args.calib}};
+    return {{std::filesystem::path(args.image).stem().string(), args.image, args.calib, {}}};
   }
   if (args.kitti_root.empty() || args.split.empty()) {
     throw Error("give --image with --calib, or --kitti-root with --split");
@@ -64,13 +65,13 @@ std::vector<Frame> Frames(const DetectArgs& args) {
   const KittiPart part = part_name == "testing" ? KittiPart::kTesting : KittiPart::kTraining;
   std::vector<Frame> frames;
   for (const std::string& id : root.ReadSplit(args.split)) {
-    frames.push_back({id, root.ImagePath(id, part), root.CalibPath(id, part)});
+    frames.push_back({id, root.ImagePath(id, part), root.CalibPath(id, part), {}});
   }
   return frames;
 }
 
 int RunDetect(const DetectArgs& args) {
-  const std::vector<Frame> frames = Frames(args);
+  std::vector<Frame> frames = Frames(args);
   RunPaths paths;
   paths.Input("--weights", args.weights).Input("--image", args.image).Input("--calib", args.calib);
   if (!args.kitti_root.empty()) {
@@ -84,9 +85,9 @@ int RunDetect(const DetectArgs& args) {
   }
   paths.OutputDir("--out", args.out).OutputDir("--viz", args.viz).Check();
   // Every frame's files before the network loads, not when the run reaches the frame.
-  for (const Frame& frame : frames) {
+  for (Frame& frame : frames) {
     if (!std::filesystem::exists(frame.image_path)) throw Error(frame.image_path + ": missing image of frame " + frame.id);
-    ReadCalibrationFile(frame.calib_path);
+    frame.calib = ReadCalibrationFile(frame.calib_path);
   }
   OutputSet out("--out", args.out, "detect", args.overwrite);
   std::optional<OutputSet> viz;

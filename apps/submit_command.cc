@@ -119,12 +119,24 @@ int RunSubmit(const SubmitArgs& args) {
                             "use an empty work directory",
                             work, mine.size() - todo.size()));
   }
-  if (!args.skip_missing) {  // every id's files before the network loads, not hours later
+  // An id's calibration, once its image is known to exist; Error naming what is missing.
+  const auto read_camera = [&](const std::string& id) {
+    const std::string image = root.ImagePath(id, KittiPart::kTesting), calib = root.CalibPath(id, KittiPart::kTesting);
+    if (!fs::exists(calib)) throw Error("id " + id + ": missing calibration " + calib);
+    Calibration camera = ReadCalibrationFile(calib);
+    if (!fs::exists(image)) throw Error("id " + id + ": missing image " + image);
+    return camera;
+  };
+  // Every id's files before the network loads, not hours later (with --skip-missing, as the run
+  // reaches them: a missing one is then not an error).
+  std::map<std::string, Calibration> cameras;
+  if (!args.skip_missing) {
     for (const std::string& id : todo) {
-      const std::string image = root.ImagePath(id, KittiPart::kTesting), calib = root.CalibPath(id, KittiPart::kTesting);
-      if (!fs::exists(calib)) throw Error("id " + id + ": missing calibration " + calib + " (--skip-missing writes an empty file)");
-      ReadCalibrationFile(calib);
-      if (!fs::exists(image)) throw Error("id " + id + ": missing image " + image + " (--skip-missing writes an empty file)");
+      try {
+        cameras[id] = read_camera(id);
+      } catch (const Error& e) {
+        throw Error(std::string(e.what()) + " (--skip-missing writes an empty file)");
+      }
     }
   }
   EnsureDirectory(work);
@@ -153,13 +165,10 @@ int RunSubmit(const SubmitArgs& args) {
 
   const auto load = [&](const std::string& id) {
     Loaded l{id, {}, {}, ""};
-    const std::string image = root.ImagePath(id, KittiPart::kTesting);
-    const std::string calib = root.CalibPath(id, KittiPart::kTesting);
     try {
-      if (!fs::exists(calib)) throw Error("id " + id + ": missing calibration " + calib);
-      l.calib = ReadCalibrationFile(calib);
-      if (!fs::exists(image)) throw Error("id " + id + ": missing image " + image);
-      l.image = ReadImage(image);
+      const auto known = cameras.find(id);
+      l.calib = known != cameras.end() ? known->second : read_camera(id);
+      l.image = ReadImage(root.ImagePath(id, KittiPart::kTesting));
     } catch (const Error& e) {
       l.problem = e.what();
     }

@@ -13,22 +13,12 @@
 
 #include "monolss/core/error.h"
 #include "monolss/core/interrupt_cleanup.h"
+#include "monolss/core/run_paths.h"
 
 namespace monolss {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Absolute, with symlinks resolved: a target that is a link to a directory elsewhere is replaced
-// there, and the link is kept.
-std::string Normalized(const std::string& path) {
-  std::error_code error;
-  fs::path resolved = fs::weakly_canonical(fs::absolute(path), error);
-  if (error) resolved = fs::absolute(path).lexically_normal();
-  std::string text = resolved.string();
-  while (text.size() > 1 && text.back() == '/') text.pop_back();
-  return text;
-}
 
 // Regular files below `dir`, as paths relative to it.
 std::vector<std::string> FilesBelow(const fs::path& dir) {
@@ -95,7 +85,8 @@ void WriteManifest(const fs::path& dir, const std::string& command) {
 
 OutputSet::OutputSet(std::string what, std::string target, std::string command, bool overwrite)
     : what_(std::move(what)), target_(std::move(target)), command_(std::move(command)), overwrite_(overwrite) {
-  const fs::path absolute = Normalized(target_);
+  // Symlinks resolved: a target that links to a directory elsewhere is replaced there, the link kept.
+  const fs::path absolute = ResolvedPath(target_);
   std::error_code error;
   if (fs::exists(absolute, error) && !fs::is_directory(absolute, error)) {
     throw Error(what_ + " " + target_ + " is a file; give a directory");
@@ -126,7 +117,7 @@ OutputSet::~OutputSet() {
 }
 
 void OutputSet::Commit() {
-  const fs::path target = Normalized(target_);
+  const fs::path target = ResolvedPath(target_);
   try {
     WriteManifest(staging_, command_);
     if (!fs::exists(target)) {

@@ -11,16 +11,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The absolute path with symlinks of its existing part resolved.
-fs::path Resolved(const std::string& path) {
-  std::error_code error;
-  fs::path p = fs::weakly_canonical(fs::absolute(path), error);
-  if (error) p = fs::absolute(path).lexically_normal();
-  std::string text = p.string();
-  while (text.size() > 1 && text.back() == '/') text.pop_back();
-  return text;
-}
-
 // Whether `inner` is `outer` or lies below it.
 bool Within(const fs::path& inner, const fs::path& outer) {
   auto i = inner.begin(), o = outer.begin();
@@ -57,6 +47,15 @@ void CheckWritable(const std::string& what, const std::string& path, bool is_dir
 
 }  // namespace
 
+std::string ResolvedPath(const std::string& path) {
+  std::error_code error;
+  fs::path p = fs::weakly_canonical(fs::absolute(path), error);
+  if (error) p = fs::absolute(path).lexically_normal();
+  std::string text = p.string();
+  while (text.size() > 1 && text.back() == '/') text.pop_back();
+  return text;
+}
+
 RunPaths& RunPaths::Input(const std::string& what, const std::string& path) {
   if (!path.empty()) inputs_.push_back({what, path});
   return *this;
@@ -74,9 +73,9 @@ RunPaths& RunPaths::OutputDir(const std::string& what, const std::string& path) 
 
 void RunPaths::Check() const {
   for (const Entry& out : outputs_) {
-    const fs::path o = Resolved(out.path);
+    const fs::path o = ResolvedPath(out.path);
     for (const Entry& in : inputs_) {
-      const fs::path i = Resolved(in.path);
+      const fs::path i = ResolvedPath(in.path);
       const char* relation = o == i ? "is" : Within(o, i) ? "lies inside" : Within(i, o) ? "contains" : nullptr;
       if (!relation) continue;
       throw Error(out.what + " " + out.path + " " + relation + " the input " + in.what + " " + in.path +
@@ -85,7 +84,7 @@ void RunPaths::Check() const {
   }
   for (size_t a = 0; a < outputs_.size(); ++a) {
     for (size_t b = a + 1; b < outputs_.size(); ++b) {
-      const fs::path pa = Resolved(outputs_[a].path), pb = Resolved(outputs_[b].path);
+      const fs::path pa = ResolvedPath(outputs_[a].path), pb = ResolvedPath(outputs_[b].path);
       if (Within(pa, pb) || Within(pb, pa)) {
         throw Error(outputs_[a].what + " " + outputs_[a].path + " and " + outputs_[b].what + " " +
                     outputs_[b].path + " overlap; give each output its own place");

@@ -11,6 +11,10 @@
 
 namespace monolss {
 
+// The absolute path with symlinks of its existing part resolved and no trailing '/': the one
+// spelling under which outputs are compared and staged.
+std::string ResolvedPath(const std::string& path);
+
 class RunPaths {
  public:
   // `what` names the path in errors ("--det-dir", "the calibrations of --kitti-root"); an empty

@@ -1,11 +1,18 @@
 #include "monolss/core/split.h"
 
+#include <cstdio>
 #include <set>
 
 #include "monolss/core/error.h"
 #include "monolss/core/text_fields.h"
 
 namespace monolss {
+
+std::string FormatFrameId(long number) {
+  char id[24];
+  std::snprintf(id, sizeof(id), "%06ld", number);
+  return id;
+}
 
 std::vector<std::string> ParseSplit(std::string_view text, const std::string& source) {
   std::vector<std::string> ids;

@@ -11,4 +11,7 @@ namespace monolss {
 std::vector<std::string> ParseSplit(std::string_view text, const std::string& source);
 std::vector<std::string> ReadSplitFile(const std::string& path);
 
+// KITTI's spelling of frame number n: six digits, zero-padded ("000042").
+std::string FormatFrameId(long number);
+
 }  // namespace monolss

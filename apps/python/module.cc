@@ -95,12 +95,6 @@ eval::EvalOptions MakeEvalOptions(const std::vector<std::string>& classes, const
   return options;
 }
 
-std::string FrameId(long number) {
-  char text[16];
-  std::snprintf(text, sizeof text, "%06ld", number);
-  return text;
-}
-
 std::vector<std::string> SplitIds(const std::string& gt_dir, const py::object& split) {
   if (split.is_none()) return ListLabelIds(gt_dir);
   if (py::isinstance<py::str>(split) || py::isinstance(split, py::module_::import("pathlib").attr("PurePath"))) {
@@ -108,7 +102,7 @@ std::vector<std::string> SplitIds(const std::string& gt_dir, const py::object& s
   }
   std::vector<std::string> ids;
   for (const py::handle id : split) {
-    ids.push_back(py::isinstance<py::int_>(id) ? FrameId(id.cast<long>()) : std::string(py::str(id)));
+    ids.push_back(py::isinstance<py::int_>(id) ? FormatFrameId(id.cast<long>()) : std::string(py::str(id)));
   }
   return ids;
 }
@@ -220,15 +214,13 @@ Calibration CameraFrom(const py::handle& value, const std::string& what) {
 // ---- refinement
 
 geometry::RefineOptions RefineOptionsFrom(const py::kwargs& kwargs, apps::RefineArgs* args) {
+  std::map<std::string, double> sigmas;  // set on the options directly: no round trip through text
   for (const auto& [key, value] : kwargs) {
     const std::string k = py::str(key);
     if (k == "enable") args->enable = value.cast<std::vector<std::string>>();
     else if (k == "disable") args->disable = value.cast<std::vector<std::string>>();
-    else if (k == "sigmas") {
-      for (const auto& [term, sigma] : value.cast<std::map<std::string, double>>()) {
-        args->sigmas.push_back(term + "=" + std::to_string(sigma));
-      }
-    } else if (k == "loss") args->loss = value.cast<std::string>();
+    else if (k == "sigmas") sigmas = value.cast<std::map<std::string, double>>();
+    else if (k == "loss") args->loss = value.cast<std::string>();
     else if (k == "loss_scale") args->loss_scale = value.cast<double>();
     else if (k == "max_iterations") args->max_iterations = value.cast<int>();
     else if (k == "threads") args->threads = value.cast<int>();
@@ -240,7 +232,10 @@ geometry::RefineOptions RefineOptionsFrom(const py::kwargs& kwargs, apps::Refine
                   "threads, use_depth_samples, depth_sigma_scale, sequence)");
     }
   }
-  return apps::MakeRefineOptions(*args);
+  geometry::RefineOptions options = apps::MakeRefineOptions(*args);
+  for (const auto& [term, sigma] : sigmas) options.term(geometry::ParseRefineTerm(term)).sigma = sigma;
+  if (const std::string problem = options.Validate(); !problem.empty()) throw Error(problem);
+  return options;
 }
 
 struct PyRefiner {

@@ -13,16 +13,11 @@
 #include "monolss/core/label_drawing.h"
 #include "monolss/core/parallel.h"
 #include "monolss/core/png_encoder.h"
+#include "monolss/core/split.h"
 #include "monolss/core/synth/synth_render.h"
 
 namespace monolss::synth {
 namespace {
-
-std::string FrameId(int index) {
-  char id[16];
-  std::snprintf(id, sizeof(id), "%06d", index);
-  return id;
-}
 
 void WritePng(const std::string& path, const cv::Mat& image) {
   WriteFileAtomically(path, EncodePngFast(image));
@@ -51,7 +46,7 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
   const int preview_count = options.preview_path.empty() ? 0 : std::min(options.preview_frames, n);
   std::vector<cv::Mat> previews(preview_count);
   ParallelFor(n, options.num_threads, [&](int i) {
-    const std::string id = FrameId(options.first_id + i);
+    const std::string id = FormatFrameId(options.first_id + i);
     const SynthScene scene = GenerateScene(options.seed, options.first_id + i, options.scene);
     cv::Mat image = RenderScene(scene);
     WritePng(training + "/image_2/" + id + ".png", image);
@@ -68,7 +63,7 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
 
   std::string train, val, trainval, sizes;
   for (int i = 0; i < n; ++i) {
-    const std::string id = FrameId(options.first_id + i);
+    const std::string id = FormatFrameId(options.first_id + i);
     ((options.first_id + i) % 4 == 3 ? val : train) += id + "\n";
     trainval += id + "\n";
     sizes += id + " " + std::to_string(widths[i]) + " " + std::to_string(heights[i]) + "\n";

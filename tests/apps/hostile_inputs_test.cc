@@ -30,8 +30,7 @@ struct Hostile {
 };
 
 // Frequently used argument lists.
-std::string Refine(const HostileCase& c, const std::string& root, const std::string& det, const std::string& out) {
-  (void)c;
+std::string Refine(const std::string& root, const std::string& det, const std::string& out) {
   return "refine --kitti-root " + root + " --split val --det-dir " + det + " --out " + out;
 }
 std::string Eval(const std::string& root, const std::string& det) {
@@ -124,103 +123,103 @@ const std::vector<Hostile>& Cases() {
       // ---- refine
       {"RefineOutIsTheDetDir", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
-         return Refine(c, c.world().root, det, det); }, 2, "is the input --det-dir"},
+         return Refine(c.world().root, det, det); }, 2, "is the input --det-dir"},
       {"RefineOutInsideTheLabels", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
-         return Refine(c, root, c.world().pred, root + "/training/label_2"); }, 2, "the labels of --kitti-root"},
+         return Refine(root, c.world().pred, root + "/training/label_2"); }, 2, "the labels of --kitti-root"},
       {"RefineOutIsTheKittiRoot", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
-         return Refine(c, root, c.world().pred, root); }, 2, "contains the input"},
+         return Refine(root, c.world().pred, root); }, 2, "contains the input"},
       {"RefineOutHoldsOtherFiles", H::kNothing, [](const HostileCase& c) {
          c.Write("out/keep.txt", "mine\n");
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")); }, 2, "did not write (e.g. keep.txt)"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")); }, 2, "did not write (e.g. keep.txt)"},
       {"RefineOutIsAFile", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Write("out", "x")); }, 2, "is a file"},
+         return Refine(c.world().root, c.world().pred, c.Write("out", "x")); }, 2, "is a file"},
       {"RefineOutUnderAFile", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Write("f", "x") + "/out"); }, 2, "is a file, not a directory"},
+         return Refine(c.world().root, c.world().pred, c.Write("f", "x") + "/out"); }, 2, "is a file, not a directory"},
       {"RefineZeroFocalLength", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Write("root/training/calib/000003.txt", kBadCameraP2);
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "calib/000003.txt:1: P2: focal lengths fx = 0"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "calib/000003.txt:1: P2: focal lengths fx = 0"},
       {"RefineHugeFocalLength", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Write("root/training/calib/000003.txt", "P2: 1e308 0 200 45 0 1e308 80 0.2 0 0 1 0.003\n");
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "implausible"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "implausible"},
       {"RefineSingularCamera", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Write("root/training/calib/000003.txt", "P2: 700 0 200 45 0 700 80 0.2 0 0 0 0\n");
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "KITTI's form"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "KITTI's form"},
       {"RefineNonFiniteCalibration", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Write("root/training/calib/000003.txt", "P2: 700 0 200 inf 0 700 80 0.2 0 0 1 0\n");
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "not a finite number"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "not a finite number"},
       {"RefineCalibrationWithoutP2", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          c.Write("root/training/calib/000007.txt", "P0: 700 0 200 0 0 700 80 0 0 0 1 0\n");
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "000007.txt: no P2"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "000007.txt: no P2"},
       {"RefineMissingCalibration", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          std::filesystem::remove(root + "/training/calib/000007.txt");
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "calib/000007.txt"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "calib/000007.txt"},
       {"RefineSidecarOfAnotherFrame", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          std::filesystem::remove(det + "/000003.json");
          std::filesystem::copy_file(det + "/000007.json", det + "/000003.json");
-         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "000003.json: frame is \"000007\""},
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "000003.json: frame is \"000007\""},
       {"RefineSidecarNotJson", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          c.Write("pred/000003.json", "{\"schema\": ");
-         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "000003.json: not valid JSON (parse error"},
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "000003.json: not valid JSON (parse error"},
       {"RefineSidecarCountDiffers", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          c.Write("pred/000003.txt", testing::ReadFile(det + "/000003.txt") + kGoodLine);
-         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "objects, but"},
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "objects, but"},
       {"RefineSidecarWrongType", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          c.Edit(det + "/000003.json", "\"depth_sigma\"", "\"depth_sigma\": \"x\", \"was\"");
-         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "object 1: depth_sigma must be a number"},
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "object 1: depth_sigma must be a number"},
       {"RefineSidecarDirMissingOne", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          std::filesystem::create_directories(c.Path("side"));
          std::filesystem::copy_file(det + "/000003.json", c.Path("side/000003.json"));
-         return Refine(c, c.world().root, det, c.Path("out")) + " --sidecar-dir " + c.Path("side"); },
+         return Refine(c.world().root, det, c.Path("out")) + " --sidecar-dir " + c.Path("side"); },
        2, "side/000007.json: missing sidecar for frame 000007"},
       {"RefineMissingResultFile", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          std::filesystem::remove(det + "/000007.txt");
-         return Refine(c, c.world().root, det, c.Path("out")); }, 2, "missing result file for frame 000007"},
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "missing result file for frame 000007"},
       {"RefineImageSizesDisagree", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          std::filesystem::remove_all(root + "/training/image_2");
          const std::string sizes = c.Write("sizes.txt", "000003 400 160\n000007 400 160\n000003 1242 375\n");
-         return Refine(c, root, c.world().pred, c.Path("out")) + " --image-sizes " + sizes; },
+         return Refine(root, c.world().pred, c.Path("out")) + " --image-sizes " + sizes; },
        2, "sizes.txt:3: field id: '000003' appears twice with different sizes"},
       {"RefineImageSizeZero", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
          std::filesystem::remove_all(root + "/training/image_2");
          const std::string sizes = c.Write("sizes.txt", "000003 0 160\n000007 400 160\n");
-         return Refine(c, root, c.world().pred, c.Path("out")) + " --image-sizes " + sizes; }, 2, "sizes.txt:1:"},
+         return Refine(root, c.world().pred, c.Path("out")) + " --image-sizes " + sizes; }, 2, "sizes.txt:1:"},
       {"RefineBadSigma", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --sigma box2d=abc"; }, 2, "--sigma: 'abc' is not a number"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --sigma box2d=abc"; }, 2, "--sigma: 'abc' is not a number"},
       {"RefineUnknownTerm", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --enable gravity"; }, 2, "gravity"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --enable gravity"; }, 2, "gravity"},
       {"RefineUnknownLoss", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --loss l7"; }, 2, "--loss"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --loss l7"; }, 2, "--loss"},
       {"RefineNegativeIterations", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --max-iterations -1"; }, 2, "--max-iterations: must be 1 or more"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --max-iterations -1"; }, 2, "--max-iterations: must be 1 or more"},
       {"RefineZeroDepthSigmaScale", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --depth-sigma-scale 0"; }, 2, "--depth-sigma-scale: must be more than 0"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --depth-sigma-scale 0"; }, 2, "--depth-sigma-scale: must be more than 0"},
       {"RefineNegativeThreads", H::kNothing, [](const HostileCase& c) {
-         return Refine(c, c.world().root, c.world().pred, c.Path("out")) + " --threads -2"; }, 2, "--threads: must be 0 or more"},
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --threads -2"; }, 2, "--threads: must be 0 or more"},
       {"RefineFailingRunKeepsTheEarlierSet", H::kNothing, [](const HostileCase& c) {
          const std::string root = c.CopyRoot();
-         c.Succeed(Refine(c, root, c.world().pred, c.Path("out")));
+         c.Succeed(Refine(root, c.world().pred, c.Path("out")));
          c.Write("root/training/calib/000007.txt", kBadCameraP2);
-         return Refine(c, root, c.world().pred, c.Path("out")); }, 2, "must be positive"},
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "must be positive"},
       {"RefineMissingSidecarsAreNamed", H::kNothing, [](const HostileCase& c) {
          const std::string det = c.CopyPred();
          std::filesystem::remove(det + "/000007.json");
-         return Refine(c, c.world().root, det, c.Path("out")); }, 0, "1 of 2 frames have no sidecar (000007)", "out"},
+         return Refine(c.world().root, det, c.Path("out")); }, 0, "1 of 2 frames have no sidecar (000007)", "out"},
 
       // ---- refine-eval
       {"RefineEvalOutIsTheDetDir", H::kNothing, [](const HostileCase& c) {
