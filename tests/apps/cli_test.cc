@@ -161,6 +161,30 @@ TEST(Cli, EvalOnRealKittiWithARootAndANamedSplit) {
   EXPECT_NE(r.output.find("1885 frames"), std::string::npos);
 }
 
+// A rerun replaces the command's earlier set as a whole (no stale frame of the earlier run
+// survives), and a directory of someone else's files is only written into with --overwrite,
+// which keeps those files.
+TEST(Cli, RefineRerunsReplaceTheirWholeSetAndKeepForeignFilesOnlyWithOverwrite) {
+  ScratchDir dir;
+  const std::string root = dir.path() + "/root", pred = dir.path() + "/pred", out = dir.path() + "/out";
+  ASSERT_EQ(RunMonolss("synth scenes --out " + root + " --frames 8 --size 400x160 --seed 3").exit_code, 0);
+  ASSERT_EQ(RunMonolss("synth predictions --kitti-root " + root + " --split val --out " + pred).exit_code, 0);
+  const std::string refine = "refine --quiet --kitti-root " + root + " --det-dir " + pred + " --split ";
+  ASSERT_EQ(RunMonolss(refine + "val --out " + out).exit_code, 0);
+  ASSERT_TRUE(fs::exists(out + "/000003.txt") && fs::exists(out + "/000007.txt"));
+  const RunResult r = RunMonolss(refine + dir.Write("one.txt", "000007\n") + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out + "/000003.txt")) << "a stale file of the earlier run survived";
+  EXPECT_FALSE(fs::exists(out + "/000003.json"));
+  EXPECT_TRUE(fs::exists(out + "/000007.txt"));
+  EXPECT_EQ(testing::ReadFile(out + "/.monolss-set"), "monolss refine\n000007.json\n000007.txt\n");
+  const std::string mine = dir.Write("theirs/notes.txt", "keep me\n");
+  EXPECT_EQ(RunMonolss(refine + "val --out " + dir.path() + "/theirs").exit_code, 2);
+  ASSERT_EQ(RunMonolss(refine + "val --out " + dir.path() + "/theirs --overwrite").exit_code, 0);
+  EXPECT_EQ(testing::ReadFile(mine), "keep me\n");
+  EXPECT_TRUE(fs::exists(dir.path() + "/theirs/000003.txt"));
+}
+
 TEST(Cli, DemoGeneratesPredictsAndEvaluates) {
   ScratchDir dir;
   const RunResult r = RunMonolss("demo --out " + dir.path() + " --frames 40");
