@@ -41,7 +41,8 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # imgcodecs only in tests and benchmarks, as the reference decoder: the programs read and write
 # images with libpng and libjpeg (core/image_io.h), which start ~90 ms faster.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# calib3d: lens undistortion (nn/detect); videoio: reading and writing videos (apps).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(PNG REQUIRED)
@@ -49,7 +50,7 @@ find_package(JPEG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)  # here: tests link it too
-find_package(yaml-cpp REQUIRED)  # train configs
+find_package(yaml-cpp REQUIRED)  # train configs, camera YAML files
 find_package(OpenMP REQUIRED COMPONENTS CXX)  # oneDNN's threading runtime, and the engine's beside it
 # Debian's libzip CMake config references tools that are not installed; pkg-config works.
 find_package(PkgConfig REQUIRED)

@@ -11,6 +11,7 @@
 
 #include "apps/command.h"
 #include "apps/option_checks.h"
+#include "monolss/core/camera.h"
 #include "monolss/core/error.h"
 #include "monolss/core/output_set.h"
 #include "monolss/core/run_paths.h"
@@ -24,8 +25,8 @@ namespace monolss::apps {
 namespace {
 
 struct ScenesArgs {
-  std::string out, size, classes = "Car,Van,Truck,Pedestrian,Cyclist", preview;
-  int frames = 100, first_id = 0, threads = 0;
+  std::string out, size, camera, classes = "Car,Van,Truck,Pedestrian,Cyclist", preview;
+  int frames = 100, first_id = 0, threads = 0, sequence = 0;
   uint64_t seed = 0;
   bool overwrite = false;
 };
@@ -59,6 +60,15 @@ int RunScenes(const ScenesArgs& args) {
     options.scene.width = w;
     options.scene.height = h;
   }
+  if (!args.camera.empty()) {
+    if (args.size.empty()) throw Error("--camera needs --size WIDTHxHEIGHT (the image its intrinsics belong to)");
+    options.scene.camera = ParseIntrinsics(args.camera, "--camera");
+    if (const std::string problem = options.scene.camera->Problem(options.scene.width, options.scene.height);
+        !problem.empty()) {
+      throw Error("--camera " + args.camera + ": " + problem);
+    }
+  }
+  options.sequence_length = args.sequence;
   if (args.first_id < 0 || args.first_id + args.frames > 1000000) {
     throw Error("--first-id: the ids " + std::to_string(args.first_id) + ".." +
                 std::to_string(args.first_id + args.frames - 1) + " must fit in 6 digits (0..999999)");
@@ -170,6 +180,12 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
       ->check(InRange(0, 999999));
   scenes->add_option("--size", scenes_args->size,
                      "Image size WIDTHxHEIGHT for every frame (default: each KITTI camera's own)");
+  scenes->add_option("--camera", scenes_args->camera,
+                     "A camera of one's own, fx,fy,cx,cy in pixels (with --size; default: KITTI's four)");
+  scenes->add_option("--sequence", scenes_args->sequence,
+                     "Render short drives of N frames at 10 Hz (the same objects moving, the camera "
+                     "driving): frame k is step k % N of drive k / N; 0: independent scenes")
+      ->check(InRange(0, 10000));
   scenes->add_option("--classes", scenes_args->classes, "Classes to place")->capture_default_str();
   scenes->add_option("--threads", scenes_args->threads, "Worker threads (0: one per core)")->check(AtLeast(0));
   scenes->add_option("--preview", scenes_args->preview,

@@ -41,6 +41,8 @@ foreach(header IN LISTS MONOLSS_PUBLIC_HEADERS)
 endforeach()
 
 install(TARGETS monolss RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The video module the program loads on first use (apps/video_io.h).
+install(TARGETS monolss_video LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/monolss)
 if(MONOLSS_WITH_TORCH)
   install(TARGETS monolss-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -8,6 +8,7 @@ add_library(monolss_core
   atomic_file.cc
   box3d.cc
   calibration.cc
+  camera.cc
   crc32.cc
   detection.cc
   detection_viz.cc
@@ -32,7 +33,7 @@ add_library(monolss_core
 target_include_directories(monolss_core PUBLIC ${MONOLSS_PUBLIC_INCLUDES})
 target_link_libraries(monolss_core
   PUBLIC Eigen3::Eigen Threads::Threads opencv_core opencv_imgproc
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBZIP fmt::fmt)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBZIP fmt::fmt yaml-cpp)
 
 add_library(monolss_eval
   eval/depth_error_model.cc

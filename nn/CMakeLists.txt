@@ -20,6 +20,7 @@ find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
 find_library(DNNL_LIBRARY dnnl REQUIRED)
 
 add_library(monolss_detect
+  detect/camera_view.cc
   detect/decode.cc
   detect/dense_graph.cc
   detect/detector.cc
@@ -33,7 +34,7 @@ add_library(monolss_detect
 )
 target_include_directories(monolss_detect PUBLIC ${MONOLSS_PUBLIC_INCLUDES} PRIVATE ${DNNL_INCLUDE_DIR})
 target_link_libraries(monolss_detect PUBLIC monolss_core
-                      PRIVATE monolss_torchio ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgproc)
+                      PRIVATE monolss_torchio ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgproc opencv_calib3d)
 
 add_library(monolss_train_data
   train/data/augment.cc

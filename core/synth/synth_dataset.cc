@@ -28,6 +28,7 @@ void WritePng(const std::string& path, const cv::Mat& image) {
 std::string SynthDatasetOptions::Validate() const {
   if (num_frames < 1 || num_frames > 1000000) return "frames must be 1..1000000";
   if (first_id < 0 || first_id + num_frames > 1000000) return "ids must fit in 6 digits";
+  if (sequence_length < 0 || sequence_length > 10000) return "sequence length must be 0..10000 frames";
   return scene.Validate();
 }
 
@@ -47,7 +48,10 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
   std::vector<cv::Mat> previews(preview_count);
   ParallelFor(n, options.num_threads, [&](int i) {
     const std::string id = FormatFrameId(options.first_id + i);
-    const SynthScene scene = GenerateScene(options.seed, options.first_id + i, options.scene);
+    const int frame = options.first_id + i;
+    const int length = options.sequence_length;
+    const SynthScene scene = length > 0 ? GenerateSequenceFrame(options.seed, frame / length, frame % length, options.scene)
+                                        : GenerateScene(options.seed, frame, options.scene);
     cv::Mat image = RenderScene(scene);
     WritePng(training + "/image_2/" + id + ".png", image);
     WriteLabelFile(training + "/label_2/" + id + ".txt", scene.labels);
@@ -64,7 +68,9 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
   std::string train, val, trainval, sizes;
   for (int i = 0; i < n; ++i) {
     const std::string id = FormatFrameId(options.first_id + i);
-    ((options.first_id + i) % 4 == 3 ? val : train) += id + "\n";
+    const int frame = options.first_id + i;
+    const int unit = options.sequence_length > 0 ? frame / options.sequence_length : frame;
+    (unit % 4 == 3 ? val : train) += id + "\n";
     trainval += id + "\n";
     sizes += id + " " + std::to_string(widths[i]) + " " + std::to_string(heights[i]) + "\n";
   }

@@ -23,6 +23,16 @@ const std::vector<SynthClassPrior> kPriors = {
 
 double Clamp(double v, double lo, double hi) { return std::min(hi, std::max(lo, v)); }
 
+// Quantised to KITTI's 2 decimals, so that the written labels are exact: the label's 2D box is
+// then the projection of its own rounded 3D box. The box stands on the ground.
+void QuantiseOnGround(const GroundPlane& ground, Box3D* b) {
+  const auto round2 = [](double v) { return std::round(v * 100) / 100; };
+  b->h = round2(b->h), b->w = round2(b->w), b->l = round2(b->l), b->x = round2(b->x), b->z = round2(b->z);
+  b->ry = round2(WrapAngle(b->ry));
+  if (b->ry < -M_PI) b->ry += 0.01;  // keep [-pi, pi)
+  b->y = round2(ground.YAt(b->x, b->z));
+}
+
 class SceneDrawer {
  public:
   SceneDrawer(uint64_t seed, const SynthSceneOptions& options)
@@ -46,6 +56,10 @@ class SceneDrawer {
     scene.calib = camera.calib;
     scene.width = options_.width > 0 ? options_.width : camera.width;
     scene.height = options_.height > 0 ? options_.height : camera.height;
+    if (options_.camera) {
+      scene.camera_index = -1;
+      scene.calib = CalibrationFromCamera(*options_.camera);
+    }
 
     // Camera ~1.65 m above the ground, small pitch and roll.
     const double pitch = Normal(0, 0.012), roll = Normal(0, 0.008);
@@ -105,26 +119,25 @@ class SceneDrawer {
     const double hw = scene.road_half_width;
     if (vehicle) {
       // In a lane, or parked along the kerb; either direction along the road.
-      const double lane = Chance(0.75) ? Uniform(-hw + 1.2, hw - 1.2) : (Chance(0.5) ? -1 : 1) *
-                                                                           (hw - 1.0);
+      const bool in_lane = Chance(0.75);
+      const double lane = in_lane ? Uniform(-hw + 1.2, hw - 1.2) : (Chance(0.5) ? -1 : 1) * (hw - 1.0);
       b.x = road_x + lane;
       b.ry = road_heading + (lane > 0 && Chance(0.7) ? M_PI : 0) + Normal(0, 0.08);
-      if (Chance(0.12)) b.ry = Uniform(-M_PI, M_PI);  // turning, parked across
+      object->speed = in_lane ? Uniform(6, 14) : 0;
+      if (Chance(0.12)) b.ry = Uniform(-M_PI, M_PI), object->speed = 0;  // turning, parked across
     } else if (prior.name == std::string("Cyclist")) {
       b.x = road_x + (Chance(0.5) ? -1 : 1) * Uniform(hw - 2.0, hw + 0.5);
       b.ry = road_heading + (Chance(0.5) ? M_PI : 0) + Normal(0, 0.12);
+      object->speed = Uniform(3, 6);
     } else {
       b.x = road_x + (Chance(0.8) ? (Chance(0.5) ? -1 : 1) * Uniform(hw + 0.3, hw + 3.5)
                                   : Uniform(-hw, hw));
       b.ry = Uniform(-M_PI, M_PI);
+      object->speed = Chance(0.7) ? Uniform(0.8, 1.8) : 0;
     }
     // Quantised to KITTI's 2 decimals, so that the written labels are exact: the label's 2D box
     // is then the projection of its own rounded 3D box.
-    const auto round2 = [](double v) { return std::round(v * 100) / 100; };
-    b.h = round2(b.h), b.w = round2(b.w), b.l = round2(b.l), b.x = round2(b.x), b.z = round2(b.z);
-    b.ry = round2(WrapAngle(b.ry));
-    if (b.ry < -M_PI) b.ry += 0.01;  // keep [-pi, pi)
-    b.y = round2(scene.ground.YAt(b.x, b.z));
+    QuantiseOnGround(scene.ground, &b);
     // Must be (at least partly) in the view and not overlap anything in bird's-eye view.
     const std::optional<Box2D> box = ProjectedImageBox(b, scene.calib.P2(), scene.width,
                                                        scene.height);
@@ -235,6 +248,11 @@ std::string SynthSceneOptions::Validate() const {
     return "image size must be 64..8192 pixels each way";
   }
   if (!(min_label_height >= 0) || !(max_label_depth > 0)) return "invalid DontCare limits";
+  if (camera) {
+    if (width == 0) return "a camera of one's own needs the image size";
+    if (const std::string problem = camera->Problem(width, height); !problem.empty()) return "camera: " + problem;
+    if (camera->HasDistortion()) return "the renderer draws pinhole cameras only (no distortion)";
+  }
   return "";
 }
 
@@ -266,15 +284,45 @@ int OcclusionLevel(double occluded_fraction) {
   return 2;
 }
 
-SynthScene GenerateScene(uint64_t seed, int frame_index, const SynthSceneOptions& options) {
-  SceneDrawer drawer(FrameSeed(seed, frame_index, 0), options);
-  SynthScene scene = drawer.Draw(FrameSeed(seed, frame_index, 1));
+namespace {
+
+void SortAndLabel(SynthScene* scene, const SynthSceneOptions& options) {
   // Painter's order: far to near.
-  std::stable_sort(scene.objects.begin(), scene.objects.end(),
+  std::stable_sort(scene->objects.begin(), scene->objects.end(),
                    [](const SynthObject& a, const SynthObject& b) {
                      return std::hypot(a.box.x, a.box.z) > std::hypot(b.box.x, b.box.z);
                    });
-  Label(&scene, options);
+  Label(scene, options);
+}
+
+}  // namespace
+
+SynthScene GenerateScene(uint64_t seed, int frame_index, const SynthSceneOptions& options) {
+  SceneDrawer drawer(FrameSeed(seed, frame_index, 0), options);
+  SynthScene scene = drawer.Draw(FrameSeed(seed, frame_index, 1));
+  SortAndLabel(&scene, options);
+  return scene;
+}
+
+SynthScene GenerateSequenceFrame(uint64_t seed, int sequence_index, int step, const SynthSceneOptions& options) {
+  SceneDrawer drawer(FrameSeed(seed, sequence_index, 0), options);
+  SynthScene scene = drawer.Draw(FrameSeed(seed, sequence_index, 1));
+  std::mt19937_64 rng(FrameSeed(seed, sequence_index, 2));
+  const double t = step * kSequenceFrameSeconds;
+  const double ego = std::uniform_real_distribution<double>(5, 12)(rng) * t;  // metres driven
+  const double road_angle = std::atan(scene.road_slope);
+  std::vector<SynthObject> moved;
+  for (SynthObject object : scene.objects) {
+    Box3D& b = object.box;
+    // Along its heading (KITTI: ry = 0 faces +x, -pi/2 faces +z), minus the camera's own drive
+    // along the road; the road and the ground plane stay where they are relative to the camera.
+    b.x += object.speed * t * std::cos(b.ry) - ego * std::sin(road_angle);
+    b.z += -object.speed * t * std::sin(b.ry) - ego * std::cos(road_angle);
+    QuantiseOnGround(scene.ground, &b);
+    if (!ProjectedHull(b, scene.calib.P2()).empty()) moved.push_back(object);
+  }
+  scene.objects = moved;
+  SortAndLabel(&scene, options);
   return scene;
 }
 

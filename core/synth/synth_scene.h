@@ -7,11 +7,13 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "monolss/core/camera.h"
 #include "monolss/core/synth/kitti_cameras.h"
 #include "monolss/core/kitti_label.h"
 
@@ -29,6 +31,8 @@ const std::vector<SynthClassPrior>& SynthClassPriors();
 struct SynthSceneOptions {
   std::vector<std::string> classes = {"Car", "Van", "Truck", "Pedestrian", "Cyclist"};
   int width = 0, height = 0;  // 0: the camera's own KITTI image size
+  // A camera of one's own (pinhole; needs width and height) instead of KITTI's four.
+  std::optional<Camera> camera;
   // Labels: objects whose 2D box is shorter than this, or farther than max_label_depth, become
   // DontCare regions (KITTI leaves such objects unannotated).
   double min_label_height = 15;
@@ -51,13 +55,14 @@ struct SynthObject {
   Box3D box;
   std::array<double, 3> colour{};  // BGR 0..255, the body or clothes
   double phase = 0;                // walking/pedalling phase of articulated shapes
+  double speed = 0;                // m/s along its heading, in sequences (parked: 0)
   // Set by GenerateScene from the silhouettes:
   double truncation = 0;         // fraction of the projected silhouette outside the image
   double occluded_fraction = 0;  // fraction of the in-image silhouette hidden by nearer objects
 };
 
 struct SynthScene {
-  int camera_index = 0;  // into KittiCameras()
+  int camera_index = 0;  // into KittiCameras(); -1: SynthSceneOptions::camera
   Calibration calib;
   int width = 0, height = 0;
   GroundPlane ground;
@@ -70,6 +75,13 @@ struct SynthScene {
 };
 
 SynthScene GenerateScene(uint64_t seed, int frame_index, const SynthSceneOptions& options = {});
+
+// Frame `step` of a short drive at KITTI's 10 Hz: the scene of sequence `sequence_index` (as
+// GenerateScene draws it), its vehicles, cyclists and pedestrians moved along their headings at
+// their speeds, and the camera driven along the road on the same ground plane. Objects that
+// leave the view drop out of the labels.
+SynthScene GenerateSequenceFrame(uint64_t seed, int sequence_index, int step, const SynthSceneOptions& options = {});
+inline constexpr double kSequenceFrameSeconds = 0.1;
 
 // The convex hull of the projected 3D box of an object (pixels, unclipped), or empty when a
 // corner is not in front of the camera.

@@ -34,6 +34,7 @@ std::string DetectorOptions::Validate() const {
     return "the input size must be positive multiples of 32 (the official model: 1280x384)";
   }
   if (downsample != 4 || roi_size != 7) return "the MonoLSS network has downsample 4 and 7x7 RoIs";
+  if (const std::string problem = virtual_camera.Validate(); !problem.empty()) return "virtual camera: " + problem;
   return "";
 }
 
@@ -41,6 +42,9 @@ struct Detector::Impl {
   DetectorOptions options;
   std::unique_ptr<Network> network;
   std::mutex mutex;
+  // The sample map of the last distorted camera (a video's frames share one).
+  CameraView cached_view;
+  cv::Mat cached_map;
 };
 
 Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -57,8 +61,16 @@ Detector::~Detector() = default;
 
 const DetectorOptions& Detector::options() const { return impl_->options; }
 
+std::vector<Detection> Detector::Detect(const cv::Mat& image, const Camera& camera) const {
+  return DetectBatch({image}, std::vector<Camera>{camera}).at(0);
+}
+
 std::vector<Detection> Detector::Detect(const cv::Mat& image, const Calibration& calib) const {
-  return DetectBatch({image}, {calib}).at(0);
+  return Detect(image, CameraFromCalibration(calib));
+}
+
+CameraView Detector::ViewFor(const Camera& camera, int image_width, int image_height) const {
+  return MakeCameraView(camera, image_width, image_height, impl_->options.virtual_camera, impl_->options.input_width);
 }
 
 namespace {
@@ -67,12 +79,13 @@ namespace {
 // and the RoI stage only for the peaks that reach the threshold (decoding drops the rest on the
 // heatmap score alone), then decoding.
 std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, const cv::Mat& image,
-                                   const Calibration& calib) {
+                                   const CameraView& view, const cv::Mat& sample_map) {
   cv::Mat rgb;
   cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
-  const Preprocessed pre = PreprocessForTest(rgb, o.input_width, o.input_height);
+  const Preprocessed pre = PreprocessView(rgb, view, o.input_width, o.input_height, sample_map);
   ImageFrame frame;
-  for (int i = 0; i < 12; ++i) frame.p2[i] = static_cast<float>(calib.P2()(i / 4, i % 4));
+  const ProjectionMatrix p2 = view.view.P2();
+  for (int i = 0; i < 12; ++i) frame.p2[i] = static_cast<float>(p2(i / 4, i % 4));
   frame.coord_range = pre.coord_range;
 
   const DenseMaps dense = network.Dense(pre.chw.data());
@@ -115,6 +128,7 @@ std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, c
     if (box) {
       detections.push_back(ToDetection(*box, o.class_names[box->cls], depth.data(), h.vis_depth_uncer.data(),
                                        h.attention.data()));
+      detections.back().object.box = view.BoxToUser(detections.back().object.box);
     }
   }
   return detections;
@@ -122,21 +136,50 @@ std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, c
 
 }  // namespace
 
+namespace {
+
+// Views with the same input sample map.
+bool SameView(const CameraView& a, const CameraView& b) {
+  const Camera &p = a.user, &q = b.user;
+  return p.fx == q.fx && p.fy == q.fy && p.cx == q.cx && p.cy == q.cy && p.distortion == q.distortion &&
+         a.is_virtual == b.is_virtual && a.view.fx == b.view.fx && a.view.cx == b.view.cx && a.view.cy == b.view.cy &&
+         a.view_width == b.view_width && a.view_height == b.view_height;
+}
+
+}  // namespace
+
 std::vector<std::vector<Detection>> Detector::DetectBatch(
-    const std::vector<cv::Mat>& images, const std::vector<Calibration>& calibs) const {
-  if (images.size() != calibs.size()) throw Error("DetectBatch: one calibration per image");
-  for (const cv::Mat& image : images) {
+    const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras) const {
+  if (images.size() != cameras.size()) throw Error("DetectBatch: one camera per image");
+  std::vector<CameraView> views;
+  for (size_t b = 0; b < images.size(); ++b) {
+    const cv::Mat& image = images[b];
     if (image.empty() || image.depth() != CV_8U || image.channels() != 3) {
       throw Error("Detect: expected an 8-bit 3-channel BGR image");
     }
+    views.push_back(ViewFor(cameras[b], image.cols, image.rows));
   }
   std::lock_guard<std::mutex> lock(impl_->mutex);
   const ThreadScope threads(impl_->options.num_threads);
+  const DetectorOptions& o = impl_->options;
   std::vector<std::vector<Detection>> results;
   for (size_t b = 0; b < images.size(); ++b) {
-    results.push_back(DetectImage(*impl_->network, impl_->options, images[b], calibs[b]));
+    const CameraView& view = views[b];
+    if (view.user.HasDistortion() && (impl_->cached_map.empty() || !SameView(view, impl_->cached_view))) {
+      impl_->cached_map = InputSampleMap(view, o.input_width, o.input_height);
+      impl_->cached_view = view;
+    }
+    const cv::Mat& map = view.user.HasDistortion() ? impl_->cached_map : cv::Mat();
+    results.push_back(DetectImage(*impl_->network, o, images[b], view, map));
   }
   return results;
+}
+
+std::vector<std::vector<Detection>> Detector::DetectBatch(
+    const std::vector<cv::Mat>& images, const std::vector<Calibration>& calibs) const {
+  std::vector<Camera> cameras;
+  for (const Calibration& calib : calibs) cameras.push_back(CameraFromCalibration(calib));
+  return DetectBatch(images, cameras);
 }
 
 }  // namespace monolss::detect

@@ -17,7 +17,9 @@
 #include <opencv2/core.hpp>
 
 #include "monolss/core/calibration.h"
+#include "monolss/core/camera.h"
 #include "monolss/core/detection.h"
+#include "monolss/nn/detect/camera_view.h"
 
 namespace monolss::detect {
 
@@ -39,6 +41,10 @@ struct DetectorOptions {
                                                             {1.52563191462, 1.62856739989, 3.88311640418},
                                                             {1.73698127, 0.59706367, 1.76282397}}};
 
+  // How images of other cameras are seen (camera_view.h): by default through a virtual camera
+  // with KITTI's focal when theirs differs; KITTI's own cameras take the official path.
+  VirtualCameraOptions virtual_camera;
+
   std::string Validate() const;  // empty when valid
 };
 
@@ -53,14 +59,22 @@ class Detector {
   Detector(const Detector&) = delete;
   Detector& operator=(const Detector&) = delete;
 
-  // `image`: 8-bit BGR (as cv::imread gives) of any size; `calib`: its camera (P2 is used).
-  // Each detection carries the 49 per-sample depths, sigmas (exp(u/2)) and LSS selection
+  // `image`: 8-bit BGR (as cv::imread gives) of any size; `camera`: its intrinsics (and lens
+  // distortion, removed in the preprocessing), valid for the image's size (Camera::Problem;
+  // monolss::Error otherwise). 2D boxes are in the image's undistorted pixels, 3D boxes in the
+  // camera's frame, whether or not a virtual camera was used. Each detection carries the 49 per-sample depths, sigmas (exp(u/2)) and LSS selection
   // probabilities (softmax of the attention logits); `depth` is the sample with the largest
   // attention logit, as the official decoder picks it, and `depth_sigma` its sigma.
+  std::vector<Detection> Detect(const cv::Mat& image, const Camera& camera) const;
+  // A KITTI calibration's P2 as the camera.
   std::vector<Detection> Detect(const cv::Mat& image, const Calibration& calib) const;
   // The images one after another (the network's graph is built once, for one image).
   std::vector<std::vector<Detection>> DetectBatch(const std::vector<cv::Mat>& images,
+                                                  const std::vector<Camera>& cameras) const;
+  std::vector<std::vector<Detection>> DetectBatch(const std::vector<cv::Mat>& images,
                                                   const std::vector<Calibration>& calibs) const;
+  // How an image of that camera and size is seen (virtual or not); throws like Detect.
+  CameraView ViewFor(const Camera& camera, int image_width, int image_height) const;
 
   const DetectorOptions& options() const;
 

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "monolss/core/error.h"
+#include "monolss/nn/detect/camera_view.h"
 
 namespace monolss::detect {
 
@@ -46,39 +47,60 @@ std::array<double, 6> ForwardAffine(double centre_x, double centre_y, double cro
   return CenterNetAffine(centre_x, centre_y, crop_width, out_width, out_height, false);
 }
 
+namespace {
+
+// One output pixel of PIL's bilinear transform, sampling the source at (xin, yin) in pixel-edge
+// coordinates (Pillow's Geometry.c): 0 outside, edge clipping, double arithmetic, truncation.
+inline void PilSample(const cv::Mat& image, double xin, double yin, cv::Vec3b* dst) {
+  const int xsize = image.cols, ysize = image.rows;
+  if (xin < 0.0 || xin >= xsize || yin < 0.0 || yin >= ysize) return;  // stays 0
+  const auto xclip = [&](int x) { return x < 0 ? 0 : (x < xsize ? x : xsize - 1); };
+  const auto yclip = [&](int y) { return y < 0 ? 0 : (y < ysize ? y : ysize - 1); };
+  const auto floor_int = [](double v) { return v < 0.0 ? static_cast<int>(std::floor(v)) : static_cast<int>(v); };
+  xin -= 0.5;
+  yin -= 0.5;
+  const int xi = floor_int(xin), yi = floor_int(yin);
+  const double dx = xin - xi, dy = yin - yi;
+  const int x0 = xclip(xi), x1 = xclip(xi + 1);
+  const cv::Vec3b* row0 = image.ptr<cv::Vec3b>(yclip(yi));
+  const bool has_row1 = yi + 1 >= 0 && yi + 1 < ysize;
+  const cv::Vec3b* row1 = has_row1 ? image.ptr<cv::Vec3b>(yi + 1) : nullptr;
+  for (int b = 0; b < 3; ++b) {
+    double v1 = row0[x0][b] + (row0[x1][b] - static_cast<double>(row0[x0][b])) * dx;
+    if (has_row1) {
+      const double v2 = row1[x0][b] + (row1[x1][b] - static_cast<double>(row1[x0][b])) * dx;
+      v1 = v1 + (v2 - v1) * dy;
+    }
+    (*dst)[b] = static_cast<uchar>(v1);
+  }
+}
+
+}  // namespace
+
 cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, int out_width,
                           int out_height) {
   if (image.type() != CV_8UC3) throw Error("PIL affine: expected an 8-bit 3-channel image");
   cv::Mat out(out_height, out_width, CV_8UC3, cv::Scalar(0, 0, 0));
-  const int xsize = image.cols, ysize = image.rows;
-  const auto xclip = [&](int x) { return x < 0 ? 0 : (x < xsize ? x : xsize - 1); };
-  const auto yclip = [&](int y) { return y < 0 ? 0 : (y < ysize ? y : ysize - 1); };
-  const auto floor_int = [](double v) { return v < 0.0 ? static_cast<int>(std::floor(v)) : static_cast<int>(v); };
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < out_height; ++y) {
     cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < out_width; ++x) {
       const double xo = x + 0.5, yo = y + 0.5;
-      double xin = a[0] * xo + a[1] * yo + a[2];
-      double yin = a[3] * xo + a[4] * yo + a[5];
-      if (xin < 0.0 || xin >= xsize || yin < 0.0 || yin >= ysize) continue;  // stays 0
-      xin -= 0.5;
-      yin -= 0.5;
-      const int xi = floor_int(xin), yi = floor_int(yin);
-      const double dx = xin - xi, dy = yin - yi;
-      const int x0 = xclip(xi), x1 = xclip(xi + 1);
-      const cv::Vec3b* row0 = image.ptr<cv::Vec3b>(yclip(yi));
-      const bool has_row1 = yi + 1 >= 0 && yi + 1 < ysize;
-      const cv::Vec3b* row1 = has_row1 ? image.ptr<cv::Vec3b>(yi + 1) : nullptr;
-      for (int b = 0; b < 3; ++b) {
-        double v1 = row0[x0][b] + (row0[x1][b] - static_cast<double>(row0[x0][b])) * dx;
-        if (has_row1) {
-          const double v2 = row1[x0][b] + (row1[x1][b] - static_cast<double>(row1[x0][b])) * dx;
-          v1 = v1 + (v2 - v1) * dy;
-        }
-        dst[x][b] = static_cast<uchar>(v1);
-      }
+      PilSample(image, a[0] * xo + a[1] * yo + a[2], a[3] * xo + a[4] * yo + a[5], &dst[x]);
     }
+  }
+  return out;
+}
+
+cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map) {
+  if (image.type() != CV_8UC3) throw Error("PIL remap: expected an 8-bit 3-channel image");
+  if (sample_map.type() != CV_32FC2) throw Error("PIL remap: expected a CV_32FC2 map");
+  cv::Mat out(sample_map.rows, sample_map.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < out.rows; ++y) {
+    cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
+    const cv::Vec2f* at = sample_map.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < out.cols; ++x) PilSample(image, at[x][0], at[x][1], &dst[x]);
   }
   return out;
 }
@@ -116,6 +138,24 @@ Preprocessed PreprocessCrop(const cv::Mat& rgb, double cx, double cy, double cro
 
 Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width, int out_height) {
   return PreprocessCrop(rgb, rgb.cols / 2.0, rgb.rows / 2.0, rgb.cols, rgb.rows, out_width, out_height);
+}
+
+Preprocessed PreprocessView(const cv::Mat& rgb, const CameraView& view, int out_width, int out_height,
+                            const cv::Mat& sample_map) {
+  if (view.IsOfficial()) return PreprocessForTest(rgb, out_width, out_height);
+  if (rgb.empty() || rgb.type() != CV_8UC3) throw Error("preprocess: expected an 8-bit RGB image");
+  Preprocessed p;
+  if (view.user.HasDistortion()) {
+    p.rgb_u8 = PilRemapBilinear(rgb, sample_map.empty() ? InputSampleMap(view, out_width, out_height) : sample_map);
+  } else {
+    p.rgb_u8 = PilAffineBilinear(rgb, InputToUserAffine(view, out_width, out_height), out_width, out_height);
+  }
+  p.chw = NormaliseImageNet(p.rgb_u8);
+  // Decoding works in the view, as on an image of the view's size.
+  p.coord_range = {0, 0, static_cast<float>(view.view_width), static_cast<float>(view.view_height)};
+  p.ratio_x = view.view_width / (out_width / 4.0);
+  p.ratio_y = view.view_height / (out_height / 4.0);
+  return p;
 }
 
 }  // namespace monolss::detect

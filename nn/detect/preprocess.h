@@ -37,6 +37,10 @@ std::array<double, 6> ForwardAffine(double centre_x, double centre_y, double cro
 cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& data, int out_width,
                           int out_height);
 
+// PIL's bilinear sampling at the source positions of a CV_32FC2 map (pixel-edge coordinates, as
+// InputSampleMap gives them): an output pixel samples the source as PilAffineBilinear would.
+cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map);
+
 // `rgb` (8-bit RGB) through the affine that maps the crop of the given centre and size onto the
 // input (training: the crop of the augmentation).
 Preprocessed PreprocessCrop(const cv::Mat& rgb, double centre_x, double centre_y, double crop_width,
@@ -47,6 +51,14 @@ Preprocessed PreprocessCrop(const cv::Mat& rgb, double centre_x, double centre_y
 // network's output grid is a quarter of it.
 Preprocessed PreprocessForTest(const cv::Mat& rgb, int out_width = kInputWidth,
                                int out_height = kInputHeight);
+
+struct CameraView;
+// The network input of an image seen through a camera view (camera_view.h), in one bilinear
+// pass: the official test preprocessing when the view is official, else PIL's bilinear sampling
+// through the composed map (an affine, or with lens distortion `sample_map` from
+// InputSampleMap, computed when empty). coord_range and the ratios are those of the view.
+Preprocessed PreprocessView(const cv::Mat& rgb, const CameraView& view, int out_width, int out_height,
+                            const cv::Mat& sample_map = cv::Mat());
 
 // Float normalisation of an RGB uint8 input: ((u8 / 255) - mean) / std per channel, CHW.
 std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8);

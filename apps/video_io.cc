@@ -1,0 +1,80 @@
+#include "apps/video_io.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <mutex>
+
+#include "monolss/core/error.h"
+
+namespace monolss::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+using OpenReaderFn = VideoReader* (*)(const char*);
+using OpenWriterFn = VideoWriter* (*)(const char*, const char*, double, int, int);
+
+struct VideoModule {
+  OpenReaderFn open_reader = nullptr;
+  OpenWriterFn open_writer = nullptr;
+};
+
+// Beside the program (the build tree) or in its installed library folder.
+const VideoModule& Module() {
+  static VideoModule module;
+  static std::once_flag once;
+  static std::string problem;
+  std::call_once(once, [] {
+    std::error_code ec;
+    const fs::path exe_dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+    std::string tried;
+    for (const fs::path& candidate : {exe_dir / "monolss_video.so", exe_dir / MONOLSS_VIDEO_MODULE_FROM_BIN}) {
+      void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) {
+        tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+        continue;
+      }
+      module.open_reader = reinterpret_cast<OpenReaderFn>(dlsym(handle, "monolss_open_video_reader"));
+      module.open_writer = reinterpret_cast<OpenWriterFn>(dlsym(handle, "monolss_open_video_writer"));
+      if (module.open_reader && module.open_writer) return;
+      tried += "; " + candidate.string() + ": not monolss's video module";
+    }
+    problem = "video support is not available (monolss_video.so: " + tried + ")";
+  });
+  if (!module.open_reader) throw Error(problem);
+  return module;
+}
+
+std::string Extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+}  // namespace
+
+bool IsVideoFileName(const std::string& path) {
+  const std::string ext = Extension(path);
+  return ext == ".avi" || ext == ".mp4" || ext == ".mkv";
+}
+
+std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error(path + ": no such video file");
+  VideoReader* reader = Module().open_reader(path.c_str());
+  if (!reader) throw Error(path + ": cannot be read as a video (FFmpeg could not open it: damaged, or not a video)");
+  return std::unique_ptr<VideoReader>(reader);
+}
+
+std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std::string& container_path,
+                                             double fps, int width, int height) {
+  if (!IsVideoFileName(container_path)) throw Error(container_path + ": expected a .avi, .mp4 or .mkv video name");
+  const std::string ext = Extension(container_path);
+  const char* fourcc = ext == ".mp4" ? "mp4v" : "MJPG";
+  VideoWriter* writer = Module().open_writer(path.c_str(), fourcc, fps, width, height);
+  if (!writer) throw Error(container_path + ": cannot write a " + ext + " video here (FFmpeg refused to open it)");
+  return std::unique_ptr<VideoWriter>(writer);
+}
+
+}  // namespace monolss::apps

@@ -1,0 +1,44 @@
+// Reading and writing video files with OpenCV's videoio (FFmpeg). videoio loads ~220 shared
+// libraries (~140 ms and ~60 MB at start), so it lives in a module, monolss_video.so, that the
+// `monolss` program loads only when a command reads or writes a video.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace monolss::apps {
+
+class VideoReader {
+ public:
+  virtual ~VideoReader() = default;
+  // The next frame (8-bit BGR) into `frame`; false at the end of the stream.
+  virtual bool Read(cv::Mat* frame) = 0;
+  // Skips one frame without decoding it into an image; false at the end.
+  virtual bool Skip() = 0;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  virtual double frames_per_second() const = 0;  // 0 when the file does not say
+  virtual int64_t declared_frames() const = 0;   // the container's frame count; -1 when unknown
+};
+
+class VideoWriter {
+ public:
+  virtual ~VideoWriter() = default;
+  virtual void Write(const cv::Mat& bgr_frame) = 0;  // every frame of the size it was opened with
+  virtual void Close() = 0;                          // finishes the file
+};
+
+// Throws monolss::Error naming the file when it cannot be opened as a video.
+std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path);
+// The codec by the extension: .avi Motion-JPEG, .mp4 MPEG-4 part 2, .mkv Motion-JPEG.
+// `container_path` chooses the format; the file written is `path` (e.g. a temporary name).
+std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std::string& container_path,
+                                             double frames_per_second, int width, int height);
+
+// True for the extensions OpenVideoWriter knows (.avi, .mp4, .mkv).
+bool IsVideoFileName(const std::string& path);
+
+}  // namespace monolss::apps
