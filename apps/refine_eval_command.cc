@@ -15,6 +15,7 @@
 #include "monolss/core/eval/depth_error_model.h"
 #include "monolss/core/eval/eval_report.h"
 #include "monolss/core/eval/evaluation.h"
+#include "monolss/core/error.h"
 #include "monolss/core/kitti_root.h"
 #include "monolss/core/output_set.h"
 #include "monolss/core/parallel.h"
@@ -66,6 +67,7 @@ AblationRow MakeRow(const std::string& name, const eval::EvalResult& r, size_t c
 }
 
 int RunRefineEval(const RefineEvalArgs& args) {
+  if (args.refine.kitti_root.empty()) throw Error("refine-eval needs --kitti-root and --split (it evaluates against the labels)");
   RunPaths paths;
   DeclareRefineInputs(args.refine, &paths);
   paths.OutputDir("--out", args.out_dir).OutputFile("--json", args.json_path).OutputDir("--plots", args.plots_dir).Check();
@@ -84,7 +86,7 @@ int RunRefineEval(const RefineEvalArgs& args) {
               [&](int i) { gt[i] = ReadLabelFile(root.LabelPath(inputs[i].id)); });
 
   const geometry::Refiner refiner(options);
-  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence);
+  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence, args.refine.window);
   if (out) WriteRefined(out->path(), inputs, run);
 
   const std::vector<eval::EvalFrame> before_frames = MakeFrames(inputs, gt, InputDetections(inputs));
@@ -115,7 +117,7 @@ int RunRefineEval(const RefineEvalArgs& args) {
       if (!options.enabled(term)) continue;
       geometry::RefineOptions without = options;
       without.term(term).enabled = false;
-      const RefineRun r = RunRefiner(geometry::Refiner(without), inputs, args.refine.sequence);
+      const RefineRun r = RunRefiner(geometry::Refiner(without), inputs, args.refine.sequence, args.refine.window);
       ablation.push_back(MakeRow(std::string("without ") + geometry::RefineTermName(term),
                                  eval::Evaluate(MakeFrames(inputs, gt, r.refined), eval_options), cls));
     }

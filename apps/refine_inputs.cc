@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -58,11 +59,10 @@ void WarnAboutMissingSidecars(const std::vector<std::string>& ids, const std::ve
 }  // namespace
 
 void DeclareRefineInputs(const RefineArgs& args, RunPaths* paths) {
+  paths->Input("--det-dir", args.det_dir).Input("--sidecar-dir", args.sidecar_dir).Input("--image-sizes", args.image_sizes);
+  if (args.kitti_root.empty()) return;
   const KittiRoot root(args.kitti_root);
-  paths->Input("--det-dir", args.det_dir)
-      .Input("--sidecar-dir", args.sidecar_dir)
-      .Input("--image-sizes", args.image_sizes)
-      .Input("--split", root.SplitPath(args.split))
+  paths->Input("--split", root.SplitPath(args.split))
       .Input("the labels of --kitti-root", root.LabelDir())
       .Input("the calibrations of --kitti-root", root.CalibDir())
       .Input("the images of --kitti-root", root.ImageDir())
@@ -70,11 +70,11 @@ void DeclareRefineInputs(const RefineArgs& args, RunPaths* paths) {
 }
 
 void AddRefineOptions(CLI::App* command, RefineArgs* args) {
-  command->add_option("--kitti-root", args->kitti_root, "KITTI root (calibrations, image sizes)")
-      ->required()
+  command->add_option("--kitti-root", args->kitti_root,
+                      "KITTI root (calibrations, image sizes); without it, --det-dir is `monolss detect`'s output "
+                      "for one's own images or video (its camera.txt and image_sizes.txt)")
       ->check(CLI::ExistingDirectory);
-  command->add_option("--split", args->split, "Split: a name in ROOT/ImageSets or a path")
-      ->required();
+  command->add_option("--split", args->split, "Split: a name in ROOT/ImageSets or a path (with --kitti-root)");
   command->add_option("--det-dir", args->det_dir, "Detections to refine (<id>.txt, KITTI format)")
       ->required()
       ->check(CLI::ExistingDirectory);
@@ -89,8 +89,13 @@ void AddRefineOptions(CLI::App* command, RefineArgs* args) {
       ->check(AtLeast(0))
       ->capture_default_str();
   command->add_flag("--sequence", args->sequence,
-                    "Solve each recording (frames with the same calibration) as one problem with "
+                    "Solve each recording (frames with the same calibration: a video) as one problem with "
                     "one shared ground plane");
+  command->add_option("--window", args->window,
+                      "With --sequence: one ground plane per window of this many consecutive frames of a "
+                      "recording (0: one for the whole recording; docs/cameras.md)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
   command->add_option("--enable", args->enable,
                       "Terms to switch on (overlap is off by default): box2d, centre, depth, "
                       "dims, yaw, ground, overlap")
@@ -149,16 +154,47 @@ geometry::RefineOptions MakeRefineOptions(const RefineArgs& args) {
   return o;
 }
 
-std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
-  const KittiRoot root(args.kitti_root);
-  const std::vector<std::string> ids = root.ReadSplit(args.split);
-  if (ids.empty()) throw Error(root.SplitPath(args.split) + ": no frames");
-  std::map<std::string, std::pair<int, int>> sizes;
-  std::string sizes_file = args.image_sizes;
-  if (sizes_file.empty() && fs::exists(root.PartDir(KittiPart::kTraining) + "/image_sizes.txt")) {
-    sizes_file = root.PartDir(KittiPart::kTraining) + "/image_sizes.txt";
+namespace {
+
+// `monolss detect`'s output for one's own images or video: DET_DIR/camera.txt and
+// DET_DIR/image_sizes.txt (the frames, in order).
+std::string OwnCameraFile(const RefineArgs& args, const char* name) {
+  const std::string path = args.det_dir + "/" + name;
+  if (!fs::exists(path)) {
+    throw Error("--det-dir " + args.det_dir + " has no " + name + ": without --kitti-root, --det-dir must be what "
+                "`monolss detect` wrote for --image, --images or --video (with camera.txt and image_sizes.txt)");
   }
+  return path;
+}
+
+}  // namespace
+
+std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
+  const bool own_camera = args.kitti_root.empty();
+  if (args.window > 0 && !args.sequence) throw Error("--window goes with --sequence");
+  if (own_camera && !args.split.empty()) throw Error("--split goes with --kitti-root");
+  if (!own_camera && args.split.empty()) throw Error("--kitti-root needs --split");
+  std::optional<KittiRoot> root;
+  std::optional<Calibration> camera;
+  std::vector<std::string> ids;
+  std::string sizes_file = args.image_sizes;
+  if (own_camera) {
+    camera = ReadCalibrationFile(OwnCameraFile(args, "camera.txt"));
+    if (sizes_file.empty()) sizes_file = OwnCameraFile(args, "image_sizes.txt");
+  } else {
+    root.emplace(args.kitti_root);
+    ids = root->ReadSplit(args.split);
+    if (ids.empty()) throw Error(root->SplitPath(args.split) + ": no frames");
+    if (sizes_file.empty() && fs::exists(root->PartDir(KittiPart::kTraining) + "/image_sizes.txt")) {
+      sizes_file = root->PartDir(KittiPart::kTraining) + "/image_sizes.txt";
+    }
+  }
+  std::map<std::string, std::pair<int, int>> sizes;
   if (!sizes_file.empty()) sizes = ReadImageSizes(sizes_file);
+  if (own_camera) {
+    for (const auto& entry : sizes) ids.push_back(entry.first);
+    if (ids.empty()) throw Error(sizes_file + ": no frames");
+  }
 
   std::vector<geometry::RefineInput> inputs(ids.size());
   std::vector<std::string> problems(ids.size());
@@ -177,9 +213,8 @@ std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
         throw Error(sidecar + ": missing sidecar for frame " + id + " (every frame needs one in --sidecar-dir)");
       }
       in.detections = ReadDetections(txt, sidecar);
-      const Calibration calib = ReadCalibrationFile(root.CalibPath(id));
-      in.P2 = calib.P2();
-      auto size = ImageSize(root.ImagePath(id));
+      in.P2 = camera ? camera->P2() : ReadCalibrationFile(root->CalibPath(id)).P2();
+      auto size = root ? ImageSize(root->ImagePath(id)) : std::nullopt;
       if (!size) {
         const auto it = sizes.find(id);
         if (it == sizes.end()) {
@@ -201,7 +236,7 @@ std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
 }
 
 RefineRun RunRefiner(const geometry::Refiner& refiner, const std::vector<geometry::RefineInput>& inputs,
-                     bool sequence) {
+                     bool sequence, int window) {
   const auto start = std::chrono::steady_clock::now();
   RefineRun run;
   if (!sequence) {
@@ -215,6 +250,15 @@ RefineRun RunRefiner(const geometry::Refiner& refiner, const std::vector<geometr
       while (g < keys.size() && keys[g] != inputs[i].P2) ++g;
       if (g == keys.size()) keys.push_back(inputs[i].P2), groups.emplace_back();
       groups[g].push_back(static_cast<int>(i));
+    }
+    if (window > 0) {  // consecutive windows of each recording
+      std::vector<std::vector<int>> windows;
+      for (const std::vector<int>& group : groups) {
+        for (size_t at = 0; at < group.size(); at += window) {
+          windows.emplace_back(group.begin() + at, group.begin() + std::min(group.size(), at + window));
+        }
+      }
+      groups = windows;
     }
     run.refined.resize(inputs.size());
     run.summaries.resize(groups.size());

@@ -17,6 +17,7 @@ struct RefineArgs {
   std::string kitti_root, split, det_dir, sidecar_dir, image_sizes;
   int threads = 1;
   bool sequence = false;
+  int window = 0;  // with sequence: frames per ground plane (0: the whole recording)
   std::vector<std::string> enable, disable;  // term names
   std::vector<std::string> sigmas;   // "term=value"
   std::string loss = "cauchy";
@@ -37,7 +38,9 @@ geometry::RefineOptions MakeRefineOptions(const RefineArgs& args);
 
 // The frames of the split: detections from DET_DIR/<id>.txt (+ sidecar from --sidecar-dir or
 // beside it), P2 from ROOT/training/calib, sizes from the image, else --image-sizes, else
-// ROOT/training/image_sizes.txt. Throws Error naming the id and file of the first problem.
+// ROOT/training/image_sizes.txt. Without a KITTI root, the frames, their sizes and the camera of
+// `monolss detect`'s own-camera output (DET_DIR/image_sizes.txt, DET_DIR/camera.txt). Throws
+// Error naming the id and file of the first problem.
 std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args);
 
 struct RefineRun {
@@ -46,9 +49,9 @@ struct RefineRun {
   double seconds = 0;
 };
 // Per image (args.threads at a time), or with --sequence one problem per recording (frames with
-// the same P2 share one ground plane).
+// the same P2 share one ground plane), or per window of `window` consecutive frames of one.
 RefineRun RunRefiner(const geometry::Refiner& refiner, const std::vector<geometry::RefineInput>& inputs,
-                     bool sequence);
+                     bool sequence, int window = 0);
 
 // One line: objects, refined, kept (and why), time per image.
 std::string FormatRefineCounts(const RefineRun& run, size_t num_images);

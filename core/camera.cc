@@ -91,9 +91,11 @@ std::string Camera::Problem(int image_width, int image_height) const {
            std::to_string(image_width) + "x" + std::to_string(image_height) +
            " (intrinsics do not carry over to another resolution or crop)";
   }
-  if (!(cx >= 0 && cx <= image_width && cy >= 0 && cy <= image_height)) {
-    return "the principal point (" + Number(cx) + ", " + Number(cy) + ") lies outside the " +
-           std::to_string(image_width) + "x" + std::to_string(image_height) + " image";
+  // A crop may move the principal point out of the image, but not by more than the image's size.
+  if (!(cx >= -image_width && cx <= 2.0 * image_width && cy >= -image_height && cy <= 2.0 * image_height)) {
+    return "the principal point (" + Number(cx) + ", " + Number(cy) + ") lies far outside the " +
+           std::to_string(image_width) + "x" + std::to_string(image_height) +
+           " image (expected within the image, or at most its own size beyond its edges)";
   }
   if (!IsAllowedDistortionCount(distortion.size())) {
     return std::to_string(distortion.size()) + " distortion coefficients (OpenCV's model takes 4, 5, 8, 12 or 14)";
@@ -201,8 +203,8 @@ Camera ParseCameraYaml(const std::string& text, const std::string& source) {
     camera.width = ImageSide(w, source, "image_width");
     camera.height = ImageSide(h, source, "image_height");
   }
-  if (const std::string problem = camera.Problem(camera.width > 0 ? camera.width : static_cast<int>(1e5),
-                                                 camera.height > 0 ? camera.height : static_cast<int>(1e5));
+  if (const std::string problem = camera.Problem(camera.width > 0 ? camera.width : 100000,
+                                                 camera.height > 0 ? camera.height : 100000);
       !problem.empty()) {
     ThrowLineError(Where(source, matrix), "camera_matrix: " + problem);
   }

@@ -29,7 +29,8 @@ struct Camera {
   // [fx 0 cx; 0 fy cy; 0 0 1] | p2_offset.
   ProjectionMatrix P2() const;
   // Empty when the camera is valid for an image of that size: fx, fy finite and in 10..1e5 px
-  // within 4x of each other, the principal point inside the image, the calibrated size (when
+  // within 4x of each other, the principal point in the image or at most the image's size beyond
+  // its edges (a crop), the calibrated size (when
   // known) equal to the image's, finite distortion coefficients of a count OpenCV knows.
   std::string Problem(int image_width, int image_height) const;
   // Throws monolss::Error("SOURCE: PROBLEM") when Problem() is not empty.

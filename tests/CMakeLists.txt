@@ -9,6 +9,7 @@ set(MONOLSS_SHARED_DIR "${MONOLSS_DEFAULT_SHARED}" CACHE PATH "The shared data d
 add_executable(monolss_core_tests
   core/box3d_test.cc
   core/calibration_test.cc
+  core/camera_test.cc
   core/detection_test.cc
   core/evaluator_test.cc
   core/evaluator_kitti_test.cc
@@ -29,6 +30,7 @@ target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONO
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/hostile_inputs_test.cc apps/hostile_world.cc apps/interrupt_test.cc
+  apps/video_cli_test.cc
   apps/cli_support.cc core/test_support.cc)
 target_link_libraries(monolss_cli_tests PRIVATE PkgConfig::LIBZIP)
 if(MONOLSS_WITH_TORCH)
@@ -36,7 +38,8 @@ if(MONOLSS_WITH_TORCH)
   target_link_libraries(monolss_cli_tests PRIVATE monolss_torchio)
 endif()
 target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json
+                      opencv_videoio opencv_imgcodecs)  # the tests make and read videos themselves
 target_compile_definitions(monolss_cli_tests PRIVATE
   MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}"
   MONOLSS_BINARY="$<TARGET_FILE:monolss>")
@@ -46,6 +49,7 @@ gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 6
 # Everything of nn that needs no LibTorch (so the sanitizer build runs it): torch.save files,
 # the inference engine against the official tensors, and training's torch-free half.
 add_executable(monolss_nn_tests
+  nn/camera_view_test.cc
   nn/detect_parity_test.cc
   nn/detector_test.cc
   nn/fixture_tensors.cc
@@ -57,7 +61,7 @@ add_executable(monolss_nn_tests
 )
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data monolss_synth
-                      OpenMP::OpenMP_CXX opencv_imgcodecs GTest::gtest_main)
+                      OpenMP::OpenMP_CXX opencv_imgcodecs opencv_calib3d GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 

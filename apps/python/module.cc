@@ -15,6 +15,7 @@
 #include "annotations.h"
 #include "apps/refine_inputs.h"
 #include "monolss/core/calibration.h"
+#include "monolss/core/camera.h"
 #include "monolss/core/image_io.h"
 #include "monolss/core/error.h"
 #include "monolss/core/eval/eval_input.h"
@@ -345,6 +346,43 @@ struct PyDetector {
   std::unique_ptr<detect::Detector> detector;
 };
 
+// The camera of Detector.detect: P2 (a (3,4) matrix, a KITTI calibration, or an OpenCV/ROS camera
+// YAML file) or intrinsics ((fx, fy, cx, cy) or a (3,3) K), with optional OpenCV distortion.
+Camera DetectCamera(const py::object& P2, const py::object& intrinsics, const py::object& distortion) {
+  if (P2.is_none() == intrinsics.is_none()) throw Error("give the camera as P2 or as intrinsics (one of them)");
+  Camera camera;
+  if (!P2.is_none()) {
+    camera = py::isinstance<py::str>(P2) ? ReadCameraFile(P2.cast<std::string>())
+                                         : CameraFromCalibration(CameraFrom(P2, "P2"));
+  } else {
+    const auto k = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(intrinsics);
+    if (k && k.ndim() == 1 && k.shape(0) == 4) {
+      camera.fx = k.at(0), camera.fy = k.at(1), camera.cx = k.at(2), camera.cy = k.at(3);
+    } else if (k && k.ndim() == 2 && k.shape(0) == 3 && k.shape(1) == 3) {
+      if (k.at(0, 1) != 0 || k.at(1, 0) != 0 || k.at(2, 0) != 0 || k.at(2, 1) != 0 || k.at(2, 2) != 1) {
+        throw Error("intrinsics: expected K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+      }
+      camera.fx = k.at(0, 0), camera.fy = k.at(1, 1), camera.cx = k.at(0, 2), camera.cy = k.at(1, 2);
+    } else {
+      throw Error("intrinsics: expected (fx, fy, cx, cy) or a (3, 3) camera matrix");
+    }
+  }
+  if (!distortion.is_none()) {
+    const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(distortion);
+    if (!d || d.ndim() != 1) throw Error("distortion: expected OpenCV's coefficients (k1, k2, p1, p2[, k3, ...])");
+    camera.distortion.assign(d.data(), d.data() + d.shape(0));
+  }
+  return camera;
+}
+
+detect::VirtualCameraOptions::Mode VirtualMode(const std::string& mode) {
+  using Mode = detect::VirtualCameraOptions::Mode;
+  if (mode == "auto") return Mode::kAuto;
+  if (mode == "on") return Mode::kOn;
+  if (mode == "off") return Mode::kOff;
+  throw Error("virtual_camera: expected 'auto', 'on' or 'off', got '" + mode + "'");
+}
+
 void BindDetection(py::module_& m) {
   m.def("read_image", [](const std::string& path) {
         cv::Mat image;
@@ -357,28 +395,34 @@ void BindDetection(py::module_& m) {
         return array;
       }, "path"_a, "Reads a PNG or JPEG as an HxWx3 uint8 BGR array (what Detector.detect takes).");
   py::class_<PyDetector>(m, "Detector", "MonoLSS on oneDNN (no LibTorch), from an official checkpoint.")
-      .def(py::init([](const std::string& weights, int threads, double threshold) {
+      .def(py::init([](const std::string& weights, int threads, double threshold, const std::string& virtual_camera,
+                       double virtual_focal) {
              if (!(threshold >= 0 && threshold <= 1)) throw Error("threshold: must be in [0, 1]");
              if (threads < 0) throw Error("threads: must be 0 (one per core) or more");
              detect::DetectorOptions options;
              options.weights_path = weights;
              options.num_threads = threads;
              options.score_threshold = threshold;
+             options.virtual_camera.mode = VirtualMode(virtual_camera);
+             options.virtual_camera.focal = virtual_focal;
              auto d = std::make_unique<PyDetector>();
              py::gil_scoped_release release;
              d->detector = std::make_unique<detect::Detector>(options);
              return d;
            }),
-           "weights"_a, "threads"_a = 0, "threshold"_a = 0.2,
+           "weights"_a, "threads"_a = 0, "threshold"_a = 0.2, "virtual_camera"_a = "auto",
+           "virtual_focal"_a = detect::VirtualCameraOptions().focal,
            "weights: an official MonoLSS checkpoint (either torch.save format); threads: 0 for one per core; "
-           "threshold: the heatmap score threshold.")
+           "threshold: the heatmap score threshold. virtual_camera: 'auto' sees images whose focal length differs "
+           "from the training camera's through a virtual camera of focal virtual_focal (docs/cameras.md), 'on' "
+           "always, 'off' never.")
       .def("detect",
-           [](const PyDetector& self, py::array_t<uint8_t, py::array::c_style> image, const py::object& calibration,
-              bool rgb) {
+           [](const PyDetector& self, py::array_t<uint8_t, py::array::c_style> image, const py::object& P2,
+              bool rgb, const py::object& intrinsics, const py::object& distortion) {
              if (image.ndim() != 3 || image.shape(2) != 3 || image.shape(0) < 1 || image.shape(1) < 1) {
                throw Error("image: expected an HxWx3 uint8 array");
              }
-             const Calibration calib = CameraFrom(calibration, "P2");
+             const Camera camera = DetectCamera(P2, intrinsics, distortion);
              cv::Mat bgr(static_cast<int>(image.shape(0)), static_cast<int>(image.shape(1)), CV_8UC3,
                          const_cast<uint8_t*>(image.data()));
              std::vector<Detection> detections;
@@ -386,13 +430,17 @@ void BindDetection(py::module_& m) {
                py::gil_scoped_release release;
                cv::Mat input = bgr;
                if (rgb) cv::cvtColor(bgr, input, cv::COLOR_RGB2BGR);
-               detections = self.detector->Detect(input, calib);
+               detections = self.detector->Detect(input, camera);
              }
              return AnnotationFromDetections(detections, DimensionOrder::kHwl);
            },
-           "image"_a, "P2"_a, "rgb"_a = false,
+           "image"_a, "P2"_a = py::none(), "rgb"_a = false, py::kw_only(), "intrinsics"_a = py::none(),
+           "distortion"_a = py::none(),
            "Detects objects in one image. image: HxWx3 uint8, BGR as OpenCV gives it (rgb=True for RGB). "
-           "P2: a (3,4) camera matrix or a KITTI calibration file. Returns an annotation dict (dimensions h, w, l) "
+           "The camera: P2 (a (3,4) camera matrix, a KITTI calibration file, or an OpenCV/ROS camera YAML file) or "
+           "intrinsics ((fx, fy, cx, cy) or a (3,3) K), with distortion (OpenCV's coefficients, removed in the "
+           "preprocessing) if the lens has any. 2D boxes are in the image's (undistorted) pixels, 3D boxes in the "
+           "camera's frame. Returns an annotation dict (dimensions h, w, l) "
            "with depth, depth_sigma and the 49 samples_depth, samples_sigma, samples_selection (N,49).");
 }
 

@@ -42,6 +42,16 @@ std::string Detect(const HostileCase& c, const std::string& root) {
 std::string Submit(const HostileCase& c, const std::string& root, const std::string& threshold = "0.05") {
   return "submit --weights " + c.world().weights + " --kitti-root " + root + " --threshold " + threshold + " --threads 2";
 }
+// detect on one of the world's 400x160 images with the camera options given.
+std::string OwnImage(const HostileCase& c, const std::string& camera) {
+  return "detect --weights w --image " + c.world().root + "/training/image_2/000003.png " + camera + " --out " + c.Path("o");
+}
+// An OpenCV FileStorage camera file (the calibration sample's layout): line 2 is camera_matrix,
+// line 6 its data, line 9 the first after it.
+std::string CameraYaml(const std::string& data, const std::string& width = "400", const std::string& height = "160") {
+  return "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: " + data +
+         "\nimage_width: " + width + "\nimage_height: " + height + "\n";
+}
 const char* const kBadCameraP2 = "P2: 0 0 200 45 0 0 80 0.2 0 0 1 0.003\n";
 const char* const kGoodLine = "Car -1 -1 0.5 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 0.4 0.7\n";
 
@@ -306,7 +316,98 @@ const std::vector<Hostile>& Cases() {
        2, "--input-size"},
       {"DetectImageWithoutCalib", H::kNothing, [](const HostileCase& c) {
          return "detect --weights w --image " + c.world().root + "/training/image_2/000003.png --out " + c.Path("o"); },
-       2, "give --image with --calib"},
+       2, "no camera: give one of --calib"},
+      // ---- detect: one's own cameras, folders and videos
+      {"DetectIntrinsicsThreeNumbers", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,200"); }, 2, "--intrinsics '700,700,200': expected fx,fy,cx,cy"},
+      {"DetectIntrinsicsNotANumber", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,abc,200,80"); }, 2, "--intrinsics: fy 'abc' is not a finite number"},
+      {"DetectIntrinsicsNan", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics nan,700,200,80"); }, 2, "fx 'nan' is not a finite number"},
+      {"DetectIntrinsicsNegativeFocal", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics -700,700,200,80"); }, 2, "fx = -700, fy = 700 must be positive"},
+      {"DetectIntrinsicsPrincipalPointFarOutside", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,5000,80"); }, 2, "(5000, 80) lies far outside the 400x160 image"},
+      {"DetectIntrinsicsSquashedPixels", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,100,200,80"); }, 2, "differ by more than 4x"},
+      {"DetectTwoCameras", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,200,80 --calib " + c.world().root + "/training/calib/000003.txt"); },
+       2, "more than one camera"},
+      {"DetectCameraWithKittiRoot", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --kitti-root " + c.world().root + " --split val --intrinsics 700,700,200,80 --out " +
+                c.Path("o"); }, 2, "--kitti-root brings each frame's calibration"},
+      {"DetectTwoSources", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,200,80 --video " + c.Write("v.avi", "x")); }, 2, "give one of --image"},
+      {"DetectYamlForAnotherResolution", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80, 0, 0, 1]", "1920", "1080"))); },
+       2, "calibrated for 1920x1080 images, but the image is 400x160"},
+      {"DetectYamlFisheye", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80, 0, 0, 1]") +
+                                                              "distortion_model: equidistant\n")); },
+       2, "cam.yaml:9: field distortion_model: 'equidistant' is not supported"},
+      {"DetectYamlMatrixTooShort", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80]"))); },
+       2, "cam.yaml:2: camera_matrix: rows x cols = 3 x 3 but data holds 6 values"},
+      {"DetectYamlValueNotANumber", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, x, 0, 700, 80, 0, 0, 1]"))); },
+       2, "cam.yaml:6: field camera_matrix value 3: 'x'"},
+      {"DetectYamlNotYaml", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", "camera_matrix: [1, 2\n  - x: ]\n")); },
+       2, "cam.yaml:"},
+      {"DetectYamlWithoutMatrix", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", "image_width: 400\nimage_height: 160\n")); },
+       2, "cam.yaml: no camera_matrix"},
+      {"DetectYamlSixDistortionCoefficients", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80, 0, 0, 1]") +
+                                                              "distortion_coefficients: [0.1, 0, 0, 0, 0, 0]\n")); },
+       2, "6 values (OpenCV's model takes 4, 5, 8, 12 or 14)"},
+      {"DetectImagesFolderWithADamagedPng", H::kNothing, [](const HostileCase& c) {
+         c.Write("imgs/b.png", "not an image\n");
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.png"));
+         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
+       2, "imgs/b.png"},
+      {"DetectImagesFolderWithoutImages", H::kNothing, [](const HostileCase& c) {
+         c.Write("imgs/notes.txt", "x\n");
+         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
+       2, "imgs: no PNG or JPEG images in this folder"},
+      {"DetectImagesTwoWithOneId", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("imgs"));
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.png"));
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.PNG"));
+         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
+       2, "a second image with the id 'a'"},
+      {"DetectImagesListNamesANonImage", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --images " + c.Write("list.txt", "# frames\n\nscan.bmp\n") +
+                " --intrinsics 700,700,200,80 --out " + c.Path("o"); }, 2, "list.txt:3: 'scan.bmp' is not a .png"},
+      {"DetectImagesListNamesAMissingFile", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --images " + c.Write("list.txt", "gone.png\n") +
+                " --intrinsics 700,700,200,80 --out " + c.Path("o"); }, 2, "gone.png: missing image"},
+      {"DetectOutIsTheImagesFolder", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return "detect --weights w --images " + root + "/training/image_2 --intrinsics 700,700,200,80 --out " + root +
+                "/training/image_2"; }, 2, "is the input --images"},
+      {"DetectVizVideoInsideTheImages", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return "detect --weights w --images " + root + "/training/image_2 --intrinsics 700,700,200,80 --out " + c.Path("o") +
+                " --viz " + root + "/training/image_2/v.avi"; }, 2, "lies inside the input --images"},
+      {"DetectVideoIsText", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --video " + c.Write("v.avi", "not a video\n") + " --intrinsics 700,700,200,80 --out " +
+                c.Path("o"); }, 2, "v.avi: cannot be read as a video"},
+      {"DetectVideoMissing", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --video " + c.Path("none.mp4") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
+       2, "none.mp4: no such video file"},
+      {"DetectEveryZero", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,200,80 --every 0"); }, 2, "--every: must be 1 or more, got 0"},
+      {"DetectUnknownVirtualCameraMode", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,200,80 --virtual-camera maybe"); }, 2, "--virtual-camera: expected auto, on or off"},
+      {"DetectVirtualFocalZero", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 700,700,200,80 --virtual-focal 0"); }, 2, "--virtual-focal"},
+      {"DetectImagesSkipsOtherFiles", H::kWeights, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("imgs"));
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/f1.png"));
+         c.Write("imgs/notes.txt", "x\n");
+         return "detect --weights " + c.world().weights + " --images " + c.Path("imgs") +
+                " --intrinsics 700,700,200,80 --out " + c.Path("o"); }, 0, "skipping 1 file(s)", "o"},
       {"DetectUnknownPart", H::kNothing, [](const HostileCase& c) {
          return "detect --weights w --kitti-root " + c.world().root + " --split val --part validation --out " + c.Path("o"); },
        2, "--part must be training or testing"},

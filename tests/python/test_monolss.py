@@ -147,6 +147,39 @@ def test_detect_gives_what_the_command_writes(tmp_path):
                           detector.detect(image, calib)["bbox"])
 
 
+@needs_shared
+def test_detect_on_ones_own_camera(tmp_path):
+    weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
+    detector = monolss.Detector(weights, threads=2)
+    image_path = os.path.join(KITTI, "training", "image_2", "000001.png")
+    image = monolss.read_image(image_path)
+    # A camera of another focal length: seen through the virtual camera, as the command does.
+    run("detect", "--weights", weights, "--image", image_path, "--intrinsics", "900,900,600,180", "--threads", "2",
+        "--out", str(tmp_path / "cli"))
+    expected = read_annos(str(tmp_path / "cli"), ["000001"], True)[0]
+    got = detector.detect(image, intrinsics=(900, 900, 600, 180))
+    assert list(got["name"]) == list(expected["name"])
+    assert np.allclose(got["location"], expected["location"], atol=0.0051)
+    assert np.allclose(got["bbox"], expected["bbox"], atol=0.0051)
+    # The same camera as a (3,3) K and as a ROS camera YAML.
+    K = np.array([[900, 0, 600], [0, 900, 180], [0, 0, 1]])
+    assert np.array_equal(detector.detect(image, intrinsics=K)["location"], got["location"])
+    yaml = tmp_path / "camera.yaml"
+    yaml.write_text("camera_matrix:\n  rows: 3\n  cols: 3\n  data: [900, 0, 600, 0, 900, 180, 0, 0, 1]\n")
+    assert np.array_equal(detector.detect(image, str(yaml))["location"], got["location"])
+    # Lens distortion changes the input; off, the virtual camera changes it back.
+    distorted = detector.detect(image, intrinsics=(900, 900, 600, 180), distortion=[-0.2, 0.05, 0, 0])
+    assert distorted["location"].shape[1] == 3
+    off = monolss.Detector(weights, threads=2, virtual_camera="off")
+    assert not np.array_equal(off.detect(image, intrinsics=K)["location"], got["location"])
+    with pytest.raises(monolss.Error, match="one of them"):
+        detector.detect(image, os.path.join(KITTI, "training", "calib", "000001.txt"), intrinsics=K)
+    with pytest.raises(monolss.Error, match="lies far outside"):
+        detector.detect(image, intrinsics=(900, 900, 6000, 180))
+    with pytest.raises(monolss.Error, match="virtual_camera"):
+        monolss.Detector(weights, virtual_camera="sometimes")
+
+
 def test_synthetic_scenes_and_predictions_evaluate(tmp_path):
     summary = monolss.synth.scenes(str(tmp_path / "root"), frames=8, size=(400, 160), seed=3)
     assert summary["frames"] == 8
