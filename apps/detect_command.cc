@@ -6,10 +6,6 @@
 #include <memory>
 #include <optional>
 
-#include <unistd.h>
-
-#include <opencv2/imgproc.hpp>
-
 #include "apps/command.h"
 #include "apps/frame_source.h"
 #include "apps/video_io.h"
@@ -18,7 +14,6 @@
 #include "monolss/core/atomic_file.h"
 #include "monolss/core/calibration.h"
 #include "monolss/core/camera.h"
-#include "monolss/core/interrupt_cleanup.h"
 #include "monolss/core/detection.h"
 #include "monolss/core/detection_viz.h"
 #include "monolss/core/error.h"
@@ -112,59 +107,22 @@ detect::VirtualCameraOptions VirtualCamera(const DetectArgs& args) {
 // The pictures of a run: a PNG per frame in a folder, or the frames of one video file.
 class VizWriter {
  public:
-  VizWriter(const std::string& target, bool overwrite, double fps) : target_(target), fps_(fps) {
+  VizWriter(const std::string& target, bool overwrite, double fps) {
     if (IsVideoFileName(target)) {
-      // A temporary name with the same extension (the container follows it), moved into place at
-      // the end; removed when the run fails or is stopped.
-      const std::filesystem::path path(target);
-      temporary_ = (path.parent_path() / (path.stem().string() + ".tmp." + std::to_string(getpid()) +
-                                          path.extension().string())).string();
-      RegisterTemporaryPath(temporary_);
+      video_.emplace(target, fps);
     } else {
       folder_.emplace("--viz", target, "detect --viz", overwrite);
     }
   }
-  ~VizWriter() {
-    if (!temporary_.empty()) {
-      writer_.reset();
-      std::error_code ec;
-      std::filesystem::remove(temporary_, ec);
-      UnregisterTemporaryPath(temporary_);
-    }
-  }
   void Add(const std::string& id, const cv::Mat& panel) {
-    if (folder_) {
-      WriteFileAtomically(folder_->path() + "/" + id + ".png", EncodePngFast(panel));
-      return;
-    }
-    if (!writer_) {
-      size_ = panel.size();
-      writer_ = OpenVideoWriter(temporary_, target_, fps_, size_.width, size_.height);
-    }
-    if (panel.size() == size_) {
-      writer_->Write(panel);
-    } else {  // images of other sizes in one folder: the video keeps the first frame's size
-      cv::Mat resized;
-      cv::resize(panel, resized, size_, 0, 0, cv::INTER_AREA);
-      writer_->Write(resized);
-    }
+    if (video_) return video_->Add(panel);
+    WriteFileAtomically(folder_->path() + "/" + id + ".png", EncodePngFast(panel));
   }
-  void Commit() {
-    if (folder_) return folder_->Commit();
-    if (!writer_) return;
-    writer_->Close();
-    writer_.reset();
-    std::filesystem::rename(temporary_, target_);
-    UnregisterTemporaryPath(temporary_);
-    temporary_.clear();
-  }
+  void Commit() { video_ ? video_->Commit() : folder_->Commit(); }
 
  private:
-  std::string target_, temporary_;
-  double fps_;
   std::optional<OutputSet> folder_;
-  std::unique_ptr<VideoWriter> writer_;
-  cv::Size size_;
+  std::optional<VideoFileOutput> video_;
 };
 
 int RunDetect(const DetectArgs& args) {
@@ -233,10 +191,10 @@ int RunDetect(const DetectArgs& args) {
       const detect::CameraView view = detector.ViewFor(f.camera, f.image.cols, f.image.rows);
       if (view.is_virtual && !told_virtual && args.virtual_camera == "auto") {
         std::fprintf(stderr,
-                     "monolss: the camera (fx %.1f px on %d px wide images) differs from the training camera; "
-                     "detecting through a virtual camera with f = %.4f px (docs/cameras.md; --virtual-camera off "
-                     "to feed the image as it is)\n",
-                     f.camera.fx, f.image.cols, options.virtual_camera.focal);
+                     "monolss: the camera's focal length (fx %.1f, fy %.1f px) is not the training camera's: "
+                     "detecting through a virtual camera with f = %.4f px, since the network's depths scale with "
+                     "it (docs/cameras.md; --virtual-camera off feeds the image as it is)\n",
+                     f.camera.fx, f.camera.fy, options.virtual_camera.focal);
         told_virtual = true;
       }
     }

@@ -23,7 +23,7 @@ int RunRefine(const RefineCommandArgs& args) {
   OutputSet out("--out", args.out_dir, "refine", args.refine.overwrite);
   const std::vector<geometry::RefineInput> inputs = LoadRefineInputs(args.refine);
   const geometry::Refiner refiner(options);
-  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence, args.refine.window);
+  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence, WindowFor(args.refine));
   WriteRefined(out.path(), inputs, run);
   out.Commit();
   if (!args.quiet) {

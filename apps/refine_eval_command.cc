@@ -86,7 +86,7 @@ int RunRefineEval(const RefineEvalArgs& args) {
               [&](int i) { gt[i] = ReadLabelFile(root.LabelPath(inputs[i].id)); });
 
   const geometry::Refiner refiner(options);
-  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence, args.refine.window);
+  const RefineRun run = RunRefiner(refiner, inputs, args.refine.sequence, WindowFor(args.refine));
   if (out) WriteRefined(out->path(), inputs, run);
 
   const std::vector<eval::EvalFrame> before_frames = MakeFrames(inputs, gt, InputDetections(inputs));
@@ -117,7 +117,7 @@ int RunRefineEval(const RefineEvalArgs& args) {
       if (!options.enabled(term)) continue;
       geometry::RefineOptions without = options;
       without.term(term).enabled = false;
-      const RefineRun r = RunRefiner(geometry::Refiner(without), inputs, args.refine.sequence, args.refine.window);
+      const RefineRun r = RunRefiner(geometry::Refiner(without), inputs, args.refine.sequence, WindowFor(args.refine));
       ablation.push_back(MakeRow(std::string("without ") + geometry::RefineTermName(term),
                                  eval::Evaluate(MakeFrames(inputs, gt, r.refined), eval_options), cls));
     }

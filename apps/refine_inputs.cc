@@ -93,8 +93,8 @@ void AddRefineOptions(CLI::App* command, RefineArgs* args) {
                     "one shared ground plane");
   command->add_option("--window", args->window,
                       "With --sequence: one ground plane per window of this many consecutive frames of a "
-                      "recording (0: one for the whole recording; docs/cameras.md)")
-      ->capture_default_str()
+                      "recording (0: one for the whole recording; default: 30 for one's own video or images, "
+                      "0 for a KITTI root, whose recordings are days, not drives; docs/cameras.md)")
       ->check(AtLeast(0));
   command->add_option("--enable", args->enable,
                       "Terms to switch on (overlap is off by default): box2d, centre, depth, "
@@ -109,8 +109,8 @@ void AddRefineOptions(CLI::App* command, RefineArgs* args) {
   command->add_option("--loss-scale", args->loss_scale, "Robust loss scale, in sigmas")
       ->capture_default_str()
       ->check(Positive());
-  command->add_option("--max-iterations", args->max_iterations, "Solver iterations")
-      ->capture_default_str()
+  command->add_option("--max-iterations", args->max_iterations,
+                      "Solver iterations (default: 100 per image, 1000 with --sequence, whose problems are larger)")
       ->check(InRange(1, 100000));
   command->add_option("--depth-sigma-scale", args->depth_sigma_scale,
                       "Scale of the depth model's sigma for detections without their own (the "
@@ -146,7 +146,7 @@ geometry::RefineOptions MakeRefineOptions(const RefineArgs& args) {
   else if (args.loss == "none") o.loss = geometry::RobustLoss::kNone;
   else throw Error("--loss: expected huber, cauchy or none, got '" + args.loss + "'");
   o.loss_scale = args.loss_scale;
-  o.max_iterations = args.max_iterations;
+  o.max_iterations = args.max_iterations > 0 ? args.max_iterations : args.sequence ? 1000 : 100;
   o.num_threads = args.threads;
   o.use_depth_samples = !args.no_depth_samples;
   o.depth_sigma_scale = args.depth_sigma_scale;
@@ -171,7 +171,7 @@ std::string OwnCameraFile(const RefineArgs& args, const char* name) {
 
 std::vector<geometry::RefineInput> LoadRefineInputs(const RefineArgs& args) {
   const bool own_camera = args.kitti_root.empty();
-  if (args.window > 0 && !args.sequence) throw Error("--window goes with --sequence");
+  if (args.window >= 0 && !args.sequence) throw Error("--window goes with --sequence");
   if (own_camera && !args.split.empty()) throw Error("--split goes with --kitti-root");
   if (!own_camera && args.split.empty()) throw Error("--kitti-root needs --split");
   std::optional<KittiRoot> root;

@@ -17,12 +17,12 @@ struct RefineArgs {
   std::string kitti_root, split, det_dir, sidecar_dir, image_sizes;
   int threads = 1;
   bool sequence = false;
-  int window = 0;  // with sequence: frames per ground plane (0: the whole recording)
+  int window = -1;  // with sequence: frames per ground plane (0: the whole recording; -1: WindowFor)
   std::vector<std::string> enable, disable;  // term names
   std::vector<std::string> sigmas;   // "term=value"
   std::string loss = "cauchy";
   double loss_scale = 1.0;
-  int max_iterations = 100;
+  int max_iterations = 0;  // 0: 100 per image, 1000 with sequence
   bool no_depth_samples = false;
   double depth_sigma_scale = 1;
   bool overwrite = false;  // write into output directories that hold files monolss did not write
@@ -30,6 +30,12 @@ struct RefineArgs {
 
 // The files and directories a refinement reads (for RunPaths: outputs must stay apart).
 void DeclareRefineInputs(const RefineArgs& args, RunPaths* paths);
+
+// The frames per ground plane of --sequence: --window, by default 30 (3 s at 10 Hz; measured in
+// docs/cameras.md) for one's own video or images and the whole recording for a KITTI root.
+inline int WindowFor(const RefineArgs& args) {
+  return args.window >= 0 ? args.window : args.kitti_root.empty() ? 30 : 0;
+}
 
 // Adds the options above to a command.
 void AddRefineOptions(CLI::App* command, RefineArgs* args);

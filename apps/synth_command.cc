@@ -11,6 +11,9 @@
 
 #include "apps/command.h"
 #include "apps/option_checks.h"
+#include "apps/video_io.h"
+#include "monolss/core/image_io.h"
+#include "monolss/core/split.h"
 #include "monolss/core/camera.h"
 #include "monolss/core/error.h"
 #include "monolss/core/output_set.h"
@@ -25,7 +28,7 @@ namespace monolss::apps {
 namespace {
 
 struct ScenesArgs {
-  std::string out, size, camera, classes = "Car,Van,Truck,Pedestrian,Cyclist", preview;
+  std::string out, size, camera, classes = "Car,Van,Truck,Pedestrian,Cyclist", preview, video;
   int frames = 100, first_id = 0, threads = 0, sequence = 0;
   uint64_t seed = 0;
   bool overwrite = false;
@@ -74,10 +77,21 @@ int RunScenes(const ScenesArgs& args) {
                 std::to_string(args.first_id + args.frames - 1) + " must fit in 6 digits (0..999999)");
   }
   if (const std::string problem = options.Validate(); !problem.empty()) throw Error("--classes: " + problem);
-  RunPaths().OutputDir("--out", args.out).OutputFile("--preview", args.preview).Check();
+  if (!args.video.empty() && !IsVideoFileName(args.video)) throw Error("--video " + args.video + ": expected a .avi, .mp4 or .mkv name");
+  RunPaths().OutputDir("--out", args.out).OutputFile("--preview", args.preview).OutputFile("--video", args.video).Check();
   OutputSet out("--out", args.out, "synth scenes", args.overwrite);
   const synth::SynthDatasetSummary s = synth::WriteSynthDataset(out.path(), options);
-  out.Commit();
+  if (!args.video.empty()) {
+    // The frames in id order at KITTI's 10 Hz, for trying `monolss detect --video`.
+    VideoFileOutput video(args.video, 1 / synth::kSequenceFrameSeconds);
+    for (int i = 0; i < args.frames; ++i) {
+      video.Add(ReadImage(out.path() + "/training/image_2/" + FormatFrameId(args.first_id + i) + ".png"));
+    }
+    out.Commit();
+    video.Commit();
+  } else {
+    out.Commit();
+  }
   std::printf("wrote %d frames (%d labelled objects, %d DontCare) to %s in %.2f s (%.1f frames/s)\n",
               s.frames, s.objects, s.dontcare, args.out.c_str(), s.seconds, s.frames / s.seconds);
   return 0;
@@ -186,6 +200,8 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
                      "Render short drives of N frames at 10 Hz (the same objects moving, the camera "
                      "driving): frame k is step k % N of drive k / N; 0: independent scenes")
       ->check(InRange(0, 10000));
+  scenes->add_option("--video", scenes_args->video,
+                     "Also write the frames as a video (.avi Motion-JPEG, .mp4, .mkv) at 10 frames/s");
   scenes->add_option("--classes", scenes_args->classes, "Classes to place")->capture_default_str();
   scenes->add_option("--threads", scenes_args->threads, "Worker threads (0: one per core)")->check(AtLeast(0));
   scenes->add_option("--preview", scenes_args->preview,

@@ -1,12 +1,16 @@
 #include "apps/video_io.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <mutex>
 
+#include <opencv2/imgproc.hpp>
+
 #include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
 
 namespace monolss::apps {
 namespace {
@@ -75,6 +79,44 @@ std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std:
   VideoWriter* writer = Module().open_writer(path.c_str(), fourcc, fps, width, height);
   if (!writer) throw Error(container_path + ": cannot write a " + ext + " video here (FFmpeg refused to open it)");
   return std::unique_ptr<VideoWriter>(writer);
+}
+
+VideoFileOutput::VideoFileOutput(std::string target, double fps) : target_(std::move(target)), fps_(fps) {
+  const fs::path path(target_);
+  temporary_ = (path.parent_path() / (path.stem().string() + ".tmp." + std::to_string(getpid()) +
+                                      path.extension().string())).string();
+  RegisterTemporaryPath(temporary_);
+}
+
+VideoFileOutput::~VideoFileOutput() {
+  if (temporary_.empty()) return;
+  writer_.reset();
+  std::error_code ec;
+  fs::remove(temporary_, ec);
+  UnregisterTemporaryPath(temporary_);
+}
+
+void VideoFileOutput::Add(const cv::Mat& frame) {
+  if (!writer_) {
+    size_ = frame.size();
+    writer_ = OpenVideoWriter(temporary_, target_, fps_, size_.width, size_.height);
+  }
+  if (frame.size() == size_) {
+    writer_->Write(frame);
+  } else {
+    cv::Mat resized;
+    cv::resize(frame, resized, size_, 0, 0, cv::INTER_AREA);
+    writer_->Write(resized);
+  }
+}
+
+void VideoFileOutput::Commit() {
+  if (!writer_) return;
+  writer_->Close();
+  writer_.reset();
+  fs::rename(temporary_, target_);
+  UnregisterTemporaryPath(temporary_);
+  temporary_.clear();
 }
 
 }  // namespace monolss::apps

@@ -41,4 +41,23 @@ std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std:
 // True for the extensions OpenVideoWriter knows (.avi, .mp4, .mkv).
 bool IsVideoFileName(const std::string& path);
 
+// A video that appears at `target` only when complete: frames go to a temporary file beside it
+// (same extension; removed if the run fails or is stopped), which Commit() moves into place.
+class VideoFileOutput {
+ public:
+  VideoFileOutput(std::string target, double frames_per_second);
+  ~VideoFileOutput();
+  VideoFileOutput(const VideoFileOutput&) = delete;
+  VideoFileOutput& operator=(const VideoFileOutput&) = delete;
+  // Frames of another size than the first are resized to it.
+  void Add(const cv::Mat& bgr_frame);
+  void Commit();
+
+ private:
+  std::string target_, temporary_;
+  double fps_;
+  std::unique_ptr<VideoWriter> writer_;
+  cv::Size size_;
+};
+
 }  // namespace monolss::apps

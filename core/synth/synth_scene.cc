@@ -311,6 +311,12 @@ SynthScene GenerateSequenceFrame(uint64_t seed, int sequence_index, int step, co
   const double t = step * kSequenceFrameSeconds;
   const double ego = std::uniform_real_distribution<double>(5, 12)(rng) * t;  // metres driven
   const double road_angle = std::atan(scene.road_slope);
+  // The road's grade changes slowly along the drive: the ground plane turns about the camera's
+  // x axis (a few degrees over ten seconds), the camera staying at its height above it.
+  const double pitch = std::normal_distribution<double>(0, 0.004)(rng) * t;
+  const Eigen::Vector3d n = scene.ground.normal;
+  scene.ground.normal = Eigen::Vector3d(n.x(), n.y() * std::cos(pitch) - n.z() * std::sin(pitch),
+                                        n.y() * std::sin(pitch) + n.z() * std::cos(pitch));
   std::vector<SynthObject> moved;
   for (SynthObject object : scene.objects) {
     Box3D& b = object.box;

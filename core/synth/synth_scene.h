@@ -78,8 +78,9 @@ SynthScene GenerateScene(uint64_t seed, int frame_index, const SynthSceneOptions
 
 // Frame `step` of a short drive at KITTI's 10 Hz: the scene of sequence `sequence_index` (as
 // GenerateScene draws it), its vehicles, cyclists and pedestrians moved along their headings at
-// their speeds, and the camera driven along the road on the same ground plane. Objects that
-// leave the view drop out of the labels.
+// their speeds, and the camera driven along the road; the road's grade changes slowly (the
+// ground plane turns by a few degrees over ten seconds). Objects that leave the view drop out of
+// the labels.
 SynthScene GenerateSequenceFrame(uint64_t seed, int sequence_index, int step, const SynthSceneOptions& options = {});
 inline constexpr double kSequenceFrameSeconds = 0.1;
 

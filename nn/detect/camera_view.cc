@@ -33,7 +33,7 @@ Box2D CameraView::BoxToUser(const Box2D& b) const {
 }
 
 CameraView MakeCameraView(const Camera& user, int image_width, int image_height,
-                          const VirtualCameraOptions& options, int input_width) {
+                          const VirtualCameraOptions& options) {
   if (const std::string problem = options.Validate(); !problem.empty()) throw Error("virtual camera: " + problem);
   if (const std::string problem = user.Problem(image_width, image_height); !problem.empty()) {
     throw Error("camera: " + problem);
@@ -44,11 +44,10 @@ CameraView MakeCameraView(const Camera& user, int image_width, int image_height,
   v.view.distortion.clear();
   v.view.width = v.view_width = image_width;
   v.view.height = v.view_height = image_height;
-  // The focal the network sees: the official affine scales the image width to the input width.
-  const double seen_x = user.fx * input_width / image_width, seen_y = user.fy * input_width / image_width;
-  const double trained = options.focal * input_width / options.width;
-  const bool differs = std::abs(seen_x / trained - 1) > options.auto_tolerance ||
-                       std::abs(seen_y / trained - 1) > options.auto_tolerance;
+  // The network's depth is exp(-raw) * scale_depth, where scale_depth undoes the resize to the
+  // input but nothing undoes the focal length: depths scale with training focal / image focal.
+  const bool differs = std::abs(user.fx / options.focal - 1) > options.auto_tolerance ||
+                       std::abs(user.fy / options.focal - 1) > options.auto_tolerance;
   v.is_virtual = options.mode == VirtualCameraOptions::Mode::kOn ||
                  (options.mode == VirtualCameraOptions::Mode::kAuto && differs);
   if (!v.is_virtual) return v;

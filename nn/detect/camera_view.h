@@ -1,6 +1,7 @@
-// How an image of the user's camera reaches the network. A monocular network's depth scales
-// with the focal length it sees, so an image whose focal (at the network input) differs from the
-// training camera's is seen through a virtual camera that has the training focal: the image is
+// How an image of the user's camera reaches the network. MonoLSS's depth is exp(-raw) times the
+// input-to-image resize factor: resizing is undone, the focal length is not, so a KITTI-trained
+// network's depths come out scaled by KITTI's focal / the image's. An image whose focal differs
+// from the training camera's is seen through a virtual camera that has the training focal: it is
 // mapped into that camera in the same single bilinear pass as the network's own affine, the
 // network's outputs are decoded in the virtual camera (same optical centre and axes, so the 3D
 // boxes are those of the user's camera), and the 2D boxes are mapped back to the user's pixels.
@@ -20,12 +21,11 @@ namespace monolss::detect {
 
 struct VirtualCameraOptions {
   enum class Mode { kAuto, kOn, kOff };
-  // kAuto: on when the focal the network would see (fx, fy scaled with the image width to the
-  // input width) differs from the training camera's by more than `auto_tolerance`; KITTI's own
-  // four cameras (707..721.5 px on 1224..1242 px images) are within 1.5 % and run through the
-  // official preprocessing unchanged.
+  // kAuto: on when fx or fy differs from the training camera's focal by more than
+  // `auto_tolerance`. KITTI's own four cameras (707.0..721.5 px), on which the network was
+  // trained, are within 2.1 % and run through the official preprocessing unchanged.
   Mode mode = Mode::kAuto;
-  double auto_tolerance = 0.03;
+  double auto_tolerance = 0.025;
   // The virtual camera: the training camera's focal length (KITTI's P2, 2011_09_26) on an image
   // of its size, the user's principal point placed on its principal point.
   double focal = 721.5377;
@@ -53,7 +53,7 @@ struct CameraView {
 // The view of an image of the given size. Throws monolss::Error when the camera is not valid
 // for the image (Camera::Problem) or the options are invalid.
 CameraView MakeCameraView(const Camera& user, int image_width, int image_height,
-                          const VirtualCameraOptions& options, int input_width);
+                          const VirtualCameraOptions& options);
 
 // The 2x3 map from network-input pixels to user-image pixels, in PIL's convention (pixel
 // edges: a pixel's centre is at +0.5), for the undistorted image: the official affine of the

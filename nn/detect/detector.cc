@@ -70,7 +70,7 @@ std::vector<Detection> Detector::Detect(const cv::Mat& image, const Calibration&
 }
 
 CameraView Detector::ViewFor(const Camera& camera, int image_width, int image_height) const {
-  return MakeCameraView(camera, image_width, image_height, impl_->options.virtual_camera, impl_->options.input_width);
+  return MakeCameraView(camera, image_width, image_height, impl_->options.virtual_camera);
 }
 
 namespace {

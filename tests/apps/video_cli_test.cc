@@ -1,5 +1,5 @@
 // `monolss detect` on one's own camera: a video made (with OpenCV's VideoWriter) from a rendered
-// synthetic drive seen by a 640x240 camera of focal 700 px, through --video with --every and
+// synthetic drive seen by a 640x240 camera of focal 600 px, through --video with --every and
 // --max-frames, an annotated video as --viz, a truncated video (a clear error, the frames before
 // it complete), and `monolss refine --sequence` on the video's detections without a KITTI root.
 #include <filesystem>
@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using testing::RunMonolss;
 
 constexpr int kFrames = 12;
-const char kCamera[] = "700,700,320,118";
+const char kCamera[] = "600,600,320,118";
 
 std::string Weights() { return testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth"; }
 
@@ -66,7 +66,7 @@ TEST(VideoCli, EveryFrameHasItsResultsCameraAndSize) {
   const testing::RunResult r = RunMonolss(Detect(DriveVideo(), dir.path() + "/out"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("in 12 frames"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("virtual camera"), std::string::npos) << r.output;  // 700 px on 640 px: ~2x KITTI's
+  EXPECT_NE(r.output.find("virtual camera"), std::string::npos) << r.output;  // 600 px: not KITTI's 721.5
   std::set<std::string> ids;
   for (int i = 0; i < kFrames; ++i) ids.insert(FormatFrameId(i));
   ids.insert("camera");
@@ -75,7 +75,7 @@ TEST(VideoCli, EveryFrameHasItsResultsCameraAndSize) {
   EXPECT_EQ(Files(dir.path() + "/out", ".json").size(), static_cast<size_t>(kFrames));
   const std::string sizes = testing::ReadFile(dir.path() + "/out/image_sizes.txt");
   EXPECT_EQ(sizes.substr(0, 15), "000000 640 240\n");
-  EXPECT_NE(testing::ReadFile(dir.path() + "/out/camera.txt").find("P2: 7.000000000000e+02 0.000000000000e+00 3.200000000000e+02"),
+  EXPECT_NE(testing::ReadFile(dir.path() + "/out/camera.txt").find("P2: 6.000000000000e+02 0.000000000000e+00 3.200000000000e+02"),
             std::string::npos);
 
   // refine --sequence reads the camera and the sizes the run wrote: one ground plane per video.
@@ -101,11 +101,10 @@ TEST(VideoCli, VizAsAnAnnotatedVideo) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   cv::VideoCapture capture(viz, cv::CAP_FFMPEG);
   ASSERT_TRUE(capture.isOpened());
-  int frames = 0;
-  cv::Mat frame;
-  while (capture.read(frame)) ++frames;
+  int frames = 0, width = 0;
+  for (cv::Mat frame; capture.read(frame); ++frames) width = frame.cols;
   EXPECT_EQ(frames, 3);
-  EXPECT_GT(frame.cols, 640);  // the panel: image, bird's-eye view, LSS maps
+  EXPECT_GT(width, 640);  // the panel: image, bird's-eye view, LSS maps
   for (const auto& entry : fs::directory_iterator(dir.path())) {
     EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
   }

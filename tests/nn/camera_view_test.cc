@@ -52,24 +52,24 @@ Camera Scaled(Camera c, double s) {
 
 TEST(CameraView, KittiCamerasTakeTheOfficialPath) {
   for (const synth::KittiCamera& k : synth::KittiCameras()) {
-    const CameraView v = MakeCameraView(CameraFromCalibration(k.calib), k.width, k.height, {}, 1280);
+    const CameraView v = MakeCameraView(CameraFromCalibration(k.calib), k.width, k.height, {});
     EXPECT_TRUE(v.IsOfficial()) << k.day;
     EXPECT_EQ(InputToUserAffine(v, 1280, 384), InverseAffine(k.width / 2.0, k.height / 2.0, k.width)) << k.day;
   }
-  // A quarter-size image with its camera scaled: the official affine scales it back, so the
-  // network sees KITTI's focal length.
+  // A quarter-size image with its camera scaled: scale_depth undoes the resize to the input, not
+  // the focal length.
   const synth::KittiCamera& k = synth::KittiCameras()[0];
-  EXPECT_FALSE(MakeCameraView(Scaled(CameraFromCalibration(k.calib), 0.25), 310, 93, {}, 1280).is_virtual);
-  // A 400-pixel crop of it: the affine would enlarge it 3.2 times.
-  EXPECT_TRUE(MakeCameraView(CameraFromCalibration(k.calib), 400, 160, {}, 1280).is_virtual);
+  EXPECT_TRUE(MakeCameraView(Scaled(CameraFromCalibration(k.calib), 0.25), 310, 93, {}).is_virtual);
+  // A 400-pixel crop with KITTI's focal: the official path.
+  EXPECT_FALSE(MakeCameraView(CameraFromCalibration(k.calib), 400, 160, {}).is_virtual);
   VirtualCameraOptions off;
   off.mode = Mode::kOff;
-  EXPECT_FALSE(MakeCameraView(CameraFromCalibration(k.calib), 400, 160, off, 1280).is_virtual);
+  EXPECT_FALSE(MakeCameraView(Scaled(CameraFromCalibration(k.calib), 0.25), 310, 93, off).is_virtual);
 }
 
 TEST(CameraView, PixelsAnd3dBoxesRoundTrip) {
   const Camera user = ParseIntrinsics("1402.5,1398,955.25,541.75");
-  const CameraView v = MakeCameraView(user, 1920, 1080, {}, 1280);
+  const CameraView v = MakeCameraView(user, 1920, 1080, {});
   ASSERT_TRUE(v.is_virtual);
   EXPECT_EQ(v.view.fx, 721.5377);
   double worst_pixel = 0, worst_projection = 0;
@@ -97,7 +97,7 @@ TEST(CameraView, KittiP2OffsetKeepsThe3dFrame) {
   // P2 = K [I | t]: the view's 4th column is K_view t, so a 3D point projects consistently.
   const synth::KittiCamera& k = synth::KittiCameras()[0];
   const Camera user = CameraFromCalibration(k.calib);
-  const CameraView v = MakeCameraView(user, 400, 160, On(), 1280);
+  const CameraView v = MakeCameraView(user, 400, 160, On());
   const Eigen::Vector3d X(3.1, 1.2, 25.0);
   EXPECT_LT((v.ToView(*ProjectPoint(user.P2(), X)) - *ProjectPoint(v.view.P2(), X)).norm(), 1e-9);
 }
@@ -148,7 +148,7 @@ TEST(CameraViewEquivariance, InputOfAResizedImageAgreesWithinTheResizeError) {
   MONOLSS_REQUIRE_SHARED();
   const cv::Mat rgb = KittiRgb("000001");
   const Camera camera = KittiCamera("000001");
-  const CameraView v = MakeCameraView(camera, rgb.cols, rgb.rows, On(), 1280);
+  const CameraView v = MakeCameraView(camera, rgb.cols, rgb.rows, On());
   const Preprocessed base = PreprocessView(rgb, v, 1280, 384);
   for (double s : {0.5, 0.75, 1.5}) {
     cv::Mat resized;
@@ -158,7 +158,7 @@ TEST(CameraViewEquivariance, InputOfAResizedImageAgreesWithinTheResizeError) {
     Camera scaled = Scaled(camera, sx);
     scaled.fy = camera.fy * resized.rows / rgb.rows;
     scaled.cy = (camera.cy + 0.5) * resized.rows / rgb.rows - 0.5;
-    const CameraView vs = MakeCameraView(scaled, resized.cols, resized.rows, On(), 1280);
+    const CameraView vs = MakeCameraView(scaled, resized.cols, resized.rows, On());
     // The same view: the virtual camera does not depend on the image's scale.
     EXPECT_NEAR(vs.view.cx, v.view.cx, 1e-9);
     EXPECT_EQ(vs.view.fx, v.view.fx);
@@ -169,7 +169,7 @@ TEST(CameraViewEquivariance, InputOfAResizedImageAgreesWithinTheResizeError) {
     naive.cx = camera.cx * sx;
     naive.cy = camera.cy * resized.rows / rgb.rows;
     const Difference off = Compare(
-        base.rgb_u8, PreprocessView(resized, MakeCameraView(naive, resized.cols, resized.rows, On(), 1280), 1280, 384).rgb_u8,
+        base.rgb_u8, PreprocessView(resized, MakeCameraView(naive, resized.cols, resized.rows, On()), 1280, 384).rgb_u8,
         inside);
     std::printf("s = %.2f: mean |difference| %.2f levels (%.2f with cx scaled as s cx), max %d, %.2f %% above 8 levels\n",
                 s, d.mean, off.mean, d.max, 100 * d.share_above_8);
@@ -186,13 +186,13 @@ TEST(CameraViewEquivariance, InputOfACropIsExact) {
   const cv::Mat rgb = KittiRgb("000002");
   Camera camera = KittiCamera("000002");
   camera.fx = camera.fy = 903.25;  // a camera the virtual one rescales
-  const CameraView v = MakeCameraView(camera, rgb.cols, rgb.rows, {}, 1280);
+  const CameraView v = MakeCameraView(camera, rgb.cols, rgb.rows, {});
   ASSERT_TRUE(v.is_virtual);
   const cv::Rect crop(96, 24, 1000, 320);
   Camera cropped = camera;
   cropped.cx -= crop.x;
   cropped.cy -= crop.y;
-  const CameraView vc = MakeCameraView(cropped, crop.width, crop.height, {}, 1280);
+  const CameraView vc = MakeCameraView(cropped, crop.width, crop.height, {});
   const cv::Mat a = PreprocessView(rgb, v, 1280, 384).rgb_u8;
   const cv::Mat b = PreprocessView(rgb(crop).clone(), vc, 1280, 384).rgb_u8;
   const cv::Mat inside = FootprintInside(v, crop.x, crop.y, crop.x + crop.width, crop.y + crop.height);
@@ -229,8 +229,8 @@ TEST(CameraViewEquivariance, DecodingUnderTwoCamerasGivesTheSameBoxes) {
   const Camera camera = ParseIntrinsics("1000,1000,960,540");
   for (double s : {0.5, 0.75, 1.5}) {
     // Through the virtual camera: the same view, so the same 3D box; 2D boxes scale by s.
-    const CameraView v = MakeCameraView(camera, 1920, 1080, On(), 1280);
-    const CameraView vs = MakeCameraView(Scaled(camera, s), static_cast<int>(1920 * s), static_cast<int>(1080 * s), On(), 1280);
+    const CameraView v = MakeCameraView(camera, 1920, 1080, On());
+    const CameraView vs = MakeCameraView(Scaled(camera, s), static_cast<int>(1920 * s), static_cast<int>(1080 * s), On());
     const DecodedBox a = decode(v), b = decode(vs);
     EXPECT_NEAR(a.x, b.x, 1e-9);
     EXPECT_NEAR(a.y, b.y, 1e-9);
@@ -246,8 +246,8 @@ TEST(CameraViewEquivariance, DecodingUnderTwoCamerasGivesTheSameBoxes) {
     off.mode = Mode::kOff;
     Camera k = camera, ks = camera;
     ks.fx *= s, ks.fy *= s, ks.cx *= s, ks.cy *= s;
-    const CameraView o = MakeCameraView(k, 1920, 1080, off, 1280);
-    const CameraView os = MakeCameraView(ks, static_cast<int>(1920 * s), static_cast<int>(1080 * s), off, 1280);
+    const CameraView o = MakeCameraView(k, 1920, 1080, off);
+    const CameraView os = MakeCameraView(ks, static_cast<int>(1920 * s), static_cast<int>(1080 * s), off);
     const DecodedBox c = decode(o), d = decode(os);
     EXPECT_NEAR(c.x, d.x, 1e-5);
     EXPECT_NEAR(c.z, d.z, 1e-9);
@@ -260,7 +260,7 @@ TEST(CameraViewEquivariance, DecodingUnderTwoCamerasGivesTheSameBoxes) {
 TEST(CameraViewDistortion, SamplesWhereOpenCvUndistortsTo) {
   Camera camera = ParseIntrinsics("1400,1410,960,540");
   camera.distortion = {-0.3, 0.1, 1e-3, -5e-4, 0};
-  const CameraView v = MakeCameraView(camera, 1920, 1080, {}, 1280);
+  const CameraView v = MakeCameraView(camera, 1920, 1080, {});
   const cv::Mat map = InputSampleMap(v, 1280, 384);
   const std::array<double, 6> m = InputToUserAffine(v, 1280, 384);
   std::vector<cv::Point2f> distorted;
@@ -291,7 +291,7 @@ TEST(CameraViewDistortion, SamplesWhereOpenCvUndistortsTo) {
 
 TEST(CameraViewDistortion, WithoutDistortionTheMapIsTheAffine) {
   const Camera camera = ParseIntrinsics("1400,1410,960,540");
-  const CameraView v = MakeCameraView(camera, 1920, 1080, {}, 1280);
+  const CameraView v = MakeCameraView(camera, 1920, 1080, {});
   cv::Mat image(1080, 1920, CV_8UC3);
   cv::randu(image, 0, 255);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 2);
