@@ -266,6 +266,62 @@ TEST_F(SynthDataset, PredictionsLookLikeAMonocularDetector) {
             testing::ReadFile(out.path() + "/000007.json"));
 }
 
+// Drives: the same objects (same type, size and paint) from frame to frame, moved along their
+// headings at their speeds against the camera's own drive, standing on a ground plane that
+// turns slowly; a camera of one's own.
+TEST(SynthSequence, ObjectsMoveAlongTheirHeadingsOnTheGround) {
+  synth::SynthSceneOptions options;
+  options.camera = ParseIntrinsics("1000,1000,960,540");
+  options.width = 1920;
+  options.height = 1080;
+  ASSERT_EQ(options.Validate(), "");
+  const synth::SynthScene first = synth::GenerateSequenceFrame(9, 2, 0, options);
+  const synth::SynthScene later = synth::GenerateSequenceFrame(9, 2, 5, options);
+  EXPECT_EQ(first.camera_index, -1);
+  EXPECT_EQ(first.calib.P2(), options.camera->P2());
+  EXPECT_EQ(later.width, 1920);
+  // Step 0 is the drive's scene itself.
+  EXPECT_EQ(first.objects.size(), synth::GenerateScene(9, 2, options).objects.size());
+  const double angle = std::acos(std::min(1.0, first.ground.normal.dot(later.ground.normal)));
+  EXPECT_GT(angle, 0);
+  EXPECT_LT(angle, 0.05);
+  int matched = 0, moving = 0;
+  for (const synth::SynthObject& o : later.objects) {
+    EXPECT_NEAR(o.box.y, later.ground.YAt(o.box.x, o.box.z), 0.006);
+    for (const synth::SynthObject& p : first.objects) {
+      if (p.colour != o.colour || p.type != o.type || p.box.l != o.box.l) continue;
+      ++matched;
+      // 0.5 s: at most (14 m/s + 12 m/s) * 0.5 s apart, and the object's own motion is along its heading.
+      const double dx = o.box.x - p.box.x, dz = o.box.z - p.box.z;
+      EXPECT_LT(std::hypot(dx, dz), 13.1) << o.type;
+      EXPECT_EQ(o.box.ry, p.box.ry);
+      EXPECT_EQ(o.speed, p.speed);
+      moving += o.speed > 0;
+    }
+  }
+  EXPECT_GE(matched, static_cast<int>(later.objects.size()));
+  EXPECT_GT(moving, 0);
+  EXPECT_NE(first.labels.size(), 0u);
+  // The camera's drive alone brings every standing object nearer.
+  for (const synth::SynthObject& o : later.objects) {
+    if (o.speed > 0) continue;
+    for (const synth::SynthObject& p : first.objects) {
+      if (p.colour == o.colour && p.type == o.type && p.box.l == o.box.l) EXPECT_LT(o.box.z, p.box.z - 2.4);
+    }
+  }
+}
+
+TEST(SynthSequence, DatasetKeepsWholeDrivesInVal) {
+  testing::ScratchDir dir;
+  synth::SynthDatasetOptions options;
+  options.num_frames = 16;
+  options.sequence_length = 4;
+  options.scene.width = 400;
+  options.scene.height = 160;
+  synth::WriteSynthDataset(dir.path(), options);
+  EXPECT_EQ(testing::ReadFile(dir.path() + "/ImageSets/val.txt"), "000012\n000013\n000014\n000015\n");
+}
+
 TEST(SynthOptions, AreValidated) {
   synth::SynthSceneOptions options;
   EXPECT_TRUE(options.Validate().empty());
@@ -275,9 +331,22 @@ TEST(SynthOptions, AreValidated) {
   options.width = 10;
   options.height = 10;
   EXPECT_FALSE(options.Validate().empty());
+  options.width = 640;
+  options.height = 480;
+  options.camera = ParseIntrinsics("500,500,320,240");
+  EXPECT_EQ(options.Validate(), "");
+  options.camera->distortion = {0.1, 0, 0, 0};
+  EXPECT_NE(options.Validate().find("pinhole cameras only"), std::string::npos);
+  options.camera = ParseIntrinsics("-500,500,320,240");
+  EXPECT_NE(options.Validate().find("must be positive"), std::string::npos);
+  options.width = options.height = 0;
+  EXPECT_NE(options.Validate().find("needs the image size"), std::string::npos);
   synth::SynthDatasetOptions dataset;
   dataset.num_frames = 0;
   EXPECT_FALSE(dataset.Validate().empty());
+  dataset.num_frames = 10;
+  dataset.sequence_length = -1;
+  EXPECT_NE(dataset.Validate().find("sequence length"), std::string::npos);
 }
 
 TEST(DepthErrorModel, DefaultsAreTheFitToTheRealMonodlePredictions) {
