@@ -5,6 +5,7 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "apps/command.h"
 #include "apps/frame_source.h"
@@ -67,7 +68,8 @@ std::vector<FrameFile> KittiFrames(const DetectArgs& args) {
   return frames;
 }
 
-std::unique_ptr<FrameSource> OpenSource(const DetectArgs& args) {
+// Also declares the folders of a list file's images as inputs.
+std::unique_ptr<FrameSource> OpenSource(const DetectArgs& args, RunPaths* paths) {
   const int sources = !args.image.empty() + !args.images.empty() + !args.video.empty() + !args.kitti_root.empty();
   if (sources != 1) throw Error(kSourceChoice);
   if (!args.kitti_root.empty()) {
@@ -84,6 +86,9 @@ std::unique_ptr<FrameSource> OpenSource(const DetectArgs& args) {
   if (!args.image.empty()) return ImageFrames({{std::filesystem::path(args.image).stem().string(), args.image, camera}});
   std::vector<std::string> skipped;
   std::vector<FrameFile> files = ListImages(args.images, camera, &skipped);
+  std::set<std::string> folders;
+  for (const FrameFile& f : files) folders.insert(std::filesystem::path(f.image_path).parent_path().string());
+  for (const std::string& folder : folders) paths->Input("the images listed in --images", folder);
   if (!skipped.empty()) {
     std::string names;
     for (size_t i = 0; i < std::min<size_t>(skipped.size(), 5); ++i) names += (i ? ", " : "") + skipped[i];
@@ -144,8 +149,8 @@ int RunDetect(const DetectArgs& args) {
   } else {
     paths.OutputDir("--viz", args.viz);
   }
+  const std::unique_ptr<FrameSource> source = OpenSource(args, &paths);
   paths.Check();
-  const std::unique_ptr<FrameSource> source = OpenSource(args);
   const bool own_camera = args.kitti_root.empty();
   OutputSet out("--out", args.out, "detect", args.overwrite);
   std::optional<VizWriter> viz;

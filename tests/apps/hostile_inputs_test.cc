@@ -390,6 +390,11 @@ const std::vector<Hostile>& Cases() {
          const std::string root = c.CopyRoot();
          return "detect --weights w --images " + root + "/training/image_2 --intrinsics 700,700,200,80 --out " + c.Path("o") +
                 " --viz " + root + "/training/image_2/v.avi"; }, 2, "lies inside the input --images"},
+      {"DetectOutAmongTheListedImages", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         return "detect --weights w --images " + c.Write("list.txt", root + "/training/image_2/000003.png\n") +
+                " --intrinsics 700,700,200,80 --out " + root + "/training/image_2/det"; },
+       2, "lies inside the input the images listed in --images"},
       {"DetectVideoIsText", H::kNothing, [](const HostileCase& c) {
          return "detect --weights w --video " + c.Write("v.avi", "not a video\n") + " --intrinsics 700,700,200,80 --out " +
                 c.Path("o"); }, 2, "v.avi: cannot be read as a video"},

@@ -150,15 +150,16 @@ def test_detect_gives_what_the_command_writes(tmp_path):
 @needs_shared
 def test_detect_on_ones_own_camera(tmp_path):
     weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
-    detector = monolss.Detector(weights, threads=2)
+    detector = monolss.Detector(weights, threads=2, threshold=0.05)
     image_path = os.path.join(KITTI, "training", "image_2", "000001.png")
     image = monolss.read_image(image_path)
     # A camera of another focal length: seen through the virtual camera, as the command does.
     run("detect", "--weights", weights, "--image", image_path, "--intrinsics", "900,900,600,180", "--threads", "2",
-        "--out", str(tmp_path / "cli"))
+        "--threshold", "0.05", "--out", str(tmp_path / "cli"))
     expected = read_annos(str(tmp_path / "cli"), ["000001"], True)[0]
     got = detector.detect(image, intrinsics=(900, 900, 600, 180))
     assert list(got["name"]) == list(expected["name"])
+    assert len(got["name"]) > 0
     assert np.allclose(got["location"], expected["location"], atol=0.0051)
     assert np.allclose(got["bbox"], expected["bbox"], atol=0.0051)
     # The same camera as a (3,3) K and as a ROS camera YAML.
@@ -170,7 +171,8 @@ def test_detect_on_ones_own_camera(tmp_path):
     # Lens distortion changes the input; off, the virtual camera changes it back.
     distorted = detector.detect(image, intrinsics=(900, 900, 600, 180), distortion=[-0.2, 0.05, 0, 0])
     assert distorted["location"].shape[1] == 3
-    off = monolss.Detector(weights, threads=2, virtual_camera="off")
+    assert distorted["location"].shape != got["location"].shape or not np.array_equal(distorted["location"], got["location"])
+    off = monolss.Detector(weights, threads=2, threshold=0.05, virtual_camera="off")
     assert not np.array_equal(off.detect(image, intrinsics=K)["location"], got["location"])
     with pytest.raises(monolss.Error, match="one of them"):
         detector.detect(image, os.path.join(KITTI, "training", "calib", "000001.txt"), intrinsics=K)
