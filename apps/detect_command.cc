@@ -7,6 +7,8 @@
 #include <optional>
 #include <set>
 
+#include <opencv2/imgproc.hpp>
+
 #include "apps/command.h"
 #include "apps/frame_source.h"
 #include "apps/video_io.h"
@@ -130,6 +132,21 @@ class VizWriter {
   std::optional<VideoFileOutput> video_;
 };
 
+// The picture of a frame: drawn on the undistorted image; through a virtual camera, the part of
+// the image the network saw is outlined.
+cv::Mat VizPanel(const SourceFrame& frame, const std::vector<Detection>& detections, const detect::CameraView& view) {
+  cv::Mat image = detect::UndistortImage(frame.image, frame.camera);
+  if (view.is_virtual) {
+    if (image.data == frame.image.data) image = image.clone();
+    const Eigen::Vector2d a = view.ToUser({-0.5, -0.5}), b = view.ToUser({view.view_width - 0.5, view.view_height - 0.5});
+    cv::rectangle(image, cv::Point(cvRound(a.x()), cvRound(a.y())), cv::Point(cvRound(b.x()), cvRound(b.y())),
+                  cv::Scalar(200, 200, 200), std::max(1, image.cols / 640), cv::LINE_AA);
+  }
+  Camera pinhole = frame.camera;
+  pinhole.distortion.clear();
+  return DrawDetectionPanel(image, detections, CalibrationFromCamera(pinhole));
+}
+
 int RunDetect(const DetectArgs& args) {
   RunPaths paths;
   paths.Input("--weights", args.weights).Input("--image", args.image).Input("--calib", args.calib)
@@ -149,8 +166,9 @@ int RunDetect(const DetectArgs& args) {
   } else {
     paths.OutputDir("--viz", args.viz);
   }
+  paths.Check();  // before the source is opened: a misplaced output is the first thing said
   const std::unique_ptr<FrameSource> source = OpenSource(args, &paths);
-  paths.Check();
+  paths.Check();  // again, with the folders of a list file's images
   const bool own_camera = args.kitti_root.empty();
   OutputSet out("--out", args.out, "detect", args.overwrite);
   std::optional<VizWriter> viz;
@@ -210,11 +228,7 @@ int RunDetect(const DetectArgs& args) {
       total_detections += static_cast<int>(results[k].size());
       image_sizes += frame.id + " " + std::to_string(frame.image.cols) + " " + std::to_string(frame.image.rows) + "\n";
       if (own_camera && !written_camera) written_camera = frame.camera;
-      if (viz) {
-        const Camera pinhole = [&] { Camera c = frame.camera; c.distortion.clear(); return c; }();
-        viz->Add(frame.id, DrawDetectionPanel(detect::UndistortImage(frame.image, frame.camera), results[k],
-                                              CalibrationFromCamera(pinhole)));
-      }
+      if (viz) viz->Add(frame.id, VizPanel(frame, results[k], detector.ViewFor(frame.camera, frame.image.cols, frame.image.rows)));
     }
     frames_done += static_cast<int>(batch.size());
     progress.Advance(static_cast<int>(batch.size()));
