@@ -46,6 +46,13 @@ void OnPngError(png_structp png, png_const_charp message) {
 }
 void OnPngWarning(png_structp, png_const_charp) {}
 
+// The message of a decoding failure, built outside the function that called setjmp (no C++
+// object of that function may live across the longjmp).
+[[gnu::noinline]] bool DecodeFailure(std::string* problem, const char* kind, const char* detail) {
+  *problem = std::string(kind) + " (" + detail + ")";
+  return false;
+}
+
 // libpng reports errors through longjmp; no C++ object lives between setjmp and it.
 // With header_only, only `size` (width, height) is read; else `image` too.
 bool DecodePng(std::FILE* f, cv::Mat* image, bool header_only, std::pair<int, int>* size, std::string* problem) {
@@ -60,8 +67,7 @@ bool DecodePng(std::FILE* f, cv::Mat* image, bool header_only, std::pair<int, in
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
     delete rows;
-    *problem = "corrupt or truncated PNG (" + *problem + ")";
-    return false;
+    return DecodeFailure(problem, "corrupt or truncated PNG", problem->c_str());
   }
   png_init_io(png, f);
   png_read_info(png, info);
@@ -119,8 +125,7 @@ bool DecodeJpeg(std::FILE* f, cv::Mat* image, bool header_only, std::pair<int, i
   error.message[0] = '\0';
   if (setjmp(error.jump)) {
     jpeg_destroy_decompress(&cinfo);
-    *problem = std::string("corrupt or truncated JPEG (") + error.message + ")";
-    return false;
+    return DecodeFailure(problem, "corrupt or truncated JPEG", error.message);
   }
   jpeg_create_decompress(&cinfo);
   jpeg_stdio_src(&cinfo, f);

@@ -88,19 +88,21 @@ gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIME
 
 # Every public header compiles on its own, included the way a user of the installed package
 # includes it ("monolss/core/...", nothing before it): a header that forgets an include breaks
-# the build here, not in someone else's project.
-set(header_checks)
-foreach(header IN LISTS MONOLSS_PUBLIC_HEADERS)
-  string(MAKE_C_IDENTIFIER ${header} name)
-  set(source ${CMAKE_CURRENT_BINARY_DIR}/header_checks/${name}.cc)
-  file(CONFIGURE OUTPUT ${source} CONTENT "#include \"monolss/${header}\"\n")
-  list(APPEND header_checks ${source})
-endforeach()
-add_library(monolss_header_checks OBJECT ${header_checks})
-target_link_libraries(monolss_header_checks PRIVATE monolss_core monolss_eval monolss_synth monolss_geometry
-                      monolss_torchio monolss_detect monolss_train_data)
-if(MONOLSS_WITH_TORCH)
-  target_link_libraries(monolss_header_checks PRIVATE monolss_train)
+# the build here, not in someone else's project. (Not again in the sanitizer build.)
+if(NOT MONOLSS_SANITIZE)
+  set(header_checks)
+  foreach(header IN LISTS MONOLSS_PUBLIC_HEADERS)
+    string(MAKE_C_IDENTIFIER ${header} name)
+    set(source ${CMAKE_CURRENT_BINARY_DIR}/header_checks/${name}.cc)
+    file(CONFIGURE OUTPUT ${source} CONTENT "#include \"monolss/${header}\"\n")
+    list(APPEND header_checks ${source})
+  endforeach()
+  add_library(monolss_header_checks OBJECT ${header_checks})
+  target_link_libraries(monolss_header_checks PRIVATE monolss_core monolss_eval monolss_synth monolss_geometry
+                        monolss_torchio monolss_detect monolss_train_data)
+  if(MONOLSS_WITH_TORCH)
+    target_link_libraries(monolss_header_checks PRIVATE monolss_train)
+  endif()
 endif()
 
 # The Python module's tests (pytest), against the command and the shared data.

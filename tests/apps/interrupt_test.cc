@@ -179,6 +179,27 @@ TEST(Interrupt, DetectStoppedKeepsTheEarlierSetAndPictures) {
   EXPECT_EQ(testing::SnapshotDifference(before, testing::Snapshot(dir.path())), "");
 }
 
+TEST(Interrupt, DetectOnAVideoStoppedKeepsTheEarlierResultsAndAnnotatedVideo) {
+  MONOLSS_REQUIRE_SHARED();
+  ScratchDir dir;
+  const std::string weights = testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth";
+  const std::string video = dir.path() + "/drive.avi", out = dir.path() + "/out", viz = dir.path() + "/boxes.avi";
+  ASSERT_EQ(RunMonolss("synth scenes --out " + dir.path() + "/drive --frames 8 --sequence 8 --size 320x128 --seed 3 --video " +
+                       video).exit_code, 0);
+  const std::string detect = "detect --weights " + weights + " --video " + video + " --intrinsics 400,400,160,64 --threads 2 "
+                             "--out " + out + " --viz " + viz;
+  ASSERT_EQ(RunMonolss(detect + " --max-frames 1").exit_code, 0);
+  ASSERT_TRUE(fs::exists(viz));
+  const auto before = testing::Snapshot(dir.path());
+  const Stopped s = RunAndStop(detect, SIGINT, [&] {
+    const std::string staging = StagingOf(out);
+    return !staging.empty() && FilesIn(staging, ".txt") >= 2;
+  });
+  ExpectStoppedCleanly(s, SIGINT);
+  EXPECT_EQ(testing::SnapshotDifference(before, testing::Snapshot(dir.path())), "");
+  EXPECT_EQ(LeftOvers(dir.path()), "");
+}
+
 TEST(Interrupt, SubmitStoppedKeepsTheArchiveAndResumesToTheSameBytes) {
   MONOLSS_REQUIRE_SHARED();
   ScratchDir dir;

@@ -306,7 +306,9 @@ TEST(SynthSequence, ObjectsMoveAlongTheirHeadingsOnTheGround) {
   for (const synth::SynthObject& o : later.objects) {
     if (o.speed > 0) continue;
     for (const synth::SynthObject& p : first.objects) {
-      if (p.colour == o.colour && p.type == o.type && p.box.l == o.box.l) EXPECT_LT(o.box.z, p.box.z - 2.4);
+      if (p.colour == o.colour && p.type == o.type && p.box.l == o.box.l) {
+        EXPECT_LT(o.box.z, p.box.z - 2.4);
+      }
     }
   }
 }
