@@ -36,7 +36,7 @@ struct DetectArgs {
   int threads = 0, batch = 1, every = 1, max_frames = 0;
   bool overwrite = false;
   std::string virtual_camera = "auto";
-  double virtual_focal = 721.5377;
+  double virtual_focal = detect::VirtualCameraOptions().focal;
   std::vector<int> input_size = {1280, 384};
 };
 
@@ -298,7 +298,7 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
                       "virtual camera with --virtual-focal (docs/cameras.md); on: always; off: never")
       ->capture_default_str();
   command->add_option("--virtual-focal", args->virtual_focal, "The training camera's focal length, pixels")
-      ->capture_default_str()
+      ->default_str("721.5377")  // KITTI's P2; CLI11 would print 6 digits
       ->check(InRange(10, 1e5));
   command->add_option("--viz", args->viz,
                       "Pictures: 3D boxes, bird's-eye view, LSS maps; a folder (a PNG per frame) or a video "
