@@ -6,6 +6,7 @@ add_library(monolss_apps_lib STATIC
   detect_command.cc
   eval_command.cc
   eval_options_parsing.cc
+  file_kinds.cc
   frame_source.cc
   interrupt_watcher.cc
   loading_memory.cc

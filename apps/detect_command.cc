@@ -11,6 +11,7 @@
 
 #include "apps/command.h"
 #include "apps/frame_source.h"
+#include "apps/file_kinds.h"
 #include "apps/video_io.h"
 #include "apps/option_checks.h"
 #include "monolss/core/image_io.h"
@@ -102,11 +103,7 @@ std::unique_ptr<FrameSource> OpenSource(const DetectArgs& args, RunPaths* paths)
 
 detect::VirtualCameraOptions VirtualCamera(const DetectArgs& args) {
   detect::VirtualCameraOptions v;
-  using Mode = detect::VirtualCameraOptions::Mode;
-  if (args.virtual_camera == "auto") v.mode = Mode::kAuto;
-  else if (args.virtual_camera == "on") v.mode = Mode::kOn;
-  else if (args.virtual_camera == "off") v.mode = Mode::kOff;
-  else throw Error("--virtual-camera: expected auto, on or off, got '" + args.virtual_camera + "'");
+  v.mode = detect::ParseVirtualCameraMode(args.virtual_camera, "--virtual-camera");
   v.focal = args.virtual_focal;
   return v;
 }
@@ -180,9 +177,6 @@ int RunDetect(const DetectArgs& args) {
   options.input_width = args.input_size.at(0);
   options.input_height = args.input_size.at(1);
   options.virtual_camera = VirtualCamera(args);
-  if (const std::string problem = options.virtual_camera.Validate(); !problem.empty()) {
-    throw Error("--virtual-focal: " + problem);
-  }
   const detect::Detector detector(options);
   ReleaseLoadingMemory();
 
@@ -208,10 +202,11 @@ int RunDetect(const DetectArgs& args) {
     next = std::async(std::launch::async, load_batch);
     std::vector<cv::Mat> images;
     std::vector<Camera> cameras;
+    std::vector<detect::CameraView> views;
     for (const SourceFrame& f : batch) {
       images.push_back(f.image);
       cameras.push_back(f.camera);
-      const detect::CameraView view = detector.ViewFor(f.camera, f.image.cols, f.image.rows);
+      const detect::CameraView& view = views.emplace_back(detector.ViewFor(f.camera, f.image.cols, f.image.rows));
       if (view.is_virtual && !told_virtual && args.virtual_camera == "auto") {
         std::fprintf(stderr,
                      "monolss: the camera's focal length (fx %.1f, fy %.1f px) is not the training camera's: "
@@ -228,7 +223,7 @@ int RunDetect(const DetectArgs& args) {
       total_detections += static_cast<int>(results[k].size());
       image_sizes += frame.id + " " + std::to_string(frame.image.cols) + " " + std::to_string(frame.image.rows) + "\n";
       if (own_camera && !written_camera) written_camera = frame.camera;
-      if (viz) viz->Add(frame.id, VizPanel(frame, results[k], detector.ViewFor(frame.camera, frame.image.cols, frame.image.rows)));
+      if (viz) viz->Add(frame.id, VizPanel(frame, results[k], views[k]));
     }
     frames_done += static_cast<int>(batch.size());
     progress.Advance(static_cast<int>(batch.size()));

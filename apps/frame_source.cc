@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <set>
 
+#include "apps/file_kinds.h"
 #include "apps/video_io.h"
 #include "monolss/core/error.h"
 #include "monolss/core/image_io.h"
@@ -14,12 +15,6 @@ namespace monolss::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-bool IsImageFileName(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
-}
 
 class ImageFileSource : public FrameSource {
  public:
@@ -120,7 +115,7 @@ std::vector<FrameFile> ListImages(const std::string& folder_or_list, const Camer
   if (fs::is_directory(folder_or_list)) {
     for (const fs::directory_entry& entry : fs::directory_iterator(folder_or_list)) {
       if (!entry.is_regular_file()) continue;
-      if (IsImageFileName(entry.path())) {
+      if (IsImageFileName(entry.path().string())) {
         paths.push_back(entry.path());
       } else if (entry.path().filename().string()[0] != '.') {
         skipped->push_back(entry.path().filename().string());
@@ -139,7 +134,7 @@ std::vector<FrameFile> ListImages(const std::string& folder_or_list, const Camer
       line.erase(line.find_last_not_of(" \t") + 1);
       if (line.empty() || line[0] == '#') continue;
       const fs::path path = fs::path(line).is_absolute() ? fs::path(line) : base / line;
-      if (!IsImageFileName(path)) {
+      if (!IsImageFileName(path.string())) {
         ThrowLineError({folder_or_list, static_cast<int>(n + 1)}, "'" + line + "' is not a .png, .jpg or .jpeg image");
       }
       paths.push_back(path);

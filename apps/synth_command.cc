@@ -11,6 +11,7 @@
 
 #include "apps/command.h"
 #include "apps/option_checks.h"
+#include "apps/file_kinds.h"
 #include "apps/video_io.h"
 #include "monolss/core/image_io.h"
 #include "monolss/core/split.h"

@@ -1,9 +1,10 @@
 #include "apps/video_io.h"
 
+#include "apps/file_kinds.h"
+
 #include <dlfcn.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <mutex>
 
@@ -51,18 +52,7 @@ const VideoModule& Module() {
   return module;
 }
 
-std::string Extension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 }  // namespace
-
-bool IsVideoFileName(const std::string& path) {
-  const std::string ext = Extension(path);
-  return ext == ".avi" || ext == ".mp4" || ext == ".mkv";
-}
 
 std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path) {
   if (!fs::is_regular_file(path)) throw Error(path + ": no such video file");
@@ -74,7 +64,7 @@ std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path) {
 std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std::string& container_path,
                                              double fps, int width, int height) {
   if (!IsVideoFileName(container_path)) throw Error(container_path + ": expected a .avi, .mp4 or .mkv video name");
-  const std::string ext = Extension(container_path);
+  const std::string ext = LowercaseExtension(container_path);
   const char* fourcc = ext == ".mp4" ? "mp4v" : "MJPG";
   VideoWriter* writer = Module().open_writer(path.c_str(), fourcc, fps, width, height);
   if (!writer) throw Error(container_path + ": cannot write a " + ext + " video here (FFmpeg refused to open it)");

@@ -33,13 +33,10 @@ class VideoWriter {
 
 // Throws monolss::Error naming the file when it cannot be opened as a video.
 std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path);
-// The codec by the extension: .avi Motion-JPEG, .mp4 MPEG-4 part 2, .mkv Motion-JPEG.
+// The codec by the extension (IsVideoFileName, apps/file_kinds.h): .avi Motion-JPEG, .mp4 MPEG-4 part 2, .mkv Motion-JPEG.
 // `container_path` chooses the format; the file written is `path` (e.g. a temporary name).
 std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std::string& container_path,
                                              double frames_per_second, int width, int height);
-
-// True for the extensions OpenVideoWriter knows (.avi, .mp4, .mkv).
-bool IsVideoFileName(const std::string& path);
 
 // A video that appears at `target` only when complete: frames go to a temporary file beside it
 // (same extension; removed if the run fails or is stopped), which Commit() moves into place.

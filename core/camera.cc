@@ -1,5 +1,6 @@
 #include "monolss/core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -133,6 +134,13 @@ Calibration CalibrationFromCamera(const Camera& camera) {
   return calib;
 }
 
+std::optional<Camera> CameraFromMatrix(const std::array<double, 9>& k) {
+  if (k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) return std::nullopt;
+  Camera camera;
+  camera.fx = k[0], camera.cx = k[2], camera.fy = k[4], camera.cy = k[5];
+  return camera;
+}
+
 Camera ParseIntrinsics(const std::string& text, const std::string& option) {
   std::string spaced = text;
   for (char& c : spaced) {
@@ -175,11 +183,11 @@ Camera ParseCameraYaml(const std::string& text, const std::string& source) {
   if (k.size() != 9) {
     ThrowLineError(Where(source, matrix), "camera_matrix: expected 9 values (3x3), found " + std::to_string(k.size()));
   }
-  if (k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) {
-    ThrowLineError(Where(source, matrix), "camera_matrix: expected [fx 0 cx; 0 fy cy; 0 0 1]");
-  }
-  Camera camera;
-  camera.fx = k[0], camera.cx = k[2], camera.fy = k[4], camera.cy = k[5];
+  std::array<double, 9> values;
+  std::copy(k.begin(), k.end(), values.begin());
+  std::optional<Camera> pinhole = CameraFromMatrix(values);
+  if (!pinhole) ThrowLineError(Where(source, matrix), "camera_matrix: expected [fx 0 cx; 0 fy cy; 0 0 1]");
+  Camera camera = *pinhole;
   if (const YAML::Node model = root["distortion_model"]) {
     const std::string name = model.IsScalar() ? model.Scalar() : "";
     if (name != "plumb_bob" && name != "rational_polynomial" && name != "none" && !name.empty()) {

@@ -5,6 +5,8 @@
 // calibration file (P2; its 4th column, the rectified rig's offset, is kept).
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,10 @@ struct Camera {
 Camera CameraFromCalibration(const Calibration& calib);
 // A calibration whose P2 is the camera's (P0..P3 all the same; for result files and sidecars).
 Calibration CalibrationFromCamera(const Camera& camera);
+
+// The camera of a 3x3 matrix (row-major) of the form [fx 0 cx; 0 fy cy; 0 0 1]; nothing for any
+// other form.
+std::optional<Camera> CameraFromMatrix(const std::array<double, 9>& k);
 
 // "fx,fy,cx,cy" (commas or spaces). Throws monolss::Error naming `option` and the field.
 Camera ParseIntrinsics(const std::string& text, const std::string& option = "--intrinsics");

@@ -359,10 +359,11 @@ Camera DetectCamera(const py::object& P2, const py::object& intrinsics, const py
     if (k && k.ndim() == 1 && k.shape(0) == 4) {
       camera.fx = k.at(0), camera.fy = k.at(1), camera.cx = k.at(2), camera.cy = k.at(3);
     } else if (k && k.ndim() == 2 && k.shape(0) == 3 && k.shape(1) == 3) {
-      if (k.at(0, 1) != 0 || k.at(1, 0) != 0 || k.at(2, 0) != 0 || k.at(2, 1) != 0 || k.at(2, 2) != 1) {
-        throw Error("intrinsics: expected K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
-      }
-      camera.fx = k.at(0, 0), camera.fy = k.at(1, 1), camera.cx = k.at(0, 2), camera.cy = k.at(1, 2);
+      std::array<double, 9> values;
+      std::copy(k.data(), k.data() + 9, values.begin());
+      const std::optional<Camera> pinhole = CameraFromMatrix(values);
+      if (!pinhole) throw Error("intrinsics: expected K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+      camera = *pinhole;
     } else {
       throw Error("intrinsics: expected (fx, fy, cx, cy) or a (3, 3) camera matrix");
     }
@@ -373,14 +374,6 @@ Camera DetectCamera(const py::object& P2, const py::object& intrinsics, const py
     camera.distortion.assign(d.data(), d.data() + d.shape(0));
   }
   return camera;
-}
-
-detect::VirtualCameraOptions::Mode VirtualMode(const std::string& mode) {
-  using Mode = detect::VirtualCameraOptions::Mode;
-  if (mode == "auto") return Mode::kAuto;
-  if (mode == "on") return Mode::kOn;
-  if (mode == "off") return Mode::kOff;
-  throw Error("virtual_camera: expected 'auto', 'on' or 'off', got '" + mode + "'");
 }
 
 void BindDetection(py::module_& m) {
@@ -403,7 +396,7 @@ void BindDetection(py::module_& m) {
              options.weights_path = weights;
              options.num_threads = threads;
              options.score_threshold = threshold;
-             options.virtual_camera.mode = VirtualMode(virtual_camera);
+             options.virtual_camera.mode = detect::ParseVirtualCameraMode(virtual_camera, "virtual_camera");
              options.virtual_camera.focal = virtual_focal;
              auto d = std::make_unique<PyDetector>();
              py::gil_scoped_release release;

@@ -47,8 +47,8 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
   const int preview_count = options.preview_path.empty() ? 0 : std::min(options.preview_frames, n);
   std::vector<cv::Mat> previews(preview_count);
   ParallelFor(n, options.num_threads, [&](int i) {
-    const std::string id = FormatFrameId(options.first_id + i);
     const int frame = options.first_id + i;
+    const std::string id = FormatFrameId(frame);
     const int length = options.sequence_length;
     const SynthScene scene = length > 0 ? GenerateSequenceFrame(options.seed, frame / length, frame % length, options.scene)
                                         : GenerateScene(options.seed, frame, options.scene);
@@ -67,8 +67,8 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
 
   std::string train, val, trainval, sizes;
   for (int i = 0; i < n; ++i) {
-    const std::string id = FormatFrameId(options.first_id + i);
     const int frame = options.first_id + i;
+    const std::string id = FormatFrameId(frame);
     const int unit = options.sequence_length > 0 ? frame / options.sequence_length : frame;
     (unit % 4 == 3 ? val : train) += id + "\n";
     trainval += id + "\n";

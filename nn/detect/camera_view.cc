@@ -9,6 +9,11 @@
 #include "monolss/nn/detect/preprocess.h"
 
 namespace monolss::detect {
+namespace {
+
+cv::Matx33d CameraMatrix(const Camera& c) { return cv::Matx33d(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1); }
+
+}  // namespace
 
 std::string VirtualCameraOptions::Validate() const {
   if (!(focal >= 10 && focal <= 1e5)) return "the virtual focal length must be 10..100000 pixels";
@@ -16,6 +21,14 @@ std::string VirtualCameraOptions::Validate() const {
   if (width < 32 || height < 32 || width > 16384 || height > 16384) return "the virtual image size must be 32..16384";
   if (!(cx >= 0 && cx <= width && cy >= 0 && cy <= height)) return "the virtual principal point must lie in its image";
   return "";
+}
+
+VirtualCameraOptions::Mode ParseVirtualCameraMode(const std::string& text, const std::string& what) {
+  using Mode = VirtualCameraOptions::Mode;
+  if (text == "auto") return Mode::kAuto;
+  if (text == "on") return Mode::kOn;
+  if (text == "off") return Mode::kOff;
+  throw Error(what + ": expected auto, on or off, got '" + text + "'");
 }
 
 Eigen::Vector2d CameraView::ToView(const Eigen::Vector2d& p) const {
@@ -94,10 +107,9 @@ cv::Mat InputSampleMap(const CameraView& view, int out_width, int out_height) {
   // an axis-aligned affine of (x, y): that is the "new camera" of initUndistortRectifyMap.
   const Camera& u = view.user;
   const double ax = m[0], bx = m[2] + 0.5 * m[0] - 0.5, ay = m[4], by = m[5] + 0.5 * m[4] - 0.5;
-  const cv::Matx33d K(u.fx, 0, u.cx, 0, u.fy, u.cy, 0, 0, 1);
   const cv::Matx33d input_camera(u.fx / ax, 0, (u.cx - bx) / ax, 0, u.fy / ay, (u.cy - by) / ay, 0, 0, 1);
   cv::Mat map_x, map_y;
-  cv::initUndistortRectifyMap(K, u.distortion, cv::noArray(), input_camera, cv::Size(out_width, out_height),
+  cv::initUndistortRectifyMap(CameraMatrix(u), u.distortion, cv::noArray(), input_camera, cv::Size(out_width, out_height),
                               CV_32FC1, map_x, map_y);
   for (int y = 0; y < out_height; ++y) {
     cv::Vec2f* row = map.ptr<cv::Vec2f>(y);
@@ -110,9 +122,8 @@ cv::Mat InputSampleMap(const CameraView& view, int out_width, int out_height) {
 
 cv::Mat UndistortImage(const cv::Mat& image, const Camera& camera) {
   if (!camera.HasDistortion()) return image;
-  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
   cv::Mat out;
-  cv::undistort(image, out, K, camera.distortion);
+  cv::undistort(image, out, CameraMatrix(camera), camera.distortion);
   return out;
 }
 

@@ -35,6 +35,9 @@ struct VirtualCameraOptions {
   std::string Validate() const;  // empty when valid
 };
 
+// "auto", "on" or "off"; throws monolss::Error("WHAT: expected auto, on or off, got 'TEXT'").
+VirtualCameraOptions::Mode ParseVirtualCameraMode(const std::string& text, const std::string& what);
+
 struct CameraView {
   bool is_virtual = false;  // false: the user's own camera (the view pixel is the user pixel)
   Camera user;              // as given (its distortion included)

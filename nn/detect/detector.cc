@@ -134,10 +134,6 @@ std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, c
   return detections;
 }
 
-}  // namespace
-
-namespace {
-
 // Views with the same input sample map.
 bool SameView(const CameraView& a, const CameraView& b) {
   const Camera &p = a.user, &q = b.user;
