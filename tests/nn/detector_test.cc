@@ -6,9 +6,11 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "monolss/core/calibration.h"
+#include "monolss/core/camera.h"
 #include "monolss/core/error.h"
 #include "monolss/core/kitti_label.h"
 #include "monolss/nn/detect/detector.h"
@@ -29,6 +31,48 @@ DetectorOptions FixtureOptions(double threshold, int threads = 2) {
   options.num_threads = threads;
   options.score_threshold = threshold;
   return options;
+}
+
+// Through the virtual camera, end to end: padding the image with black and moving the principal
+// point by the padding leaves the network input unchanged (the view lies inside the image: a
+// 600 px focal is enlarged 1.2 times), so the 3D boxes stay and the 2D boxes, reported in the
+// user's pixels, move by exactly the padding.
+TEST(Detector, VirtualCameraReportsBoxesInTheUsersPixels) {
+  MONOLSS_REQUIRE_SHARED();
+  const Detector detector(FixtureOptions(0.05));
+  const cv::Mat image = cv::imread(Kitti("image_2/000001.png"));
+  const Camera camera = ParseIntrinsics("600,600,609.5593,172.854");
+  ASSERT_TRUE(detector.ViewFor(camera, image.cols, image.rows).is_virtual);
+  cv::Mat padded;
+  cv::copyMakeBorder(image, padded, 16, 0, 32, 0, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+  Camera shifted = camera;
+  shifted.cx += 32;
+  shifted.cy += 16;
+  const std::vector<Detection> a = detector.Detect(image, camera), b = detector.Detect(padded, shifted);
+  ASSERT_GT(a.size(), 0u);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(b[i].object.box.x1, a[i].object.box.x1 + 32, 1e-6) << i;
+    EXPECT_NEAR(b[i].object.box.y2, a[i].object.box.y2 + 16, 1e-6) << i;
+    EXPECT_NEAR(b[i].object.box3d.z, a[i].object.box3d.z, 1e-6) << i;
+    EXPECT_NEAR(b[i].object.box3d.x, a[i].object.box3d.x, 1e-6) << i;
+  }
+}
+
+// The sample map of a distorted camera is kept between calls: a second camera gets its own.
+TEST(Detector, EachDistortedCameraGetsItsOwnSampleMap) {
+  MONOLSS_REQUIRE_SHARED();
+  const cv::Mat image = cv::imread(Kitti("image_2/000002.png"));
+  Camera first = ParseIntrinsics("900,900,620,180"), second = first;
+  first.distortion = {-0.25, 0.05, 0, 0};
+  second.distortion = {0.2, -0.05, 0, 0};
+  const Detector reused(FixtureOptions(0.05)), fresh(FixtureOptions(0.05));
+  const std::vector<Detection> once = reused.Detect(image, first);
+  const std::vector<Detection> after = reused.Detect(image, second), alone = fresh.Detect(image, second);
+  ASSERT_GT(alone.size(), 0u);
+  ASSERT_EQ(after.size(), alone.size());
+  for (size_t i = 0; i < alone.size(); ++i) EXPECT_EQ(after[i].object.box3d.z, alone[i].object.box3d.z) << i;
+  EXPECT_FALSE(once.size() == alone.size() && once[0].object.box3d.z == alone[0].object.box3d.z);
 }
 
 // Our preprocessing, engine and decoding give the official detection files (the %.6f ones) and
