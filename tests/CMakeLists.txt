@@ -53,6 +53,8 @@ add_executable(monolss_nn_tests
   nn/detect_parity_test.cc
   nn/detector_test.cc
   nn/fixture_tensors.cc
+  nn/isa.cc
+  nn/near_ties.cc
   nn/preprocess_test.cc
   nn/torch_file_test.cc
   nn/training_parts_test.cc
@@ -60,19 +62,45 @@ add_executable(monolss_nn_tests
   core/test_support.cc
 )
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_include_directories(monolss_nn_tests PRIVATE ${DNNL_INCLUDE_DIR})
 target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data monolss_synth
-                      OpenMP::OpenMP_CXX opencv_imgcodecs opencv_calib3d GTest::gtest_main)
+                      ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgcodecs opencv_calib3d GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# The parity tests once more under lower instruction sets than the machine's: oneDNN and ATen
+# then take the blockings and reduction orders of an AVX2 (or AVX, SSE4.1) CPU, so that an
+# AVX-512 machine also checks the paths that most users' CPUs run, and an AVX2 machine the older
+# ones. Each variant is a ctest test named <suite>.<test>@<isa>, labelled parity-isa. AVX2 runs
+# `all`; AVX and SSE4.1, where every test is 2-3x slower, run the `cheap` forward parity only.
+function(monolss_parity_isa_variants target all cheap)
+  foreach(variant "avx2;AVX2;avx2;all" "avx;AVX;default;cheap" "sse41;SSE41;default;cheap")
+    list(GET variant 0 suffix)
+    list(GET variant 1 onednn)
+    list(GET variant 2 aten)
+    list(GET variant 3 which)
+    gtest_discover_tests(${target} TEST_FILTER "${${which}}" TEST_SUFFIX "@${suffix}" DISCOVERY_TIMEOUT 120
+      PROPERTIES TIMEOUT 900 LABELS parity-isa SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+                 ENVIRONMENT "ONEDNN_MAX_CPU_ISA=${onednn};ATEN_CPU_CAPABILITY=${aten}")
+  endforeach()
+endfunction()
+if(NOT MONOLSS_SANITIZE)  # the instruction sets' numerics, not memory errors: the release run
+  monolss_parity_isa_variants(monolss_nn_tests "EngineParity.*:RoiAlign.*:Detector.ReproducesTheOfficialDetectionsFromThePng"
+                              "EngineParity.*:RoiAlign.*")
+endif()
 
 if(MONOLSS_WITH_TORCH)
   # One binary for everything torch-linked (the LibTorch network, training): each LibTorch
   # process takes ~1 s to start.
-  add_executable(monolss_train_tests nn/network_parity_test.cc nn/train_parity_test.cc nn/trainer_test.cc core/test_support.cc)
-  target_include_directories(monolss_train_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_train_tests PRIVATE monolss_train opencv_imgcodecs GTest::gtest_main)
+  add_executable(monolss_train_tests nn/network_parity_test.cc nn/train_parity_test.cc nn/trainer_test.cc
+                 nn/isa.cc nn/near_ties.cc core/test_support.cc)
+  target_include_directories(monolss_train_tests PRIVATE ${MONOLSS_INCLUDE_ROOT} ${DNNL_INCLUDE_DIR})
+  target_link_libraries(monolss_train_tests PRIVATE monolss_train ${DNNL_LIBRARY} opencv_imgcodecs GTest::gtest_main)
   target_compile_definitions(monolss_train_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
   gtest_discover_tests(monolss_train_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  monolss_parity_isa_variants(monolss_train_tests
+    "NetworkParity.*:TrainParity.*:LssUnitCase.*:RoiAlign.*-NetworkParity.SavedCheckpointsLoadBackIdentically"
+    "NetworkParity.*:LssUnitCase.*:RoiAlign.*-NetworkParity.SavedCheckpointsLoadBackIdentically")
 endif()
 
 add_executable(monolss_geometry_tests

@@ -18,11 +18,18 @@ constexpr auto kF32 = memory::data_type::f32;
 namespace {
 
 // oneDNN's native blocking: 16 channels with AVX-512 (where its Winograd convolutions exist),
-// 8 with AVX2.
+// 8 with AVX2 and below. Taken from the ISA oneDNN itself will use, which ONEDNN_MAX_CPU_ISA may
+// cap below the CPU's: its AVX2 kernels on a 16-channel layout would fall back to slow ones.
 Tag BlockedLayout() {
-  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
-  return avx512 ? Tag::nChw16c : Tag::nChw8c;
+  switch (dnnl::get_effective_cpu_isa()) {
+    case dnnl::cpu_isa::avx512_core:
+    case dnnl::cpu_isa::avx512_core_vnni:
+    case dnnl::cpu_isa::avx512_core_bf16:
+    case dnnl::cpu_isa::avx512_core_amx:
+      return Tag::nChw16c;
+    default:
+      return Tag::nChw8c;
+  }
 }
 
 // The largest scratchpad a Winograd convolution may take; above it the convolution is direct.

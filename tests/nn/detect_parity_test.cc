@@ -18,6 +18,8 @@
 #include "monolss/nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
+#include "tests/nn/isa.h"
+#include "tests/nn/near_ties.h"
 
 namespace monolss::detect {
 namespace {
@@ -26,8 +28,41 @@ using testing::AllClose;
 using testing::FixtureFile;
 using testing::FixturePath;
 using testing::FixtureTensor;
+using testing::ComparePeaks;
+using testing::CompareArgmax;
 
 constexpr int64_t kH = 96, kW = 320;
+
+// A discrete comparison (argmax, peaks) may skip at most this fraction of its items as
+// near-ties, so that it cannot quietly become empty. Measured: 3 of the 50 attention rows of the
+// real case (each within 1e-6 of a tie: the near-untrained weights give nearly equal cells), none
+// of the synthetic case's and none of the peaks.
+constexpr double kMaxNearTieFraction = 0.2;
+
+// Absolute tolerances of the heatmap logits (whole dense graph; values up to 5.6) and of the LSS
+// attention logits (the RoI heads from the official RoI features; up to 0.83). Measured against
+// the AVX-512 fixture on an AVX2-only CPU with oneDNN at AVX2, AVX and SSE4.1 (and ATen at avx2
+// and default for the LibTorch network): at most 2.05e-5 and 7.1e-7, so 5x and 14x margins.
+// A score or an argmax may differ only where the reference is within twice these of a tie.
+constexpr double kHeatmapTol = 1e-4;
+constexpr double kAttentionTol = 1e-5;
+
+const ::testing::Environment* const kIsa = ::testing::AddGlobalTestEnvironment(new testing::IsaEnvironment());
+
+// The scores the official path ranks: sigmoid, clamped to [1e-4, 1 - 1e-4].
+std::vector<float> ScoreMaps(const std::vector<float>& logits) {
+  std::vector<float> scores(logits.size());
+  for (size_t i = 0; i < logits.size(); ++i) {
+    scores[i] = std::min(std::max(1.f / (1.f + std::exp(-logits[i])), 1e-4f), 1.f - 1e-4f);
+  }
+  return scores;
+}
+
+std::vector<testing::RankedPeak> Ranked(const std::vector<Peak>& peaks) {
+  std::vector<testing::RankedPeak> ranked;
+  for (const Peak& p : peaks) ranked.push_back({p.cell, p.cls, p.score});
+  return ranked;
+}
 
 class EngineParity : public ::testing::Test {
  protected:
@@ -66,8 +101,9 @@ Network* EngineParity::network_ = nullptr;
 FixtureFile* EngineParity::reference_ = nullptr;
 
 // The dense graph (BatchNorm folded, oneDNN, with and without Winograd) against the official
-// taps. Folding and another summation order leave 1.2e-4 on level 5 (values up to 6.3), so that
-// one tap gets atol 2e-4; the neck feature and the heatmap meet 1e-4.
+// taps. Folding and another summation order leave 1.2e-4 on level 5 (values up to 6.3) with
+// AVX-512 and at most 1.3e-4 with AVX2, AVX and SSE4.1, so that tap gets atol 2e-4 beside rtol
+// 1e-4; the neck feature (measured <= 8.7e-5 of 7.5) rtol and atol 1e-4.
 TEST_F(EngineParity, DenseTapsMatchTheOfficialTensors) {
   MONOLSS_REQUIRE_SHARED();
   const std::vector<float> input = Values("input");
@@ -77,9 +113,9 @@ TEST_F(EngineParity, DenseTapsMatchTheOfficialTensors) {
     const DenseMaps maps = net.Dense(input.data());
     EXPECT_EQ(maps.height, kH);
     EXPECT_EQ(maps.width, kW);
-    EXPECT_TRUE(AllClose(maps.level5, Values("backbone_level5"), 1e-4, 2e-4));
-    EXPECT_TRUE(AllClose(maps.feature, Values("neck_feature"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(maps.heatmap, Values("heatmap_logits"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose("backbone_level5", maps.level5, Values("backbone_level5"), 1e-4, 2e-4));
+    EXPECT_TRUE(AllClose("neck_feature", maps.feature, Values("neck_feature"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose("heatmap_logits", maps.heatmap, Values("heatmap_logits"), 0, kHeatmapTol));
   }
 }
 
@@ -96,16 +132,13 @@ TEST_F(EngineParity, OtherFramesHeatmapsMatchFromTheirInputs) {
     const std::vector<float> input = NormaliseImageNet(rgb);
     const DenseMaps maps = network_->Dense(input.data());
     const std::vector<float> want = frame.Get("heatmap_logits").values;
-    EXPECT_TRUE(AllClose(maps.heatmap, want, 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(id + " heatmap_logits", maps.heatmap, want, 0, kHeatmapTol));
     const std::vector<Peak> got = TopKPeaks(maps.heatmap.data(), 3, kH, kW, 50);
     const std::vector<Peak> official = TopKPeaks(want.data(), 3, kH, kW, 50);
-    int same = 0;
-    for (int i = 0; i < 50; ++i) same += got[i].cell == official[i].cell && got[i].cls == official[i].cls;
-    EXPECT_GE(same, 48) << "peaks differ beyond near-ties";
-    for (int i = 0; i < 6; ++i) {  // the strongest peaks (those above 0.065) exactly
-      EXPECT_EQ(got[i].cell, official[i].cell) << i;
-      EXPECT_EQ(got[i].cls, official[i].cls) << i;
-    }
+    // sigmoid' <= 1/4: a score moves by at most a quarter of its logit's tolerance.
+    const double score_tol = 0.25 * kHeatmapTol;
+    EXPECT_TRUE(ComparePeaks(id + " top-50 peaks", Ranked(got), Ranked(official), ScoreMaps(want), kH, kW, score_tol)
+                    .Check(kMaxNearTieFraction));
   }
 }
 
@@ -114,14 +147,16 @@ TEST_F(EngineParity, PeaksMatchTheOfficialTopK) {
   const std::vector<float> logits = Values("heatmap_logits");
   const std::vector<Peak> got = TopKPeaks(logits.data(), 3, kH, kW, 50);
   const std::vector<Peak> want = OfficialPeaks();
-  const std::vector<float> xs = Values("topk_xs"), ys = Values("topk_ys");
   ASSERT_EQ(got.size(), 50u);
-  for (int i = 0; i < 50; ++i) {
-    EXPECT_EQ(got[i].cell, want[i].cell) << i;
-    EXPECT_EQ(got[i].cls, want[i].cls) << i;
-    EXPECT_EQ(got[i].x, xs[i]) << i;
-    EXPECT_EQ(got[i].y, ys[i]) << i;
-    EXPECT_NEAR(got[i].score, want[i].score, 1e-7 + 1e-6 * want[i].score) << i;
+  // From the same logits: only the sigmoid differs (glibc's expf against ATen's vectorised one),
+  // by an ulp or two of scores below 0.1.
+  const double score_tol = 2e-7;
+  EXPECT_TRUE(ComparePeaks("top-50 peaks", Ranked(got), Ranked(want), ScoreMaps(logits), kH, kW, score_tol)
+                  .Check(kMaxNearTieFraction));
+  // Each peak's x and y are its cell's.
+  for (const Peak& p : got) {
+    EXPECT_EQ(p.x, p.cell % kW);
+    EXPECT_EQ(p.y, p.cell / kW);
   }
 }
 
@@ -162,7 +197,7 @@ TEST_F(EngineParity, BoxHeadsAtPeaksEqualTheOfficialDenseMaps) {
       want_v.push_back(size[c * kH * kW + cells[i]]);
     }
   }
-  EXPECT_TRUE(AllClose(got_v, want_v, 1e-4, 1e-5));
+  EXPECT_TRUE(AllClose("2D heads at the peaks", got_v, want_v, 1e-4, 1e-5));
 }
 
 TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
@@ -180,12 +215,12 @@ TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
       uncer.insert(uncer.end(), o.vis_depth_uncer.begin(), o.vis_depth_uncer.end());
       attention.insert(attention.end(), o.attention.begin(), o.attention.end());
     }
-    EXPECT_TRUE(AllClose(offset, Values(prefix + "offset_3d"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(size, Values(prefix + "size_3d"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(heading, Values(prefix + "heading"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(uncer, Values(prefix + "vis_depth_uncer"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(attention, Values(prefix + "attention_map"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "offset_3d", offset, Values(prefix + "offset_3d"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "size_3d", size, Values(prefix + "size_3d"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "heading", heading, Values(prefix + "heading"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "vis_depth_raw", raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "vis_depth_uncer", uncer, Values(prefix + "vis_depth_uncer"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "attention_map", attention, Values(prefix + "attention_map"), 1e-4, 1e-4));
   }
 }
 
@@ -209,17 +244,17 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
                             {size[p.cell], size[kH * kW + p.cell]}});
     }
     const RoiTensors rois = BuildRoiTensors(feature.data(), kH, kW, candidates, frame);
-    EXPECT_TRUE(AllClose(rois.boxes, Values(prefix + "roi_boxes"), 1e-6, 1e-6));
-    EXPECT_TRUE(AllClose(rois.features, Values(prefix + "roi_feature"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(rois.scale_depth, Values(prefix + "scale_depth_recomputed"), 1e-6, 1e-6));
+    EXPECT_TRUE(AllClose(prefix + "roi_boxes", rois.boxes, Values(prefix + "roi_boxes"), 1e-6, 1e-6));
+    EXPECT_TRUE(AllClose(prefix + "roi_feature", rois.features, Values(prefix + "roi_feature"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "scale_depth_recomputed", rois.scale_depth, Values(prefix + "scale_depth_recomputed"), 1e-6, 1e-6));
     const std::vector<RoiHeadOutputs> heads = network_->roi_heads().Run(rois.features.data(), 50);
     std::vector<float> depth_all, rows;
-    std::vector<float> argmax;
+    std::vector<int64_t> argmax;
     for (size_t i = 0; i < heads.size(); ++i) {
       std::array<float, kRoiCells> depth;
       for (int j = 0; j < kRoiCells; ++j) depth[j] = std::exp(-heads[i].vis_depth_raw[j]) * rois.scale_depth[i];
       depth_all.insert(depth_all.end(), depth.begin(), depth.end());
-      argmax.push_back(static_cast<float>(AttentionArgmax(heads[i].attention.data())));
+      argmax.push_back(AttentionArgmax(heads[i].attention.data()));
       DetRowInputs in{peaks[i].cls, peaks[i].score, peaks[i].x, peaks[i].y, candidates[i].offset_2d.data(),
                       candidates[i].size_2d.data(), heads[i].heading.data(), heads[i].size_3d.data(),
                       heads[i].offset_3d.data(), depth.data(), heads[i].vis_depth_uncer.data(),
@@ -227,11 +262,23 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
       const DetRow row = ExtractDetRow(in);
       rows.insert(rows.end(), row.begin(), row.end());
     }
-    EXPECT_TRUE(AllClose(depth_all, Values(prefix + "vis_depth"), 1e-4, 1e-4));
-    if (prefix.empty()) EXPECT_EQ(argmax, Values("attention_argmax"));
-    EXPECT_TRUE(AllClose(rows, Values(prefix + "dets_raw"), 1e-4, 1e-4));
-
+    EXPECT_TRUE(AllClose(prefix + "vis_depth", depth_all, Values(prefix + "vis_depth"), 1e-4, 1e-4));
+    // The LSS cell whose depth decoding takes: where the official logits are a near-tie, our
+    // float rounding may choose the other cell, and the depth-dependent columns of that row are
+    // not compared.
+    std::vector<float> attention;
+    for (const RoiHeadOutputs& h : heads) attention.insert(attention.end(), h.attention.begin(), h.attention.end());
+    const std::vector<float> official_attention = Values(prefix + "attention_map");
+    ASSERT_TRUE(AllClose(prefix + "attention_map", attention, official_attention, 0, kAttentionTol));
+    if (prefix.empty()) {  // the official argmax itself equals the one of the official logits
+      for (int i = 0; i < 50; ++i) EXPECT_EQ(AttentionArgmax(official_attention.data() + i * 49), Values("attention_argmax")[i]);
+    }
+    std::vector<bool> near_tie;
+    EXPECT_TRUE(CompareArgmax(prefix + "attention argmax", argmax, official_attention, kRoiCells, kAttentionTol, &near_tie)
+                    .Check(kMaxNearTieFraction));
+    std::vector<float> want_rows = Values(prefix + "dets_raw");
     const FixtureTensor want = Ref(prefix + "decoded_thr0");
+    std::vector<float> want_decoded = want.values;
     std::vector<float> got_decoded;
     for (int i = 0; i < 50; ++i) {
       DetRow row;
@@ -241,8 +288,13 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
       const double values[14] = {double(b->cls), b->alpha, b->x1, b->y1, b->x2, b->y2, b->h, b->w, b->l,
                                  b->x, b->y, b->z, b->ry, b->score};
       for (double v : values) got_decoded.push_back(static_cast<float>(v));
+      if (near_tie[i] && argmax[i] != AttentionArgmax(official_attention.data() + i * 49)) {
+        rows[i * 37 + 35] = want_rows[i * 37 + 35] = 0;  // the depth
+        for (int c : {9, 10, 11, 12}) got_decoded[i * 14 + c] = want_decoded[i * 14 + c] = 0;  // x, y, z, ry
+      }
     }
-    EXPECT_TRUE(AllClose(got_decoded, want.values, 2e-7, 1e-4));  // both rounded to float here
+    EXPECT_TRUE(AllClose(prefix + "dets_raw", rows, want_rows, 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "decoded_thr0", got_decoded, want_decoded, 2e-7, 1e-4));  // both rounded to float here
   }
 }
 
@@ -258,7 +310,7 @@ TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
   for (int64_t i = 0; i < boxes.sizes[0]; ++i) {
     const std::vector<float> got(out.begin() + i * per_box, out.begin() + (i + 1) * per_box);
     const std::vector<float> exp(want.values.begin() + i * per_box, want.values.begin() + (i + 1) * per_box);
-    EXPECT_TRUE(AllClose(got, exp, 1e-5, 1e-6)) << "box " << i << " kind " << kind[i];
+    EXPECT_TRUE(AllClose("roi_align box " + std::to_string(i), got, exp, 1e-5, 1e-6)) << "box " << i << " kind " << kind[i];
   }
 }
 

@@ -1,6 +1,8 @@
 #include "tests/nn/fixture_tensors.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "monolss/nn/torchio/state_dict.h"
 #include "tests/core/test_support.h"
@@ -19,21 +21,24 @@ FixtureTensor FixtureFile::Get(const std::string& key) const {
   return {v->tensor.sizes, torchio::TensorAsFloats(file_, v->tensor)};
 }
 
-::testing::AssertionResult AllClose(const std::vector<float>& got, const std::vector<float>& want,
-                                    double rtol, double atol) {
+::testing::AssertionResult AllClose(const std::string& what, const std::vector<float>& got,
+                                    const std::vector<float>& want, double rtol, double atol) {
   if (got.size() != want.size()) {
-    return ::testing::AssertionFailure() << "sizes differ: " << got.size() << " vs " << want.size();
+    return ::testing::AssertionFailure() << what << ": sizes differ: " << got.size() << " vs " << want.size();
   }
-  double worst = 0;
+  double worst = 0, scale = 0;
   size_t at = 0, bad = 0;
   for (size_t i = 0; i < got.size(); ++i) {
     const double diff = std::abs(static_cast<double>(got[i]) - want[i]);
     if (!(diff <= atol + rtol * std::abs(want[i]))) ++bad;
     if (!(diff <= worst)) worst = diff, at = i;
+    scale = std::max(scale, std::abs(static_cast<double>(want[i])));
   }
-  if (bad == 0) return ::testing::AssertionSuccess() << "max abs diff " << worst;
-  return ::testing::AssertionFailure() << bad << " of " << got.size() << " elements differ; worst at " << at
-                                       << ": " << got[at] << " vs " << want[at] << " (diff " << worst << ")";
+  std::printf("[  PARITY  ] %s: max abs diff %.3g (max |want| %.3g; atol %.3g, rtol %.3g)\n", what.c_str(), worst,
+              scale, atol, rtol);
+  if (bad == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << what << ": " << bad << " of " << got.size() << " elements differ; worst at "
+                                       << at << ": " << got[at] << " vs " << want[at] << " (diff " << worst << ")";
 }
 
 }  // namespace monolss::testing

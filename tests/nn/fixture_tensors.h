@@ -29,8 +29,9 @@ class FixtureFile {
 };
 
 // Fails (naming `what`, the worst element and its difference) unless every |got - want| <=
-// atol + rtol * |want|.
-::testing::AssertionResult AllClose(const std::vector<float>& got, const std::vector<float>& want,
-                                    double rtol, double atol);
+// atol + rtol * |want|. Prints the largest difference either way: the logs of the runs on each
+// instruction set are the measured spread that the tolerances are set from.
+::testing::AssertionResult AllClose(const std::string& what, const std::vector<float>& got,
+                                    const std::vector<float>& want, double rtol, double atol);
 
 }  // namespace monolss::testing

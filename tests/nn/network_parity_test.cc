@@ -18,9 +18,33 @@
 #include "monolss/nn/train/internal/state_dict.h"
 #include "monolss/nn/train/internal/torch_tensors.h"
 #include "tests/core/test_support.h"
+#include "tests/nn/isa.h"
+#include "tests/nn/near_ties.h"
+
+#include <ATen/Version.h>
 
 namespace monolss {
 namespace {
+
+// ATen's kernel level, from its build summary ("CPU capability usage: AVX2").
+std::string AtenCapability() {
+  const std::string config = at::show_config(), key = "CPU capability usage: ";
+  const size_t at = config.find(key);
+  const char* env = std::getenv("ATEN_CPU_CAPABILITY");
+  const std::string level = at == std::string::npos ? "unknown" : config.substr(at + key.size(), config.find('\n', at) - at - key.size());
+  return "ATen " + level + " (ATEN_CPU_CAPABILITY" + (env ? std::string("=") + env : std::string(" unset")) + ")";
+}
+const ::testing::Environment* const kIsa =
+    ::testing::AddGlobalTestEnvironment(new testing::IsaEnvironment(AtenCapability));
+
+// See tests/nn/detect_parity_test.cc: the near-ties a discrete comparison may skip.
+constexpr double kMaxNearTieFraction = 0.2;
+constexpr double kAttentionTol = 1e-5;
+
+std::vector<float> Floats(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kFloat32).contiguous();
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
 
 std::string Fixture(const std::string& name) {
   return testing::SharedDir() + "/fixtures/monolss_reference/" + name;
@@ -53,6 +77,8 @@ class NetworkParity : public ::testing::Test {
     const torch::Tensor want = Reference(key).to(torch::kFloat32);
     ASSERT_EQ(got.sizes(), want.sizes()) << key;
     const double max_diff = (got - want).abs().max().item<double>();
+    std::printf("[  PARITY  ] %s: max abs diff %.3g (max |want| %.3g; atol %.3g, rtol %.3g)\n", key.c_str(),
+                max_diff, want.abs().max().item<double>(), atol, rtol);
     EXPECT_TRUE(torch::allclose(got, want, rtol, atol)) << key << ": max abs diff " << max_diff;
   }
   // Every dense tap of ForwardDense (level 5 with its own absolute tolerance).
@@ -94,11 +120,24 @@ TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
 TEST_F(NetworkParity, PeaksMatchTheOfficialTopK) {
   MONOLSS_REQUIRE_SHARED();
   const train::Peaks p = train::TopKPeaks(Reference("heatmap_logits"), 50);
-  EXPECT_TRUE(torch::equal(p.inds, Reference("topk_inds")));
-  EXPECT_TRUE(torch::equal(p.cls_ids, Reference("topk_cls_ids")));
-  EXPECT_TRUE(torch::equal(p.xs, Reference("topk_xs")));
-  EXPECT_TRUE(torch::equal(p.ys, Reference("topk_ys")));
-  ExpectClose(p.scores, "topk_scores", 1e-6, 1e-7);
+  const auto ranked = [](const torch::Tensor& inds, const torch::Tensor& cls, const torch::Tensor& scores) {
+    std::vector<testing::RankedPeak> out;
+    for (int64_t i = 0; i < inds.numel(); ++i) {
+      out.push_back({inds.view(-1)[i].item<int64_t>(), static_cast<int>(cls.view(-1)[i].item<int64_t>()),
+                     scores.view(-1)[i].item<float>()});
+    }
+    return out;
+  };
+  // The same logits on both sides: only the sigmoid's vectorised rounding may differ, by an ulp
+  // or two of scores below 0.1.
+  const double score_tol = 2e-7;
+  const torch::Tensor scores = torch::sigmoid(Reference("heatmap_logits")).clamp(1e-4, 1 - 1e-4);
+  EXPECT_TRUE(testing::ComparePeaks("top-50 peaks", ranked(p.inds, p.cls_ids, p.scores),
+                                    ranked(Reference("topk_inds"), Reference("topk_cls_ids"), Reference("topk_scores")),
+                                    Floats(scores), 96, 320, score_tol)
+                  .Check(kMaxNearTieFraction));
+  EXPECT_TRUE(torch::equal(p.xs, (p.inds % 320).to(p.xs.dtype())));
+  EXPECT_TRUE(torch::equal(p.ys, p.inds.div(320, "floor").to(p.ys.dtype())));
 }
 
 // The RoI stage and decoding from the official dense outputs, for the real 2D maps and for the
@@ -123,11 +162,30 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
     ExpectClose(r.scale_depth, prefix + "scale_depth_recomputed", 1e-6, 1e-6);
     ExpectClose(r.vis_depth, prefix + "vis_depth");
     ExpectClose(r.heads.vis_depth_raw, prefix + "vis_depth_raw");
+    // The LSS cell whose depth decoding takes: where the official logits are a near-tie, float
+    // rounding may choose another cell, and that row's depth-dependent columns are not compared.
+    const torch::Tensor official_attention = Reference(prefix + "attention_map").view({50, 49});
+    ExpectClose(r.heads.attention.view({50, 7, 7}), prefix + "attention_map", 0, kAttentionTol);
+    const torch::Tensor argmax = r.heads.attention.view({50, 49}).argmax(1);
     if (prefix.empty()) {
-      EXPECT_TRUE(torch::equal(r.heads.attention.view({50, 49}).argmax(1), Reference("attention_argmax")));
+      EXPECT_TRUE(torch::equal(official_attention.argmax(1), Reference("attention_argmax")));
     }
+    std::vector<bool> near_tie;
+    const torch::Tensor argmax_cpu = argmax.contiguous();
+    EXPECT_TRUE(testing::CompareArgmax(prefix + "attention argmax",
+                                       std::vector<int64_t>(argmax_cpu.data_ptr<int64_t>(),
+                                                            argmax_cpu.data_ptr<int64_t>() + 50),
+                                       Floats(official_attention), 49, kAttentionTol, &near_tie)
+                    .Check(kMaxNearTieFraction));
+    const torch::Tensor chose_other = argmax != official_attention.argmax(1);  // only near-ties, checked above
     const torch::Tensor dets = train::ExtractDets(peaks, at_peaks, r, 50);
-    ExpectClose(dets, prefix + "dets_raw");
+    torch::Tensor got_dets = dets.clone(), want_dets = Reference(prefix + "dets_raw").clone();
+    for (int64_t i = 0; i < 50; ++i) {
+      if (chose_other[i].item<bool>()) got_dets[0][i][35] = want_dets[0][i][35] = 0;  // the depth
+    }
+    const double max_diff = (got_dets - want_dets).abs().max().item<double>();
+    std::printf("[  PARITY  ] %sdets_raw: max abs diff %.3g\n", prefix.c_str(), max_diff);
+    EXPECT_TRUE(torch::allclose(got_dets, want_dets, 1e-4, 1e-4)) << prefix << "dets_raw: max abs diff " << max_diff;
     const auto boxes = train::DecodeDetections(
         dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0,
         detect::DetectorOptions().class_mean_sizes);
@@ -138,6 +196,8 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
       const double got[14] = {double(b.cls), b.alpha, b.x1, b.y1, b.x2, b.y2, b.h, b.w, b.l,
                               b.x, b.y, b.z, b.ry, b.score};
       for (int c = 0; c < 14; ++c) {
+        const bool depth_dependent = c >= 9 && c <= 12;  // x, y, z, ry
+        if (depth_dependent && chose_other[static_cast<int64_t>(i)].item<bool>()) continue;
         EXPECT_NEAR(got[c], want[i][c].item<double>(), 1e-4) << "row " << i << " column " << c;
       }
     }

@@ -3,6 +3,8 @@
 // outputs, every loss term with LSS off and on, the LSS mask and the gradients.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "monolss/core/kitti_root.h"
 #include "monolss/nn/train/internal/losses.h"
 #include "monolss/nn/train/internal/lss.h"
@@ -37,6 +39,9 @@ void ExpectClose(const torch::Tensor& got, const torch::Tensor& want_any, const 
   const torch::Tensor want = want_any.to(torch::kFloat32);
   ASSERT_EQ(got.sizes(), want.sizes()) << what;
   const double max_diff = (got.to(torch::kFloat32) - want).abs().max().item<double>();
+  const double rel_l2 = ((got.to(torch::kFloat32) - want).norm() / want.norm().clamp_min(1e-30)).item<double>();
+  std::printf("[  PARITY  ] %s: max abs diff %.3g (max |want| %.3g, relative L2 %.3g; atol %.3g, rtol %.3g)\n",
+              what.c_str(), max_diff, want.abs().max().item<double>(), rel_l2, atol, rtol);
   EXPECT_TRUE(torch::allclose(got.to(torch::kFloat32), want, rtol, atol))
       << what << ": max abs diff " << max_diff << " (max |want| " << want.abs().max().item<double>() << ")";
 }
@@ -103,6 +108,8 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
   net->train();
   const train::TrainOutputs out = train::ForwardTrain(*net, *batch_);
   ASSERT_TRUE(out.has_rois);
+  // Outputs and losses: the fixture README's tolerances. The largest measured on AVX2 and below
+  // (see the gradients): 3.7e-5 on vis_depth (of 10.6), 1.5e-4 on the depth loss (of 88.3).
   ExpectClose(out.dense.heatmap_logits, ref("out_heatmap_logits"), "heatmap", 1e-4, 1e-4);
   ExpectClose(out.dense.offset_2d, ref("out_offset_2d"), "offset_2d", 1e-4, 1e-4);
   ExpectClose(out.dense.size_2d, ref("out_size_2d"), "size_2d", 1e-4, 1e-4);
@@ -128,6 +135,24 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
   const std::array<double, train::kNumLossTerms> ones = {1, 1, 1, 1, 1, 1, 1};
   ExpectClose(e0.Weighted(ones), ref("e0_loss_total_sum_tensor").squeeze(), "e0 total", 1e-5, 1e-6);
 
+  // Parameter gradients, each relative to its own scale (a gradient is a sum over the batch's
+  // cells, RoIs and samples, so its rounding follows the size of the summed terms, not of each
+  // element): every |got - want| <= rel * max|want|, and ||got - want|| <= rel * ||want||.
+  // The fixture was recorded with AVX-512; measured against it on an AVX2-only CPU with oneDNN
+  // forced to AVX2, AVX and SSE4.1 and ATen to avx2 and default (5 combinations):
+  // - the heads' gradients differ by at most 3.7e-6 of their scale (vis_depth.2.weight): rel 5e-5;
+  // - the attention head's weight by 9e-6: rel 1e-4;
+  // - the first layer's (backbone.base_layer.0.weight: 2 x 384 x 1280 pixels, back through the
+  //   whole network with train-mode BatchNorm) by 1.2e-3 to 2.1e-3 of its scale (relative L2
+  //   1.9e-3 to 2.7e-3); the fixture's own 1- against 2-thread spread is 4.4e-4: rel 1e-2.
+  // A wrong loss term or LSS mask moves these by far more (and the loss terms above already fail).
+  const auto expect_gradient = [&](const torch::Tensor& got, const torch::Tensor& want, const std::string& what,
+                                   double rel) {
+    const double scale = want.abs().max().item<double>();
+    ExpectClose(got, want, what, 0, rel * scale);
+    const double rel_l2 = ((got - want).norm() / want.norm()).item<double>();
+    EXPECT_LE(rel_l2, rel) << what << ": relative L2 difference";
+  };
   const auto params = net->named_parameters();
   const char* grads[] = {"backbone.base_layer.0.weight", "heatmap.2.weight", "heatmap.2.bias",
                          "offset_2d.2.bias", "size_2d.2.bias", "offset_3d.4.bias", "size_3d.4.bias",
@@ -139,16 +164,22 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
     (c == "e0" ? e0 : e120).Weighted(ones).backward({}, /*retain_graph=*/c == "e0");
     for (const char* name : grads) {
       const bool deep = std::string(name).rfind("backbone", 0) == 0;
-      const torch::Tensor want = ref(c + "_grad_" + name);
-      ExpectClose(params[name].grad(), want, c + " grad " + name, deep ? 1e-3 : 1e-4,
-                  (deep ? 1e-3 : 1e-5) * std::max(1.0, want.abs().max().item<double>()));
+      expect_gradient(params[name].grad(), ref(c + "_grad_" + name), c + " grad " + name, deep ? 1e-2 : 5e-5);
     }
     if (c == "e120") {
-      for (const char* name : {"attention.2.weight", "attention.2.bias"}) {
-        ExpectClose(params[name].grad(), ref(c + "_grad_" + name), name, 1e-4, 1e-6);
-      }
-      ExpectClose(out.rois.heads.attention.grad().squeeze(1), ref("e120_grad_attention_map"),
-                  "grad attention map", 1e-4, 1e-7);
+      // The attention logits' gradient (through the LSS softmax: y_i (u_i - sum_j y_j u_j), a
+      // difference of terms of the row's scale): relative to its scale; measured <= 1.0e-5.
+      const torch::Tensor g = out.rois.heads.attention.grad().squeeze(1);
+      const torch::Tensor want_g = ref("e120_grad_attention_map");
+      ExpectClose(g, want_g, "grad attention map", 0, 1e-4 * want_g.abs().max().item<double>());
+      expect_gradient(params["attention.2.weight"].grad(), ref("e120_grad_attention.2.weight"),
+                      "attention.2.weight", 1e-4);
+      // The bias's gradient is the sum of the 98 attention-logit gradients, which cancel exactly
+      // (softmax rows): its true value is 0 and both sides are rounding. Its difference is bounded
+      // by the differences of the summed terms plus the rounding of two 98-term float sums.
+      const double eps32 = std::ldexp(1.0, -24), n = static_cast<double>(want_g.numel());
+      const double bound = (g - want_g).abs().sum().item<double>() + 2 * n * eps32 * want_g.abs().sum().item<double>();
+      ExpectClose(params["attention.2.bias"].grad(), ref("e120_grad_attention.2.bias"), "attention.2.bias", 0, bound);
     }
   }
 }
