@@ -36,8 +36,40 @@ std::string FormatSidecar(const std::string& frame_id, const std::vector<Detecti
   return doc.dump() + "\n";
 }
 
+namespace {
+
+// The first non-finite number of a detection, by name, or nullptr: a NaN box is never written
+// (it would read back as a result line, or a "null" in the sidecar).
+const char* NonFiniteField(const Detection& d) {
+  const KittiObject& o = d.object;
+  const std::pair<const char*, double> fields[] = {
+      {"alpha", o.alpha},     {"x1", o.box.x1},     {"y1", o.box.y1},   {"x2", o.box.x2}, {"y2", o.box.y2},
+      {"h", o.box3d.h},       {"w", o.box3d.w},     {"l", o.box3d.l},   {"x", o.box3d.x}, {"y", o.box3d.y},
+      {"z", o.box3d.z},       {"ry", o.box3d.ry},   {"score", o.score.value_or(0)},
+      {"depth", d.depth},     {"depth_sigma", d.depth_sigma}};
+  for (const auto& [name, value] : fields) {
+    if (!std::isfinite(value)) return name;
+  }
+  if (d.samples) {
+    for (int i = 0; i < kNumDepthSamples; ++i) {
+      if (!std::isfinite(d.samples->depth[i])) return "samples.depth";
+      if (!std::isfinite(d.samples->sigma[i])) return "samples.sigma";
+      if (!std::isfinite(d.samples->selection[i])) return "samples.selection";
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 void WriteDetections(const std::string& dir, const std::string& frame_id,
                      const std::vector<Detection>& detections, int decimals) {
+  for (size_t i = 0; i < detections.size(); ++i) {
+    if (const char* field = NonFiniteField(detections[i])) {
+      throw Error(dir + "/" + frame_id + ".txt: object " + std::to_string(i + 1) + " (" + detections[i].object.type +
+                  ") has a non-finite " + field + ": not written (the detector's weights or input are broken)");
+    }
+  }
   std::string text;
   for (const Detection& d : detections) text += FormatLabelLine(d.object, decimals) + "\n";
   WriteFileAtomically(dir + "/" + frame_id + ".json", FormatSidecar(frame_id, detections));

@@ -53,6 +53,7 @@ add_executable(monolss_nn_tests
   nn/detect_parity_test.cc
   nn/detector_test.cc
   nn/fixture_tensors.cc
+  nn/hostile_checkpoint_test.cc
   nn/isa.cc
   nn/near_ties.cc
   nn/preprocess_test.cc
@@ -64,7 +65,7 @@ add_executable(monolss_nn_tests
 target_include_directories(monolss_nn_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_include_directories(monolss_nn_tests PRIVATE ${DNNL_INCLUDE_DIR})
 target_link_libraries(monolss_nn_tests PRIVATE monolss_torchio monolss_detect monolss_train_data monolss_synth
-                      ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgcodecs opencv_calib3d GTest::gtest_main)
+                      ${DNNL_LIBRARY} PkgConfig::LIBZIP OpenMP::OpenMP_CXX opencv_imgcodecs opencv_calib3d GTest::gtest_main)
 target_compile_definitions(monolss_nn_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 

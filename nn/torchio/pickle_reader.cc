@@ -1,26 +1,48 @@
 #include "monolss/nn/torchio/pickle_reader.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <unordered_map>
 
 #include "monolss/core/error.h"
 
 namespace monolss::torchio::pickle {
 namespace {
 
-ValuePtr Make(Value::Kind kind) {
-  auto v = std::make_shared<Value>();
-  v->kind = kind;
-  return v;
+// What a pickle may build: far above any checkpoint (the official one: ~3,000 values, depth 6,
+// 40 KB of pickle) and low enough that no file exhausts memory or time (every opcode is O(1)
+// but the ones that move a mark's items, and each item moves once).
+constexpr size_t kMaxPickleBytes = size_t{64} << 20;
+constexpr uint32_t kMaxDepth = 100;
+constexpr size_t kMaxValues = size_t{1} << 20;  // objects made: ~300 MB at most
+constexpr size_t kMaxPushes = size_t{1} << 22;  // references put on the stack: 64 MB at most
+constexpr size_t kMaxMemo = size_t{1} << 20;
+
+// The globals a checkpoint may name, as torch.load(weights_only=True) allows them: the tensor
+// rebuild functions, the storage types (in persistent ids) and OrderedDict. Nothing is called;
+// anything else (posix.system, builtins.eval, a model class) is refused.
+bool AllowedGlobal(const std::string& name) {
+  static const char* const kAllowed[] = {"collections.OrderedDict", "torch._utils._rebuild_tensor_v2",
+                                         "torch._utils._rebuild_tensor", "torch._utils._rebuild_parameter"};
+  for (const char* allowed : kAllowed) {
+    if (name == allowed) return true;
+  }
+  DType dtype;
+  return StorageDTypeFromName(name, &dtype);
 }
 
 class Machine {
  public:
   Machine(std::string_view data, const std::string& source, const PersistentLoad& load)
-      : data_(data), source_(source), persistent_load_(load) {}
+      : data_(data.substr(0, std::min(data.size(), kMaxPickleBytes))),
+        longer_than_allowed_(data.size() > kMaxPickleBytes),
+        source_(source),
+        persistent_load_(load) {}
 
   Unpickled Run() {
     while (true) {
+      const size_t at = pos_;
       const uint8_t op = Byte();
       switch (op) {
         case 0x80: Byte(); break;                     // PROTO
@@ -29,10 +51,13 @@ class Machine {
           Unpickled out{Pop(), pos_};
           return out;
         }
-        case '(': marks_.push_back(stack_.size()); break;  // MARK
-        case 'N': stack_.push_back(Make(Value::Kind::kNone)); break;
-        case 0x88: PushBool(true); break;   // NEWTRUE
-        case 0x89: PushBool(false); break;  // NEWFALSE
+        case '(':  // MARK
+          if (marks_.size() >= kMaxDepth) Fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
+          marks_.push_back(stack_.size());
+          break;
+        case 'N': Push(none_); break;
+        case 0x88: Push(true_); break;   // NEWTRUE
+        case 0x89: Push(false_); break;  // NEWFALSE
         case 'J': PushInt(static_cast<int32_t>(Uint(4))); break;  // BININT
         case 'K': PushInt(Uint(1)); break;                        // BININT1
         case 'M': PushInt(Uint(2)); break;                        // BININT2
@@ -41,9 +66,9 @@ class Machine {
         case 'G': {                                               // BINFLOAT (big-endian)
           uint64_t bits = 0;
           for (int k = 0; k < 8; ++k) bits = (bits << 8) | Byte();
-          auto v = Make(Value::Kind::kFloat);
+          ValuePtr v = New(Value::Kind::kFloat);
           std::memcpy(&v->f, &bits, 8);
-          stack_.push_back(v);
+          Push(v);
           break;
         }
         case 'X': PushString(Value::Kind::kString, Uint(4)); break;    // BINUNICODE
@@ -54,59 +79,51 @@ class Machine {
         case 'B': PushString(Value::Kind::kBytes, Uint(4)); break;     // BINBYTES
         case 'C': PushString(Value::Kind::kBytes, Uint(1)); break;     // SHORT_BINBYTES
         case 0x8e: PushString(Value::Kind::kBytes, Uint(8)); break;    // BINBYTES8
-        case '}': stack_.push_back(Make(Value::Kind::kDict)); break;   // EMPTY_DICT
-        case ']': stack_.push_back(Make(Value::Kind::kList)); break;   // EMPTY_LIST
-        case ')': stack_.push_back(Make(Value::Kind::kTuple)); break;  // EMPTY_TUPLE
-        case 't': {                                                    // TUPLE
-          auto v = Make(Value::Kind::kTuple);
-          v->items = PopToMark();
-          stack_.push_back(v);
+        case '}': Push(New(Value::Kind::kDict)); break;   // EMPTY_DICT
+        case ']': Push(New(Value::Kind::kList)); break;   // EMPTY_LIST
+        case ')': Push(New(Value::Kind::kTuple)); break;  // EMPTY_TUPLE
+        case 't':    // TUPLE
+        case 'l': {  // LIST
+          ValuePtr v = New(op == 't' ? Value::Kind::kTuple : Value::Kind::kList);
+          for (const ValuePtr& item : PopToMark()) Append(v, item);
+          Push(v);
           break;
         }
         case 0x85: case 0x86: case 0x87: {  // TUPLE1..3
           const size_t n = op - 0x84;
-          auto v = Make(Value::Kind::kTuple);
           Need(n);
-          v->items.assign(stack_.end() - n, stack_.end());
+          ValuePtr v = New(Value::Kind::kTuple);
+          for (size_t k = stack_.size() - n; k < stack_.size(); ++k) Append(v, stack_[k]);
           stack_.resize(stack_.size() - n);
-          stack_.push_back(v);
-          break;
-        }
-        case 'l': {  // LIST
-          auto v = Make(Value::Kind::kList);
-          v->items = PopToMark();
-          stack_.push_back(v);
+          Push(v);
           break;
         }
         case 'a': {  // APPEND
           ValuePtr item = Pop();
-          ValuePtr list = Top(Value::Kind::kList);
-          RejectCycle(item, list);
-          list->items.push_back(item);
+          Append(Open(Top(Value::Kind::kList)), item);
           break;
         }
         case 'e': {  // APPENDS
           std::vector<ValuePtr> items = PopToMark();
-          ValuePtr list = Top(Value::Kind::kList);
-          for (const ValuePtr& item : items) RejectCycle(item, list);
-          list->items.insert(list->items.end(), items.begin(), items.end());
+          const ValuePtr list = Open(Top(Value::Kind::kList));
+          for (const ValuePtr& item : items) Append(list, item);
           break;
         }
         case 'd': {  // DICT
           std::vector<ValuePtr> items = PopToMark();
-          auto v = Make(Value::Kind::kDict);
+          ValuePtr v = New(Value::Kind::kDict);
           AddPairs(v, items);
-          stack_.push_back(v);
+          Push(v);
           break;
         }
         case 's': {  // SETITEM
           ValuePtr value = Pop(), key = Pop();
-          AddPairs(Top(Value::Kind::kDict), {key, value});
+          AddPairs(Open(Top(Value::Kind::kDict)), {key, value});
           break;
         }
         case 'u': {  // SETITEMS
           std::vector<ValuePtr> items = PopToMark();
-          AddPairs(Top(Value::Kind::kDict), items);
+          AddPairs(Open(Top(Value::Kind::kDict)), items);
           break;
         }
         case 'q': Memo(Uint(1)); break;                // BINPUT
@@ -116,10 +133,10 @@ class Machine {
         case 'j': PushMemo(Uint(4)); break;            // LONG_BINGET
         case '0': Pop(); break;                        // POP
         case '1': PopToMark(); break;                  // POP_MARK
-        case '2': Need(1); stack_.push_back(stack_.back()); break;  // DUP
+        case '2': Push(Top()); break;                  // DUP
         case 'c': {                                    // GLOBAL "module\nname\n"
           const std::string module = Line(), name = Line();
-          PushGlobal(module + "." + name);
+          PushGlobal(module + "." + name, at);
           break;
         }
         case 0x93: {  // STACK_GLOBAL
@@ -127,12 +144,12 @@ class Machine {
           if (name->kind != Value::Kind::kString || module->kind != Value::Kind::kString) {
             Fail("STACK_GLOBAL needs two strings");
           }
-          PushGlobal(module->s + "." + name->s);
+          PushGlobal(module->s + "." + name->s, at);
           break;
         }
         case 'R': case 0x81: {  // REDUCE, NEWOBJ
           ValuePtr args = Pop(), callable = Pop();
-          stack_.push_back(Call(callable, args));
+          Push(Call(callable, args));
           break;
         }
         case 'b': {  // BUILD
@@ -143,13 +160,12 @@ class Machine {
         case 'Q': {  // BINPERSID
           ValuePtr pid = Pop();
           if (!persistent_load_) Fail("persistent id without a storage table");
-          stack_.push_back(persistent_load_(pid));
+          Push(persistent_load_(pid));
           break;
         }
         default: {
           char text[64];
-          std::snprintf(text, sizeof(text), "unsupported pickle opcode 0x%02x at byte %zu", op,
-                        pos_ - 1);
+          std::snprintf(text, sizeof(text), "unsupported pickle opcode 0x%02x at byte %zu", op, at);
           Fail(text);
         }
       }
@@ -160,18 +176,38 @@ class Machine {
   [[noreturn]] void Fail(const std::string& what) const {
     throw Error(source_ + ": corrupt or unsupported pickle: " + what);
   }
+  [[noreturn]] void Truncated() const {
+    if (longer_than_allowed_) Fail("longer than the " + std::to_string(kMaxPickleBytes >> 20) + " MB a checkpoint's pickle may take");
+    Fail("truncated");
+  }
   uint8_t Byte() {
-    if (pos_ >= data_.size()) Fail("truncated");
+    if (pos_ >= data_.size()) Truncated();
     return static_cast<uint8_t>(data_[pos_++]);
   }
   void Skip(size_t n) {
-    if (data_.size() - pos_ < n) Fail("truncated");
+    if (data_.size() - pos_ < n) Truncated();
     pos_ += n;
   }
   uint64_t Uint(int bytes) {  // little-endian
     uint64_t v = 0;
     for (int k = 0; k < bytes; ++k) v |= static_cast<uint64_t>(Byte()) << (8 * k);
     return v;
+  }
+  ValuePtr New(Value::Kind kind) {
+    if (++values_made_ > kMaxValues) Fail("more than " + std::to_string(kMaxValues) + " objects");
+    auto v = std::make_shared<Value>();
+    v->kind = kind;
+    return v;
+  }
+  static ValuePtr Leaf(Value::Kind kind, bool b = false) {
+    auto v = std::make_shared<Value>();
+    v->kind = kind;
+    v->b = b;
+    return v;
+  }
+  void Push(ValuePtr v) {
+    if (++pushes_ > kMaxPushes) Fail("more than " + std::to_string(kMaxPushes) + " stack operations");
+    stack_.push_back(std::move(v));
   }
   // Little-endian two's complement of n bytes. Wider than 64 bits (the legacy format's magic
   // number) is kept as its raw bytes in `s`.
@@ -188,7 +224,7 @@ class Machine {
   }
   std::string Line() {
     const size_t end = data_.find('\n', pos_);
-    if (end == std::string_view::npos) Fail("truncated");
+    if (end == std::string_view::npos) Truncated();
     std::string line(data_.substr(pos_, end - pos_));
     pos_ = end + 1;
     return line;
@@ -205,7 +241,7 @@ class Machine {
   }
   ValuePtr Top(Value::Kind kind) {
     ValuePtr v = Top();
-    if (v->kind != kind) Fail("expected a " + Make(kind)->KindName() + ", found a " + v->KindName());
+    if (v->kind != kind) Fail("expected a " + Leaf(kind)->KindName() + ", found a " + v->KindName());
     return v;
   }
   ValuePtr Top() {
@@ -220,91 +256,88 @@ class Machine {
     stack_.resize(mark);
     return items;
   }
-  void PushBool(bool b) {
-    auto v = Make(Value::Kind::kBool);
-    v->b = b;
-    stack_.push_back(v);
-  }
   void PushInt(int64_t i) {
-    auto v = Make(Value::Kind::kInt);
+    ValuePtr v = New(Value::Kind::kInt);
     v->i = i;
-    stack_.push_back(v);
+    Push(v);
   }
   void PushString(Value::Kind kind, uint64_t length) {
-    if (length > data_.size() - pos_) Fail("truncated string");
-    auto v = Make(kind);
+    if (length > data_.size() - pos_) {
+      if (longer_than_allowed_) Truncated();
+      Fail("truncated string");
+    }
+    ValuePtr v = New(kind);
     v->s = std::string(data_.substr(pos_, length));
     pos_ += length;
-    stack_.push_back(v);
+    Push(v);
   }
-  void PushGlobal(const std::string& name) {
-    auto v = Make(Value::Kind::kGlobal);
+  void PushGlobal(const std::string& name, size_t at) {
+    if (!AllowedGlobal(name)) {
+      Fail("the global '" + name + "' at byte " + std::to_string(at) +
+           " is not allowed (a checkpoint may name only torch's tensor rebuild functions, its storage types and "
+           "collections.OrderedDict)");
+    }
+    ValuePtr v = New(Value::Kind::kGlobal);
     v->s = name;
-    stack_.push_back(v);
+    Push(v);
   }
   void Memo(uint64_t index) {
-    if (index > (1u << 24)) Fail("memo index too large");
-    if (memo_.size() <= index) memo_.resize(index + 1);
+    if (memo_.size() >= kMaxMemo && !memo_.count(index)) Fail("more than " + std::to_string(kMaxMemo) + " memo entries");
     memo_[index] = Top();
   }
   void PushMemo(uint64_t index) {
-    if (index >= memo_.size() || !memo_[index]) Fail("memo entry missing");
-    stack_.push_back(memo_[index]);
-  }
-  // Values are shared pointers: a container that (through memo references) ended up inside
-  // itself would never be freed. Checkpoints hold no cycles, so they are rejected.
-  static bool Reaches(const Value* from, const Value* target, std::vector<const Value*>* seen) {
-    if (from == target) return true;
-    if (std::find(seen->begin(), seen->end(), from) != seen->end()) return false;
-    seen->push_back(from);
-    for (const ValuePtr& item : from->items)
-      if (Reaches(item.get(), target, seen)) return true;
-    for (const auto& [k, v] : from->dict)
-      if (Reaches(k.get(), target, seen) || Reaches(v.get(), target, seen)) return true;
-    for (const auto& [k, v] : from->attributes)
-      if (Reaches(v.get(), target, seen)) return true;
-    for (const ValuePtr& v : {from->callable, from->args})
-      if (v && Reaches(v.get(), target, seen)) return true;
-    return false;
-  }
-  void RejectCycle(const ValuePtr& inserted, const ValuePtr& container) {
-    const bool leaf = inserted->items.empty() && inserted->dict.empty() &&
-                      inserted->attributes.empty() && !inserted->callable && !inserted->args;
-    if (leaf && inserted != container) return;
-    std::vector<const Value*> seen;
-    if (Reaches(inserted.get(), container.get(), &seen)) Fail("cyclic structure");
+    const auto it = memo_.find(index);
+    if (it == memo_.end()) Fail("memo entry missing");
+    Push(it->second);
   }
 
+  // Containers change only until they are put into another one (then they are sealed): a value
+  // can then never come to contain itself (which shared pointers would never free), and a
+  // container's depth, one more than its deepest item's, is final when it is sealed.
+  const ValuePtr& Open(const ValuePtr& container) const {
+    if (container->sealed) Fail("a " + container->KindName() + " is changed after it was used");
+    return container;
+  }
+  void Adopt(const ValuePtr& container, const ValuePtr& item) {
+    if (item == container) Fail("a " + container->KindName() + " inside itself");
+    item->sealed = true;
+    container->depth = std::max(container->depth, item->depth + 1);
+    if (container->depth > kMaxDepth) Fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  }
+  void Append(const ValuePtr& container, const ValuePtr& item) {
+    Adopt(container, item);
+    container->items.push_back(item);
+  }
   void AddPairs(const ValuePtr& dict, const std::vector<ValuePtr>& items) {
     if (items.size() % 2) Fail("odd number of dict items");
-    for (const ValuePtr& item : items) RejectCycle(item, dict);
-    for (size_t k = 0; k < items.size(); k += 2) dict->dict.emplace_back(items[k], items[k + 1]);
-  }
-
-  static int64_t IntOf(const ValuePtr& v, bool* ok) {
-    if (v->kind != Value::Kind::kInt) *ok = false;
-    return v->i;
+    for (size_t k = 0; k < items.size(); k += 2) {
+      Adopt(dict, items[k]);
+      Adopt(dict, items[k + 1]);
+      dict->dict.emplace_back(items[k], items[k + 1]);
+    }
   }
 
   std::vector<int64_t> IntTuple(const ValuePtr& v) {
     if (v->kind != Value::Kind::kTuple && v->kind != Value::Kind::kList) Fail("expected a tuple");
     std::vector<int64_t> out;
-    bool ok = true;
-    for (const ValuePtr& item : v->items) out.push_back(IntOf(item, &ok));
-    if (!ok) Fail("expected a tuple of ints");
+    for (const ValuePtr& item : v->items) {
+      if (item->kind != Value::Kind::kInt) Fail("expected a tuple of ints");
+      out.push_back(item->i);
+    }
     return out;
   }
 
   ValuePtr Call(const ValuePtr& callable, const ValuePtr& args) {
     if (args->kind != Value::Kind::kTuple) Fail("REDUCE arguments are not a tuple");
-    const std::string name = callable->kind == Value::Kind::kGlobal ? callable->s : "";
+    if (callable->kind != Value::Kind::kGlobal) Fail("a " + callable->KindName() + " is called");
+    const std::string& name = callable->s;
     const std::vector<ValuePtr>& a = args->items;
     if (name == "collections.OrderedDict") {
-      auto v = Make(Value::Kind::kDict);
+      ValuePtr v = New(Value::Kind::kDict);
       if (!a.empty() && a[0]->kind == Value::Kind::kList) {  // OrderedDict([(k, v), ...])
         for (const ValuePtr& pair : a[0]->items) {
           if (pair->items.size() != 2) Fail("OrderedDict item is not a pair");
-          v->dict.emplace_back(pair->items[0], pair->items[1]);
+          AddPairs(v, pair->items);
         }
       }
       return v;
@@ -313,7 +346,7 @@ class Machine {
       if (a.size() < 4 || a[0]->kind != Value::Kind::kStorage || a[1]->kind != Value::Kind::kInt) {
         Fail("malformed " + name);
       }
-      auto v = Make(Value::Kind::kTensor);
+      ValuePtr v = New(Value::Kind::kTensor);
       v->tensor.storage_key = a[0]->s;
       v->tensor.dtype = a[0]->storage_dtype;
       v->tensor.storage_offset = a[1]->i;
@@ -329,11 +362,7 @@ class Machine {
       if (a.empty() || a[0]->kind != Value::Kind::kTensor) Fail("malformed _rebuild_parameter");
       return a[0];
     }
-    // Anything else (e.g. torch.Size) is kept uninterpreted.
-    auto v = Make(Value::Kind::kObject);
-    v->callable = callable;
-    v->args = args;
-    return v;
+    Fail(name + " cannot be called");  // a storage type
   }
 
   // A tensor must stay inside its storage, whatever the file says.
@@ -353,7 +382,7 @@ class Machine {
 
   void Build(const ValuePtr& target, const ValuePtr& state) {
     if (target->kind == Value::Kind::kDict && state->kind == Value::Kind::kDict) {
-      RejectCycle(state, target);
+      Adopt(Open(target), state);
       for (const auto& [key, value] : state->dict) {
         if (key->kind == Value::Kind::kString) target->attributes[key->s] = value;
       }
@@ -362,12 +391,17 @@ class Machine {
   }
 
   std::string_view data_;
+  bool longer_than_allowed_;
   const std::string& source_;
   const PersistentLoad& persistent_load_;
   size_t pos_ = 0;
+  size_t values_made_ = 0, pushes_ = 0;
   std::vector<ValuePtr> stack_;
   std::vector<size_t> marks_;
-  std::vector<ValuePtr> memo_;
+  std::unordered_map<uint64_t, ValuePtr> memo_;
+  // Immutable leaves, shared: a file of a million NONE opcodes holds one None.
+  const ValuePtr none_ = Leaf(Value::Kind::kNone), true_ = Leaf(Value::Kind::kBool, true),
+                 false_ = Leaf(Value::Kind::kBool, false);
 };
 
 }  // namespace

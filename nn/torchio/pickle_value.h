@@ -49,6 +49,10 @@ struct Value {
   DType storage_dtype = DType::kFloat32;
   TensorRef tensor;
   ValuePtr callable, args;                     // an object we do not interpret: callable(*args)
+  // Set by the reader: the nesting depth (1 for a leaf), and whether the value has been put into
+  // a container (from then on it may not change: no cycles, and depths stay true).
+  uint32_t depth = 1;
+  bool sealed = false;
 
   // Dict lookup by string key; nullptr when absent or not a dict.
   ValuePtr Get(const std::string& key) const;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <cstring>
 #include <memory>
+#include <set>
 
 #include "monolss/core/crc32.h"
 #include "monolss/core/error.h"
@@ -60,10 +61,28 @@ struct ZipCloser {
   void operator()(zip_t* z) const { zip_discard(z); }
 };
 
-std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size,
-                      const std::string& source) {
+// The largest file read as a checkpoint, and the largest object pickle in it (the official
+// MonoLSS checkpoint: 86 MB, with a 40 KB pickle).
+constexpr uintmax_t kMaxFileBytes = uintmax_t{4} << 30;
+constexpr uint64_t kMaxPickleEntryBytes = uint64_t{64} << 20;
+
+// Reads an entry of exactly `expected` bytes (a storage: its elements times their size), or of
+// at most `limit` bytes when `expected` is negative. The size the entry's header declares is
+// checked before anything is inflated, and nothing past it is ever inflated.
+std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size, const std::string& source,
+                      int64_t expected, uint64_t limit = 0) {
   zip_stat_t st;
-  if (zip_stat_index(archive, index, 0, &st) != 0) Fail(source, "cannot stat a zip entry");
+  if (zip_stat_index(archive, index, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE)) {
+    Fail(source, "cannot stat a zip entry");
+  }
+  if (expected >= 0 && st.size != static_cast<uint64_t>(expected)) {
+    Fail(source, std::string("zip entry ") + st.name + " holds " + std::to_string(st.size) + " bytes where its tensors need " +
+                     std::to_string(expected));
+  }
+  if (expected < 0 && st.size > limit) {
+    Fail(source, std::string("zip entry ") + st.name + " declares " + std::to_string(st.size) + " bytes, more than the " +
+                     std::to_string(limit) + " allowed");
+  }
   // torch.save stores entries uncompressed; allow recompressed archives, but not a header
   // that claims far more data than the file could hold.
   if (st.size > 16 * static_cast<uint64_t>(archive_size) + (1u << 20)) {
@@ -94,18 +113,27 @@ TorchFile ParseZip(zip_source_t* src, size_t archive_size, zip_error_t& error, c
   zip_error_fini(&error);
   std::string prefix;
   zip_int64_t pickle_index = -1;
+  std::set<std::string> names;
   const zip_int64_t entries = zip_get_num_entries(archive.get(), 0);
   for (zip_int64_t k = 0; k < entries; ++k) {
     const std::string name = zip_get_name(archive.get(), k, 0) ? zip_get_name(archive.get(), k, 0) : "";
+    // Two entries of one name: which one a reader takes is up to the reader.
+    if (!names.insert(name).second) Fail(source, "the zip holds two entries named " + name);
     const std::string suffix = "data.pkl";
-    if (name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    if (pickle_index < 0 && name.size() >= suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
       pickle_index = k;
       prefix = name.substr(0, name.size() - suffix.size());
-      break;
     }
   }
   if (pickle_index < 0) Fail(source, "no data.pkl in the zip");
-  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, archive_size, source);
+  // Newer torch records the byte order of the storages; ours are read as little-endian.
+  const zip_int64_t byteorder = zip_name_locate(archive.get(), (prefix + "byteorder").c_str(), 0);
+  if (byteorder >= 0) {
+    const std::string order = ReadEntry(archive.get(), byteorder, archive_size, source, -1, 16);
+    if (order != "little") Fail(source, "storages in '" + order + "' byte order (only little-endian is read)");
+  }
+  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, archive_size, source, -1, kMaxPickleEntryBytes);
 
   TorchFile file;
   file.format = TorchFile::Format::kZip;
@@ -120,10 +148,7 @@ TorchFile ParseZip(zip_source_t* src, size_t archive_size, zip_error_t& error, c
       TorchStorage& st = file.storages[storage->s];
       st.dtype = dtype;
       st.numel = numel;
-      st.bytes = ReadEntry(archive.get(), index, archive_size, source);
-      if (static_cast<int64_t>(st.bytes.size()) < numel * pickle::ElementSize(dtype)) {
-        Fail(source, "storage " + entry + " is shorter than its " + std::to_string(numel) + " elements");
-      }
+      st.bytes = ReadEntry(archive.get(), index, archive_size, source, numel * pickle::ElementSize(dtype));
     }
     return storage;
   };
@@ -147,7 +172,11 @@ TorchFile ParseLegacy(const std::string& bytes, const std::string& source) {
   if (protocol->kind != Value::Kind::kInt || protocol->i != 1001) {
     Fail(source, "unsupported legacy protocol version");
   }
-  next(nullptr);  // system info (byte order, type sizes): torch writes little-endian
+  const ValuePtr system = next(nullptr);  // byte order and type sizes
+  const ValuePtr little_endian = system->Get("little_endian");
+  if (little_endian && !(little_endian->kind == Value::Kind::kBool && little_endian->b)) {
+    Fail(source, "written on a big-endian machine (only little-endian storages are read)");
+  }
 
   TorchFile file;
   file.format = TorchFile::Format::kLegacy;
@@ -216,8 +245,18 @@ TorchFile ParseTorchFile(const std::string& bytes, const std::string& source) {
 
 // A zip file is read entry by entry from the file (a checkpoint is not held twice in memory).
 TorchFile ReadTorchFile(const std::string& path) {
+  std::error_code status_error;
+  const std::filesystem::file_status status = std::filesystem::status(path, status_error);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    Fail(path, std::filesystem::is_directory(status) ? "a directory, not a file"
+                                                      : "not a regular file (a FIFO, device or socket)");
+  }
   std::error_code size_error;
   const uintmax_t size = std::filesystem::file_size(path, size_error);
+  if (!size_error && size > kMaxFileBytes) {
+    Fail(path, std::to_string(size) + " bytes, more than the " + std::to_string(kMaxFileBytes >> 30) +
+                   " GB a checkpoint may take");
+  }
   std::string magic(4, '\0');
   if (std::FILE* f = size_error ? nullptr : std::fopen(path.c_str(), "rb")) {
     magic.resize(std::fread(magic.data(), 1, 4, f));

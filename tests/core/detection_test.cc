@@ -1,5 +1,9 @@
 #include "monolss/core/detection.h"
 
+#include <cmath>
+#include <filesystem>
+#include <utility>
+
 #include <gtest/gtest.h>
 
 #include "monolss/core/error.h"
@@ -42,6 +46,27 @@ TEST(Detection, WriteThenReadRoundTripsWithSidecar) {
   EXPECT_DOUBLE_EQ(back[0].samples->depth[48], 20 + 0.05 * 48);
   EXPECT_FALSE(back[1].samples.has_value());
   EXPECT_EQ(SidecarPath("a/b/000042.txt"), "a/b/000042.json");
+}
+
+// A NaN box (from weights whose activations overflow) is an error, never a result line, and
+// nothing of the frame is written.
+TEST(Detection, NonFiniteDetectionsAreNeverWritten) {
+  testing::ScratchDir dir;
+  Detection nan_z = MakeDetection(0.9, true);
+  nan_z.object.box3d.z = std::nan("");
+  Detection inf_sample = MakeDetection(0.5, true);
+  inf_sample.samples->sigma[7] = INFINITY;
+  for (const auto& [detection, field] : {std::pair{nan_z, "non-finite z"}, std::pair{inf_sample, "samples.sigma"}}) {
+    try {
+      WriteDetections(dir.path(), "000007", {MakeDetection(0.3, true), detection});
+      FAIL() << "a non-finite detection was written";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("000007.txt: object 2"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/000007.txt"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/000007.json"));
 }
 
 TEST(Detection, WithoutSidecarTheDepthIsTheBoxDepth) {

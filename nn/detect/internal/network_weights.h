@@ -41,7 +41,8 @@ class NetworkWeights {
   // unused projections, att_depth, mean_size, ...).
   void Expect(const std::string& name, const std::vector<int64_t>& shape);
 
-  // Throws monolss::Error listing every missing, unexpected and mis-shaped tensor.
+  // Throws monolss::Error listing every missing, unexpected and mis-shaped tensor, or else every
+  // tensor that cannot be a weight.
   void Check();
 
  private:
@@ -50,6 +51,7 @@ class NetworkWeights {
   std::optional<torchio::pickle::TensorRef> Claim(const std::string& name, const std::vector<int64_t>& shape);
   // Frees the tensor's storage once no untaken tensor shares it.
   void Release(const torchio::pickle::TensorRef& ref);
+  void RequireFinite(const std::string& name, const std::vector<float>& values);
   std::vector<float> Take(const std::string& name, const std::vector<int64_t>& shape);
 
   torchio::TorchFile file_;
@@ -57,6 +59,9 @@ class NetworkWeights {
   std::map<std::string, torchio::pickle::TensorRef> untaken_;  // by name
   std::map<std::string, int> storage_users_;  // unreleased tensors per storage
   torchio::StateDictMismatch mismatch_;
+  // Tensors whose values cannot be weights: not floating point, not finite (also after folding
+  // BatchNorm), or a negative BatchNorm variance. Check() refuses the checkpoint naming them.
+  std::vector<std::string> invalid_;
 };
 
 }  // namespace monolss::detect
