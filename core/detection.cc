@@ -42,11 +42,21 @@ namespace {
 // (it would read back as a result line, or a "null" in the sidecar).
 const char* NonFiniteField(const Detection& d) {
   const KittiObject& o = d.object;
-  const std::pair<const char*, double> fields[] = {
-      {"alpha", o.alpha},     {"x1", o.box.x1},     {"y1", o.box.y1},   {"x2", o.box.x2}, {"y2", o.box.y2},
-      {"h", o.box3d.h},       {"w", o.box3d.w},     {"l", o.box3d.l},   {"x", o.box3d.x}, {"y", o.box3d.y},
-      {"z", o.box3d.z},       {"ry", o.box3d.ry},   {"score", o.score.value_or(0)},
-      {"depth", d.depth},     {"depth_sigma", d.depth_sigma}};
+  const std::pair<const char*, double> fields[] = {{"alpha", o.alpha},
+                                                   {"x1", o.box.x1},
+                                                   {"y1", o.box.y1},
+                                                   {"x2", o.box.x2},
+                                                   {"y2", o.box.y2},
+                                                   {"h", o.box3d.h},
+                                                   {"w", o.box3d.w},
+                                                   {"l", o.box3d.l},
+                                                   {"x", o.box3d.x},
+                                                   {"y", o.box3d.y},
+                                                   {"z", o.box3d.z},
+                                                   {"ry", o.box3d.ry},
+                                                   {"score", o.score.value_or(0)},
+                                                   {"depth", d.depth},
+                                                   {"depth_sigma", d.depth_sigma}};
   for (const auto& [name, value] : fields) {
     if (!std::isfinite(value)) return name;
   }
@@ -66,8 +76,9 @@ void WriteDetections(const std::string& dir, const std::string& frame_id,
                      const std::vector<Detection>& detections, int decimals) {
   for (size_t i = 0; i < detections.size(); ++i) {
     if (const char* field = NonFiniteField(detections[i])) {
-      throw Error(dir + "/" + frame_id + ".txt: object " + std::to_string(i + 1) + " (" + detections[i].object.type +
-                  ") has a non-finite " + field + ": not written (the detector's weights or input are broken)");
+      throw Error(dir + "/" + frame_id + ".txt: object " + std::to_string(i + 1) + " (" +
+                  detections[i].object.type + ") has a non-finite " + field +
+                  ": not written (the detector's weights or input are broken)");
     }
   }
   std::string text;

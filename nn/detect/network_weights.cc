@@ -43,9 +43,10 @@ std::vector<float> NetworkWeights::Take(const std::string& name, const std::vect
   const std::optional<torchio::pickle::TensorRef> ref = Claim(name, shape);
   if (!ref) return std::vector<float>(numel, 0.f);
   using torchio::pickle::DType;
-  if (ref->dtype != DType::kFloat32 && ref->dtype != DType::kFloat64 && ref->dtype != DType::kFloat16 &&
-      ref->dtype != DType::kBFloat16) {
-    invalid_.push_back(name + " is " + torchio::pickle::DTypeName(ref->dtype) + ", not floating point");
+  if (ref->dtype != DType::kFloat32 && ref->dtype != DType::kFloat64 &&
+      ref->dtype != DType::kFloat16 && ref->dtype != DType::kBFloat16) {
+    invalid_.push_back(name + " is " + torchio::pickle::DTypeName(ref->dtype) +
+                       ", not floating point");
   }
   std::vector<float> values = torchio::TensorAsFloats(file_, *ref);
   Release(*ref);
@@ -71,8 +72,8 @@ ConvLayer NetworkWeights::Conv(const std::string& conv, const std::string& bn, i
     Expect(bn + ".num_batches_tracked", {});
     for (int64_t o = 0; o < out; ++o) {
       if (var[o] < 0) {
-        invalid_.push_back(bn + ".running_var has a negative variance (" + std::to_string(var[o]) + " at " +
-                           std::to_string(o) + ")");
+        invalid_.push_back(bn + ".running_var has a negative variance (" + std::to_string(var[o]) +
+                           " at " + std::to_string(o) + ")");
         break;
       }
     }
@@ -98,7 +99,8 @@ std::vector<float> NetworkWeights::Depthwise(const std::string& name, int64_t ch
 void NetworkWeights::RequireFinite(const std::string& name, const std::vector<float>& values) {
   for (size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
-      invalid_.push_back(name + " is not finite (" + std::to_string(values[i]) + " at element " + std::to_string(i) + ")");
+      invalid_.push_back(name + " is not finite (" + std::to_string(values[i]) + " at element " +
+                         std::to_string(i) + ")");
       return;
     }
   }
@@ -112,7 +114,8 @@ void NetworkWeights::Check() {
     throw Error(source_ + ": the checkpoint does not match the MonoLSS network:" + mismatch_.Describe());
   }
   if (!invalid_.empty()) {
-    std::string what = source_ + ": the checkpoint's weights cannot be used (" + std::to_string(invalid_.size()) + "):";
+    std::string what = source_ + ": the checkpoint's weights cannot be used (" +
+                       std::to_string(invalid_.size()) + "):";
     for (size_t i = 0; i < std::min<size_t>(invalid_.size(), 10); ++i) what += "\n  " + invalid_[i];
     throw Error(what);
   }

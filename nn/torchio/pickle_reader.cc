@@ -23,8 +23,9 @@ constexpr size_t kMaxMemo = size_t{1} << 20;
 // rebuild functions, the storage types (in persistent ids) and OrderedDict. Nothing is called;
 // anything else (posix.system, builtins.eval, a model class) is refused.
 bool AllowedGlobal(const std::string& name) {
-  static const char* const kAllowed[] = {"collections.OrderedDict", "torch._utils._rebuild_tensor_v2",
-                                         "torch._utils._rebuild_tensor", "torch._utils._rebuild_parameter"};
+  static const char* const kAllowed[] = {
+      "collections.OrderedDict", "torch._utils._rebuild_tensor_v2", "torch._utils._rebuild_tensor",
+      "torch._utils._rebuild_parameter"};
   for (const char* allowed : kAllowed) {
     if (name == allowed) return true;
   }
@@ -52,12 +53,19 @@ class Machine {
           return out;
         }
         case '(':  // MARK
-          if (marks_.size() >= kMaxDepth) Fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
+          if (marks_.size() >= kMaxDepth)
+            Fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
           marks_.push_back(stack_.size());
           break;
-        case 'N': Push(none_); break;
-        case 0x88: Push(true_); break;   // NEWTRUE
-        case 0x89: Push(false_); break;  // NEWFALSE
+        case 'N':
+          Push(none_);
+          break;
+        case 0x88:
+          Push(true_);
+          break;  // NEWTRUE
+        case 0x89:
+          Push(false_);
+          break;                                                  // NEWFALSE
         case 'J': PushInt(static_cast<int32_t>(Uint(4))); break;  // BININT
         case 'K': PushInt(Uint(1)); break;                        // BININT1
         case 'M': PushInt(Uint(2)); break;                        // BININT2
@@ -79,9 +87,15 @@ class Machine {
         case 'B': PushString(Value::Kind::kBytes, Uint(4)); break;     // BINBYTES
         case 'C': PushString(Value::Kind::kBytes, Uint(1)); break;     // SHORT_BINBYTES
         case 0x8e: PushString(Value::Kind::kBytes, Uint(8)); break;    // BINBYTES8
-        case '}': Push(New(Value::Kind::kDict)); break;   // EMPTY_DICT
-        case ']': Push(New(Value::Kind::kList)); break;   // EMPTY_LIST
-        case ')': Push(New(Value::Kind::kTuple)); break;  // EMPTY_TUPLE
+        case '}':
+          Push(New(Value::Kind::kDict));
+          break;  // EMPTY_DICT
+        case ']':
+          Push(New(Value::Kind::kList));
+          break;  // EMPTY_LIST
+        case ')':
+          Push(New(Value::Kind::kTuple));
+          break;     // EMPTY_TUPLE
         case 't':    // TUPLE
         case 'l': {  // LIST
           ValuePtr v = New(op == 't' ? Value::Kind::kTuple : Value::Kind::kList);
@@ -133,7 +147,9 @@ class Machine {
         case 'j': PushMemo(Uint(4)); break;            // LONG_BINGET
         case '0': Pop(); break;                        // POP
         case '1': PopToMark(); break;                  // POP_MARK
-        case '2': Push(Top()); break;                  // DUP
+        case '2':
+          Push(Top());
+          break;                                       // DUP
         case 'c': {                                    // GLOBAL "module\nname\n"
           const std::string module = Line(), name = Line();
           PushGlobal(module + "." + name, at);
@@ -177,7 +193,9 @@ class Machine {
     throw Error(source_ + ": corrupt or unsupported pickle: " + what);
   }
   [[noreturn]] void Truncated() const {
-    if (longer_than_allowed_) Fail("longer than the " + std::to_string(kMaxPickleBytes >> 20) + " MB a checkpoint's pickle may take");
+    if (longer_than_allowed_)
+      Fail("longer than the " + std::to_string(kMaxPickleBytes >> 20) +
+           " MB a checkpoint's pickle may take");
     Fail("truncated");
   }
   uint8_t Byte() {
@@ -206,7 +224,8 @@ class Machine {
     return v;
   }
   void Push(ValuePtr v) {
-    if (++pushes_ > kMaxPushes) Fail("more than " + std::to_string(kMaxPushes) + " stack operations");
+    if (++pushes_ > kMaxPushes)
+      Fail("more than " + std::to_string(kMaxPushes) + " stack operations");
     stack_.push_back(std::move(v));
   }
   // Little-endian two's complement of n bytes. Wider than 64 bits (the legacy format's magic
@@ -241,7 +260,8 @@ class Machine {
   }
   ValuePtr Top(Value::Kind kind) {
     ValuePtr v = Top();
-    if (v->kind != kind) Fail("expected a " + Leaf(kind)->KindName() + ", found a " + v->KindName());
+    if (v->kind != kind)
+      Fail("expected a " + Leaf(kind)->KindName() + ", found a " + v->KindName());
     return v;
   }
   ValuePtr Top() {
@@ -274,7 +294,8 @@ class Machine {
   void PushGlobal(const std::string& name, size_t at) {
     if (!AllowedGlobal(name)) {
       Fail("the global '" + name + "' at byte " + std::to_string(at) +
-           " is not allowed (a checkpoint may name only torch's tensor rebuild functions, its storage types and "
+           " is not allowed (a checkpoint may name only torch's tensor rebuild functions, its "
+           "storage types and "
            "collections.OrderedDict)");
     }
     ValuePtr v = New(Value::Kind::kGlobal);
@@ -282,7 +303,8 @@ class Machine {
     Push(v);
   }
   void Memo(uint64_t index) {
-    if (memo_.size() >= kMaxMemo && !memo_.count(index)) Fail("more than " + std::to_string(kMaxMemo) + " memo entries");
+    if (memo_.size() >= kMaxMemo && !memo_.count(index))
+      Fail("more than " + std::to_string(kMaxMemo) + " memo entries");
     memo_[index] = Top();
   }
   void PushMemo(uint64_t index) {
@@ -302,7 +324,8 @@ class Machine {
     if (item == container) Fail("a " + container->KindName() + " inside itself");
     item->sealed = true;
     container->depth = std::max(container->depth, item->depth + 1);
-    if (container->depth > kMaxDepth) Fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (container->depth > kMaxDepth)
+      Fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
   }
   void Append(const ValuePtr& container, const ValuePtr& item) {
     Adopt(container, item);

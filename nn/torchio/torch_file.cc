@@ -4,8 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <set>
 
@@ -69,19 +69,19 @@ constexpr uint64_t kMaxPickleEntryBytes = uint64_t{64} << 20;
 // Reads an entry of exactly `expected` bytes (a storage: its elements times their size), or of
 // at most `limit` bytes when `expected` is negative. The size the entry's header declares is
 // checked before anything is inflated, and nothing past it is ever inflated.
-std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size, const std::string& source,
-                      int64_t expected, uint64_t limit = 0) {
+std::string ReadEntry(zip_t* archive, zip_int64_t index, size_t archive_size,
+                      const std::string& source, int64_t expected, uint64_t limit = 0) {
   zip_stat_t st;
   if (zip_stat_index(archive, index, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE)) {
     Fail(source, "cannot stat a zip entry");
   }
   if (expected >= 0 && st.size != static_cast<uint64_t>(expected)) {
-    Fail(source, std::string("zip entry ") + st.name + " holds " + std::to_string(st.size) + " bytes where its tensors need " +
-                     std::to_string(expected));
+    Fail(source, std::string("zip entry ") + st.name + " holds " + std::to_string(st.size) +
+                     " bytes where its tensors need " + std::to_string(expected));
   }
   if (expected < 0 && st.size > limit) {
-    Fail(source, std::string("zip entry ") + st.name + " declares " + std::to_string(st.size) + " bytes, more than the " +
-                     std::to_string(limit) + " allowed");
+    Fail(source, std::string("zip entry ") + st.name + " declares " + std::to_string(st.size) +
+                     " bytes, more than the " + std::to_string(limit) + " allowed");
   }
   // torch.save stores entries uncompressed; allow recompressed archives, but not a header
   // that claims far more data than the file could hold.
@@ -131,9 +131,11 @@ TorchFile ParseZip(zip_source_t* src, size_t archive_size, zip_error_t& error, c
   const zip_int64_t byteorder = zip_name_locate(archive.get(), (prefix + "byteorder").c_str(), 0);
   if (byteorder >= 0) {
     const std::string order = ReadEntry(archive.get(), byteorder, archive_size, source, -1, 16);
-    if (order != "little") Fail(source, "storages in '" + order + "' byte order (only little-endian is read)");
+    if (order != "little")
+      Fail(source, "storages in '" + order + "' byte order (only little-endian is read)");
   }
-  const std::string pickle_bytes = ReadEntry(archive.get(), pickle_index, archive_size, source, -1, kMaxPickleEntryBytes);
+  const std::string pickle_bytes =
+      ReadEntry(archive.get(), pickle_index, archive_size, source, -1, kMaxPickleEntryBytes);
 
   TorchFile file;
   file.format = TorchFile::Format::kZip;
@@ -148,7 +150,8 @@ TorchFile ParseZip(zip_source_t* src, size_t archive_size, zip_error_t& error, c
       TorchStorage& st = file.storages[storage->s];
       st.dtype = dtype;
       st.numel = numel;
-      st.bytes = ReadEntry(archive.get(), index, archive_size, source, numel * pickle::ElementSize(dtype));
+      st.bytes =
+          ReadEntry(archive.get(), index, archive_size, source, numel * pickle::ElementSize(dtype));
     }
     return storage;
   };
@@ -248,14 +251,15 @@ TorchFile ReadTorchFile(const std::string& path) {
   std::error_code status_error;
   const std::filesystem::file_status status = std::filesystem::status(path, status_error);
   if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    Fail(path, std::filesystem::is_directory(status) ? "a directory, not a file"
-                                                      : "not a regular file (a FIFO, device or socket)");
+    Fail(path, std::filesystem::is_directory(status)
+                   ? "a directory, not a file"
+                   : "not a regular file (a FIFO, device or socket)");
   }
   std::error_code size_error;
   const uintmax_t size = std::filesystem::file_size(path, size_error);
   if (!size_error && size > kMaxFileBytes) {
-    Fail(path, std::to_string(size) + " bytes, more than the " + std::to_string(kMaxFileBytes >> 30) +
-                   " GB a checkpoint may take");
+    Fail(path, std::to_string(size) + " bytes, more than the " +
+                   std::to_string(kMaxFileBytes >> 30) + " GB a checkpoint may take");
   }
   std::string magic(4, '\0');
   if (std::FILE* f = size_error ? nullptr : std::fopen(path.c_str(), "rb")) {

@@ -1,10 +1,10 @@
 #include "monolss/core/detection.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <utility>
-
-#include <gtest/gtest.h>
 
 #include "monolss/core/error.h"
 #include "tests/core/test_support.h"
@@ -56,7 +56,8 @@ TEST(Detection, NonFiniteDetectionsAreNeverWritten) {
   nan_z.object.box3d.z = std::nan("");
   Detection inf_sample = MakeDetection(0.5, true);
   inf_sample.samples->sigma[7] = INFINITY;
-  for (const auto& [detection, field] : {std::pair{nan_z, "non-finite z"}, std::pair{inf_sample, "samples.sigma"}}) {
+  for (const auto& [detection, field] :
+       {std::pair{nan_z, "non-finite z"}, std::pair{inf_sample, "samples.sigma"}}) {
     try {
       WriteDetections(dir.path(), "000007", {MakeDetection(0.3, true), detection});
       FAIL() << "a non-finite detection was written";

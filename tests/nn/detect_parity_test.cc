@@ -25,29 +25,24 @@ namespace monolss::detect {
 namespace {
 
 using testing::AllClose;
+using testing::CompareArgmax;
+using testing::ComparePeaks;
 using testing::FixtureFile;
 using testing::FixturePath;
 using testing::FixtureTensor;
-using testing::ComparePeaks;
-using testing::CompareArgmax;
+using testing::kAttentionTol;
+using testing::kMaxNearTieFraction;
 
 constexpr int64_t kH = 96, kW = 320;
 
-// A discrete comparison (argmax, peaks) may skip at most this fraction of its items as
-// near-ties, so that it cannot quietly become empty. Measured: 3 of the 50 attention rows of the
-// real case (each within 1e-6 of a tie: the near-untrained weights give nearly equal cells), none
-// of the synthetic case's and none of the peaks.
-constexpr double kMaxNearTieFraction = 0.2;
-
-// Absolute tolerances of the heatmap logits (whole dense graph; values up to 5.6) and of the LSS
-// attention logits (the RoI heads from the official RoI features; up to 0.83). Measured against
-// the AVX-512 fixture on an AVX2-only CPU with oneDNN at AVX2, AVX and SSE4.1 (and ATen at avx2
-// and default for the LibTorch network): at most 2.05e-5 and 7.1e-7, so 5x and 14x margins.
-// A score or an argmax may differ only where the reference is within twice these of a tie.
+// The absolute tolerance of the heatmap logits (the whole dense graph; values up to 5.6).
+// Measured against the AVX-512 fixture on an AVX2-only CPU with oneDNN at AVX2, AVX and SSE4.1:
+// at most 2.05e-5, a 5x margin. A peak may differ only where the reference is within twice the
+// scores' share of it of a tie (the attention's tolerance: tests/nn/near_ties.h).
 constexpr double kHeatmapTol = 1e-4;
-constexpr double kAttentionTol = 1e-5;
 
-const ::testing::Environment* const kIsa = ::testing::AddGlobalTestEnvironment(new testing::IsaEnvironment());
+const ::testing::Environment* const kIsa =
+    ::testing::AddGlobalTestEnvironment(new testing::IsaEnvironment());
 
 // The scores the official path ranks: sigmoid, clamped to [1e-4, 1 - 1e-4].
 std::vector<float> ScoreMaps(const std::vector<float>& logits) {
@@ -137,7 +132,8 @@ TEST_F(EngineParity, OtherFramesHeatmapsMatchFromTheirInputs) {
     const std::vector<Peak> official = TopKPeaks(want.data(), 3, kH, kW, 50);
     // sigmoid' <= 1/4: a score moves by at most a quarter of its logit's tolerance.
     const double score_tol = 0.25 * kHeatmapTol;
-    EXPECT_TRUE(ComparePeaks(id + " top-50 peaks", Ranked(got), Ranked(official), ScoreMaps(want), kH, kW, score_tol)
+    EXPECT_TRUE(ComparePeaks(id + " top-50 peaks", Ranked(got), Ranked(official), ScoreMaps(want),
+                             kH, kW, score_tol)
                     .Check(kMaxNearTieFraction));
   }
 }
@@ -151,8 +147,9 @@ TEST_F(EngineParity, PeaksMatchTheOfficialTopK) {
   // From the same logits: only the sigmoid differs (glibc's expf against ATen's vectorised one),
   // by an ulp or two of scores below 0.1.
   const double score_tol = 2e-7;
-  EXPECT_TRUE(ComparePeaks("top-50 peaks", Ranked(got), Ranked(want), ScoreMaps(logits), kH, kW, score_tol)
-                  .Check(kMaxNearTieFraction));
+  EXPECT_TRUE(
+      ComparePeaks("top-50 peaks", Ranked(got), Ranked(want), ScoreMaps(logits), kH, kW, score_tol)
+          .Check(kMaxNearTieFraction));
   // Each peak's x and y are its cell's.
   for (const Peak& p : got) {
     EXPECT_EQ(p.x, p.cell % kW);
@@ -218,9 +215,12 @@ TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
     EXPECT_TRUE(AllClose(prefix + "offset_3d", offset, Values(prefix + "offset_3d"), 1e-4, 1e-4));
     EXPECT_TRUE(AllClose(prefix + "size_3d", size, Values(prefix + "size_3d"), 1e-4, 1e-4));
     EXPECT_TRUE(AllClose(prefix + "heading", heading, Values(prefix + "heading"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "vis_depth_raw", raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "vis_depth_uncer", uncer, Values(prefix + "vis_depth_uncer"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "attention_map", attention, Values(prefix + "attention_map"), 1e-4, 1e-4));
+    EXPECT_TRUE(
+        AllClose(prefix + "vis_depth_raw", raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "vis_depth_uncer", uncer, Values(prefix + "vis_depth_uncer"),
+                         1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "attention_map", attention, Values(prefix + "attention_map"),
+                         1e-4, 1e-4));
   }
 }
 
@@ -244,9 +244,12 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
                             {size[p.cell], size[kH * kW + p.cell]}});
     }
     const RoiTensors rois = BuildRoiTensors(feature.data(), kH, kW, candidates, frame);
-    EXPECT_TRUE(AllClose(prefix + "roi_boxes", rois.boxes, Values(prefix + "roi_boxes"), 1e-6, 1e-6));
-    EXPECT_TRUE(AllClose(prefix + "roi_feature", rois.features, Values(prefix + "roi_feature"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "scale_depth_recomputed", rois.scale_depth, Values(prefix + "scale_depth_recomputed"), 1e-6, 1e-6));
+    EXPECT_TRUE(
+        AllClose(prefix + "roi_boxes", rois.boxes, Values(prefix + "roi_boxes"), 1e-6, 1e-6));
+    EXPECT_TRUE(AllClose(prefix + "roi_feature", rois.features, Values(prefix + "roi_feature"),
+                         1e-4, 1e-4));
+    EXPECT_TRUE(AllClose(prefix + "scale_depth_recomputed", rois.scale_depth,
+                         Values(prefix + "scale_depth_recomputed"), 1e-6, 1e-6));
     const std::vector<RoiHeadOutputs> heads = network_->roi_heads().Run(rois.features.data(), 50);
     std::vector<float> depth_all, rows;
     std::vector<int64_t> argmax;
@@ -262,19 +265,26 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
       const DetRow row = ExtractDetRow(in);
       rows.insert(rows.end(), row.begin(), row.end());
     }
-    EXPECT_TRUE(AllClose(prefix + "vis_depth", depth_all, Values(prefix + "vis_depth"), 1e-4, 1e-4));
+    EXPECT_TRUE(
+        AllClose(prefix + "vis_depth", depth_all, Values(prefix + "vis_depth"), 1e-4, 1e-4));
     // The LSS cell whose depth decoding takes: where the official logits are a near-tie, our
     // float rounding may choose the other cell, and the depth-dependent columns of that row are
     // not compared.
     std::vector<float> attention;
-    for (const RoiHeadOutputs& h : heads) attention.insert(attention.end(), h.attention.begin(), h.attention.end());
+    for (const RoiHeadOutputs& h : heads)
+      attention.insert(attention.end(), h.attention.begin(), h.attention.end());
     const std::vector<float> official_attention = Values(prefix + "attention_map");
-    ASSERT_TRUE(AllClose(prefix + "attention_map", attention, official_attention, 0, kAttentionTol));
+    ASSERT_TRUE(
+        AllClose(prefix + "attention_map", attention, official_attention, 0, kAttentionTol));
     if (prefix.empty()) {  // the official argmax itself equals the one of the official logits
-      for (int i = 0; i < 50; ++i) EXPECT_EQ(AttentionArgmax(official_attention.data() + i * 49), Values("attention_argmax")[i]);
+      const std::vector<float> official_argmax = Values("attention_argmax");
+      for (int i = 0; i < 50; ++i) {
+        EXPECT_EQ(AttentionArgmax(official_attention.data() + i * 49), official_argmax[i]);
+      }
     }
     std::vector<bool> near_tie;
-    EXPECT_TRUE(CompareArgmax(prefix + "attention argmax", argmax, official_attention, kRoiCells, kAttentionTol, &near_tie)
+    EXPECT_TRUE(CompareArgmax(prefix + "attention argmax", argmax, official_attention, kRoiCells,
+                              kAttentionTol, &near_tie)
                     .Check(kMaxNearTieFraction));
     std::vector<float> want_rows = Values(prefix + "dets_raw");
     const FixtureTensor want = Ref(prefix + "decoded_thr0");
@@ -290,11 +300,13 @@ TEST_F(EngineParity, RoiStageAndDecodingMatch) {
       for (double v : values) got_decoded.push_back(static_cast<float>(v));
       if (near_tie[i] && argmax[i] != AttentionArgmax(official_attention.data() + i * 49)) {
         rows[i * 37 + 35] = want_rows[i * 37 + 35] = 0;  // the depth
-        for (int c : {9, 10, 11, 12}) got_decoded[i * 14 + c] = want_decoded[i * 14 + c] = 0;  // x, y, z, ry
+        for (int c : {9, 10, 11, 12})
+          got_decoded[i * 14 + c] = want_decoded[i * 14 + c] = 0;  // x, y, z, ry
       }
     }
     EXPECT_TRUE(AllClose(prefix + "dets_raw", rows, want_rows, 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "decoded_thr0", got_decoded, want_decoded, 2e-7, 1e-4));  // both rounded to float here
+    EXPECT_TRUE(AllClose(prefix + "decoded_thr0", got_decoded, want_decoded, 2e-7,
+                         1e-4));  // both rounded to float here
   }
 }
 
@@ -310,7 +322,8 @@ TEST(RoiAlign, MatchesTorchvisionLegacyOnEveryKindOfBox) {
   for (int64_t i = 0; i < boxes.sizes[0]; ++i) {
     const std::vector<float> got(out.begin() + i * per_box, out.begin() + (i + 1) * per_box);
     const std::vector<float> exp(want.values.begin() + i * per_box, want.values.begin() + (i + 1) * per_box);
-    EXPECT_TRUE(AllClose("roi_align box " + std::to_string(i), got, exp, 1e-5, 1e-6)) << "box " << i << " kind " << kind[i];
+    EXPECT_TRUE(AllClose("roi_align box " + std::to_string(i), got, exp, 1e-5, 1e-6))
+        << "box " << i << " kind " << kind[i];
   }
 }
 

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "monolss/nn/torchio/state_dict.h"
 #include "tests/core/test_support.h"
+#include "tests/nn/near_ties.h"
 
 namespace monolss::testing {
 
@@ -24,7 +24,8 @@ FixtureTensor FixtureFile::Get(const std::string& key) const {
 ::testing::AssertionResult AllClose(const std::string& what, const std::vector<float>& got,
                                     const std::vector<float>& want, double rtol, double atol) {
   if (got.size() != want.size()) {
-    return ::testing::AssertionFailure() << what << ": sizes differ: " << got.size() << " vs " << want.size();
+    return ::testing::AssertionFailure()
+           << what << ": sizes differ: " << got.size() << " vs " << want.size();
   }
   double worst = 0, scale = 0;
   size_t at = 0, bad = 0;
@@ -34,11 +35,11 @@ FixtureTensor FixtureFile::Get(const std::string& key) const {
     if (!(diff <= worst)) worst = diff, at = i;
     scale = std::max(scale, std::abs(static_cast<double>(want[i])));
   }
-  std::printf("[  PARITY  ] %s: max abs diff %.3g (max |want| %.3g; atol %.3g, rtol %.3g)\n", what.c_str(), worst,
-              scale, atol, rtol);
+  PrintParity(what, worst, scale, atol, rtol);
   if (bad == 0) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": " << bad << " of " << got.size() << " elements differ; worst at "
-                                       << at << ": " << got[at] << " vs " << want[at] << " (diff " << worst << ")";
+  return ::testing::AssertionFailure()
+         << what << ": " << bad << " of " << got.size() << " elements differ; worst at " << at
+         << ": " << got[at] << " vs " << want[at] << " (diff " << worst << ")";
 }
 
 }  // namespace monolss::testing

@@ -5,13 +5,14 @@
 // duplicate entries, a big-endian byte order, and weights that cannot be weights (finite
 // weights whose activations overflow give non-finite detections, which WriteDetections refuses:
 // tests/core/detection_test.cc).
+#include <gtest/gtest.h>
 #include <zip.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
-#include <map>
-
-#include <gtest/gtest.h>
+#include <functional>
+#include <memory>
 
 #include "monolss/core/error.h"
 #include "monolss/nn/detect/internal/network.h"
@@ -51,7 +52,8 @@ TEST(HostilePickle, DeepNestingIsRefusedWithoutRecursion) {
   // 10^6 nested tuples: EMPTY_TUPLE, then TUPLE1 around it a million times (1 MB).
   EXPECT_HAS(UnpickleError(")" + Repeat("\x85", 1000000) + "."), "nested deeper than 100 levels");
   // 3 * 10^4 nested lists by marks: MARK ... LIST.
-  EXPECT_HAS(UnpickleError(Repeat("(", 30000) + "]" + Repeat("l", 30000) + "."), "nested deeper than 100 levels");
+  EXPECT_HAS(UnpickleError(Repeat("(", 30000) + "]" + Repeat("l", 30000) + "."),
+             "nested deeper than 100 levels");
   // 100 levels are fine.
   EXPECT_EQ(UnpickleError(")" + Repeat("\x85", 98) + "."), "");
 }
@@ -73,11 +75,23 @@ TEST(HostilePickle, FloodsOfOpcodesAndMemoEntriesAreBounded) {
 }
 
 TEST(HostilePickle, ForeignGlobalsAreRefusedByNameAndPosition) {
-  // pickle.dumps(posix.system('echo hi')) as protocol 0/2 would write it: GLOBAL, MARK, string, TUPLE, REDUCE.
-  const std::string system = "\x80\x02" "cposix\nsystem\n(X\x07\x00\x00\x00" "echo hitR.";
+  // pickle.dumps(posix.system('echo hi')) as protocol 0/2 would write it: GLOBAL, MARK, string,
+  // TUPLE, REDUCE.
+  const std::string system =
+      "\x80\x02"
+      "cposix\nsystem\n(X\x07\x00\x00\x00"
+      "echo hitR.";
   EXPECT_HAS(UnpickleError(system), "the global 'posix.system' at byte 2 is not allowed");
   // STACK_GLOBAL builtins.eval.
-  const std::string eval = "\x8c\x08" "builtins" "\x8c\x04" "eval" "\x93" "\x8c\x01" "1" "\x85R.";
+  const std::string eval =
+      "\x8c\x08"
+      "builtins"
+      "\x8c\x04"
+      "eval"
+      "\x93"
+      "\x8c\x01"
+      "1"
+      "\x85R.";
   EXPECT_HAS(UnpickleError(eval), "the global 'builtins.eval' at byte 16 is not allowed");
   // A model class (a whole pickled nn.Module) is refused the same way.
   EXPECT_HAS(UnpickleError("clib.models.MonoLSS\nMonoLSS\n)\x81."), "'lib.models.MonoLSS.MonoLSS'");
@@ -88,8 +102,14 @@ TEST(HostilePickle, ForeignGlobalsAreRefusedByNameAndPosition) {
 TEST(HostilePickle, ContainersCannotChangeAfterUseSoNoCycles) {
   // EMPTY_LIST BINPUT 0 EMPTY_LIST BINGET 0 APPEND APPEND: the first list goes into the second,
   // then the second into the first.
-  EXPECT_HAS(UnpickleError(std::string("]q\x00]h\x00" "aa.", 10)), "changed after it was used");
-  EXPECT_HAS(UnpickleError(std::string("]q\x00h\x00" "a.", 7)), "inside itself");
+  EXPECT_HAS(UnpickleError(std::string("]q\x00]h\x00"
+                                       "aa.",
+                                       10)),
+             "changed after it was used");
+  EXPECT_HAS(UnpickleError(std::string("]q\x00h\x00"
+                                       "a.",
+                                       7)),
+             "inside itself");
   // A dict given its own memo reference as a value.
   EXPECT_HAS(UnpickleError(std::string("}q\x00K\x01h\x00s.", 9)), "inside itself");
 }
@@ -115,10 +135,10 @@ std::string EditZip(const std::string& bytes, const std::string& path, Edit edit
 }
 
 void Put(zip_t* z, const std::string& name, const std::string& data, bool deflate = false) {
-  // zip_source_buffer does not copy: keep the data alive until zip_close.
-  static std::vector<std::unique_ptr<std::string>> keep;
-  keep.push_back(std::make_unique<std::string>(data));
-  zip_source_t* s = zip_source_buffer(z, keep.back()->data(), keep.back()->size(), 0);
+  // zip_source_buffer reads at zip_close: a copy that libzip frees then (freep = 1).
+  void* copy = std::malloc(data.size() + 1);
+  std::memcpy(copy, data.data(), data.size());
+  zip_source_t* s = zip_source_buffer(z, copy, data.size(), 1);
   const zip_int64_t index = zip_file_add(z, name.c_str(), s, ZIP_FL_OVERWRITE);
   if (index < 0) throw std::runtime_error("zip_file_add " + name);
   zip_set_file_compression(z, index, deflate ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0);
@@ -144,7 +164,8 @@ std::string ParseError(const std::string& bytes) {
 class HostileZip : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (testing::SharedDir().empty()) GTEST_SKIP() << "SKIPPED: the shared data directory (../shared) is absent";
+    if (testing::SharedDir().empty())
+      GTEST_SKIP() << "SKIPPED: the shared data directory (../shared) is absent";
     original_ = testing::ReadFile(FixtureDir() + "pickle_features_zip.pth");
     pickle_ = ZipEntry(original_, dir_.path() + "/read.zip", "pickle_features_zip/data.pkl");
     ASSERT_EQ(ParseError(original_), "");
@@ -162,7 +183,8 @@ TEST_F(HostileZip, ARelabelledDtypeNoLongerFitsItsEntry) {
   const size_t at = relabelled.find("FloatStorage");
   ASSERT_NE(at, std::string::npos);
   relabelled.replace(at, 12, "HalfStorage");
-  const std::string bytes = Edited([&](zip_t* z) { Put(z, "pickle_features_zip/data.pkl", relabelled); });
+  const std::string bytes =
+      Edited([&](zip_t* z) { Put(z, "pickle_features_zip/data.pkl", relabelled); });
   EXPECT_HAS(ParseError(bytes), "bytes where its tensors need");
 }
 
@@ -175,21 +197,24 @@ TEST_F(HostileZip, ADeflateBombIsRefusedBeforeItIsInflated) {
   EXPECT_HAS(ParseError(bytes), "holds 67108864 bytes where its tensors need");
   // The same for the pickle itself: more than the 64 MB allowed.
   const std::string big_pickle = Edited([&](zip_t* z) {
-    Put(z, "pickle_features_zip/data.pkl", pickle_ + std::string((size_t{64} << 20) + 1, '\0'), true);
+    Put(z, "pickle_features_zip/data.pkl", pickle_ + std::string((size_t{64} << 20) + 1, '\0'),
+        true);
   });
   EXPECT_HAS(ParseError(big_pickle), "more than the 67108864 allowed");
 }
 
 TEST_F(HostileZip, DuplicateEntriesAndABigEndianByteOrderAreRefused) {
   // An extra entry, renamed in the archive's bytes to an existing storage's name.
-  std::string bytes = Edited([&](zip_t* z) { Put(z, "pickle_features_zip/data/Z", std::string(4, '\0')); });
+  std::string bytes =
+      Edited([&](zip_t* z) { Put(z, "pickle_features_zip/data/Z", std::string(4, '\0')); });
   for (size_t at; (at = bytes.find("pickle_features_zip/data/Z")) != std::string::npos;) {
     bytes[at + std::strlen("pickle_features_zip/data/")] = '0';
   }
   EXPECT_HAS(ParseError(bytes), "two entries named pickle_features_zip/data/0");
   EXPECT_HAS(ParseError(Edited([&](zip_t* z) { Put(z, "pickle_features_zip/byteorder", "big"); })),
              "in 'big' byte order");
-  EXPECT_EQ(ParseError(Edited([&](zip_t* z) { Put(z, "pickle_features_zip/byteorder", "little"); })), "");
+  EXPECT_EQ(
+      ParseError(Edited([&](zip_t* z) { Put(z, "pickle_features_zip/byteorder", "little"); })), "");
 }
 
 TEST(HostileCheckpointFile, SpecialFilesAreRefusedByName) {
@@ -206,7 +231,8 @@ class HostileWeights : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (testing::SharedDir().empty()) return;
-    checkpoint_ = new torchio::TorchFile(torchio::ReadTorchFile(FixtureDir() + "checkpoint_zip.pth"));
+    checkpoint_ =
+        new torchio::TorchFile(torchio::ReadTorchFile(FixtureDir() + "checkpoint_zip.pth"));
   }
   static void TearDownTestSuite() { delete checkpoint_; }
   // The network's error after `value` is written at element 0 of tensor `name`.
@@ -214,7 +240,8 @@ class HostileWeights : public ::testing::Test {
     torchio::TorchFile file = *checkpoint_;
     for (const auto& [key, ref] : torchio::StateDictTensors(file, "checkpoint_zip.pth")) {
       if (key != name) continue;
-      std::memcpy(file.storages.at(ref.storage_key).bytes.data() + ref.storage_offset * 4, &value, 4);
+      std::memcpy(file.storages.at(ref.storage_key).bytes.data() + ref.storage_offset * 4, &value,
+                  4);
     }
     return ErrorOf([&] { detect::Network(std::move(file), "checkpoint_zip.pth", 64, 64); });
   }
@@ -229,7 +256,8 @@ TEST_F(HostileWeights, NonFiniteWeightsAndNegativeVariancesAreRefusedByName) {
   EXPECT_HAS(ErrorWith("heatmap.2.bias", INFINITY), "heatmap.2.bias is not finite");
   EXPECT_HAS(ErrorWith("backbone.base_layer.1.running_var", -1.f),
              "backbone.base_layer.1.running_var has a negative variance");
-  EXPECT_EQ(ErrorWith("backbone.base_layer.1.weight", 1.f), "");  // a plain change is a plain checkpoint
+  EXPECT_EQ(ErrorWith("backbone.base_layer.1.weight", 1.f),
+            "");  // a plain change is a plain checkpoint
 }
 
 }  // namespace

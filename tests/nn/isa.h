@@ -4,10 +4,10 @@
 // also runs the parity tests with both variables forced to AVX2 and lower (tests/CMakeLists.txt).
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <functional>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace monolss::testing {
 

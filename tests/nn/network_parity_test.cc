@@ -1,17 +1,17 @@
 // Parity of the LibTorch network (training's, eager) with the official implementation's tensors
 // (the fixture's infer_000001.pt), from the fixture checkpoint: the second reference beside the
 // torch-free engine (tests/nn/detect_parity_test.cc), and the network that training runs.
-#include <map>
-
+#include <ATen/Version.h>
 #include <gtest/gtest.h>
 
-#include "monolss/core/error.h"
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "monolss/core/calibration.h"
+#include "monolss/core/error.h"
 #include "monolss/core/kitti_label.h"
-#include "monolss/nn/train/internal/decode.h"
 #include "monolss/nn/detect/detector.h"
+#include "monolss/nn/train/internal/decode.h"
 #include "monolss/nn/train/internal/detect_net.h"
 #include "monolss/nn/train/internal/monolss_net.h"
 #include "monolss/nn/train/internal/roi_align.h"
@@ -21,8 +21,6 @@
 #include "tests/nn/isa.h"
 #include "tests/nn/near_ties.h"
 
-#include <ATen/Version.h>
-
 namespace monolss {
 namespace {
 
@@ -31,15 +29,18 @@ std::string AtenCapability() {
   const std::string config = at::show_config(), key = "CPU capability usage: ";
   const size_t at = config.find(key);
   const char* env = std::getenv("ATEN_CPU_CAPABILITY");
-  const std::string level = at == std::string::npos ? "unknown" : config.substr(at + key.size(), config.find('\n', at) - at - key.size());
-  return "ATen " + level + " (ATEN_CPU_CAPABILITY" + (env ? std::string("=") + env : std::string(" unset")) + ")";
+  const std::string level =
+      at == std::string::npos
+          ? "unknown"
+          : config.substr(at + key.size(), config.find('\n', at) - at - key.size());
+  return "ATen " + level + " (ATEN_CPU_CAPABILITY" +
+         (env ? std::string("=") + env : std::string(" unset")) + ")";
 }
 const ::testing::Environment* const kIsa =
     ::testing::AddGlobalTestEnvironment(new testing::IsaEnvironment(AtenCapability));
 
-// See tests/nn/detect_parity_test.cc: the near-ties a discrete comparison may skip.
-constexpr double kMaxNearTieFraction = 0.2;
-constexpr double kAttentionTol = 1e-5;
+using testing::kAttentionTol;
+using testing::kMaxNearTieFraction;
 
 std::vector<float> Floats(const torch::Tensor& t) {
   const torch::Tensor c = t.to(torch::kFloat32).contiguous();
@@ -77,8 +78,7 @@ class NetworkParity : public ::testing::Test {
     const torch::Tensor want = Reference(key).to(torch::kFloat32);
     ASSERT_EQ(got.sizes(), want.sizes()) << key;
     const double max_diff = (got - want).abs().max().item<double>();
-    std::printf("[  PARITY  ] %s: max abs diff %.3g (max |want| %.3g; atol %.3g, rtol %.3g)\n", key.c_str(),
-                max_diff, want.abs().max().item<double>(), atol, rtol);
+    testing::PrintParity(key, max_diff, want.abs().max().item<double>(), atol, rtol);
     EXPECT_TRUE(torch::allclose(got, want, rtol, atol)) << key << ": max abs diff " << max_diff;
   }
   // Every dense tap of ForwardDense (level 5 with its own absolute tolerance).
@@ -120,10 +120,12 @@ TEST_F(NetworkParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
 TEST_F(NetworkParity, PeaksMatchTheOfficialTopK) {
   MONOLSS_REQUIRE_SHARED();
   const train::Peaks p = train::TopKPeaks(Reference("heatmap_logits"), 50);
-  const auto ranked = [](const torch::Tensor& inds, const torch::Tensor& cls, const torch::Tensor& scores) {
+  const auto ranked = [](const torch::Tensor& inds, const torch::Tensor& cls,
+                         const torch::Tensor& scores) {
     std::vector<testing::RankedPeak> out;
     for (int64_t i = 0; i < inds.numel(); ++i) {
-      out.push_back({inds.view(-1)[i].item<int64_t>(), static_cast<int>(cls.view(-1)[i].item<int64_t>()),
+      out.push_back({inds.view(-1)[i].item<int64_t>(),
+                     static_cast<int>(cls.view(-1)[i].item<int64_t>()),
                      scores.view(-1)[i].item<float>()});
     }
     return out;
@@ -133,7 +135,8 @@ TEST_F(NetworkParity, PeaksMatchTheOfficialTopK) {
   const double score_tol = 2e-7;
   const torch::Tensor scores = torch::sigmoid(Reference("heatmap_logits")).clamp(1e-4, 1 - 1e-4);
   EXPECT_TRUE(testing::ComparePeaks("top-50 peaks", ranked(p.inds, p.cls_ids, p.scores),
-                                    ranked(Reference("topk_inds"), Reference("topk_cls_ids"), Reference("topk_scores")),
+                                    ranked(Reference("topk_inds"), Reference("topk_cls_ids"),
+                                           Reference("topk_scores")),
                                     Floats(scores), 96, 320, score_tol)
                   .Check(kMaxNearTieFraction));
   EXPECT_TRUE(torch::equal(p.xs, (p.inds % 320).to(p.xs.dtype())));
@@ -177,15 +180,18 @@ TEST_F(NetworkParity, RoiStageAndDecodingMatch) {
                                                             argmax_cpu.data_ptr<int64_t>() + 50),
                                        Floats(official_attention), 49, kAttentionTol, &near_tie)
                     .Check(kMaxNearTieFraction));
-    const torch::Tensor chose_other = argmax != official_attention.argmax(1);  // only near-ties, checked above
+    const torch::Tensor chose_other =
+        argmax != official_attention.argmax(1);  // only near-ties, checked above
     const torch::Tensor dets = train::ExtractDets(peaks, at_peaks, r, 50);
     torch::Tensor got_dets = dets.clone(), want_dets = Reference(prefix + "dets_raw").clone();
     for (int64_t i = 0; i < 50; ++i) {
       if (chose_other[i].item<bool>()) got_dets[0][i][35] = want_dets[0][i][35] = 0;  // the depth
     }
     const double max_diff = (got_dets - want_dets).abs().max().item<double>();
-    std::printf("[  PARITY  ] %sdets_raw: max abs diff %.3g\n", prefix.c_str(), max_diff);
-    EXPECT_TRUE(torch::allclose(got_dets, want_dets, 1e-4, 1e-4)) << prefix << "dets_raw: max abs diff " << max_diff;
+    testing::PrintParity(prefix + "dets_raw", max_diff, want_dets.abs().max().item<double>(), 1e-4,
+                         1e-4);
+    EXPECT_TRUE(torch::allclose(got_dets, want_dets, 1e-4, 1e-4))
+        << prefix << "dets_raw: max abs diff " << max_diff;
     const auto boxes = train::DecodeDetections(
         dets[0], Reference("calib_P2")[0], ratio[0][0].item<double>(), ratio[0][1].item<double>(), 0.0,
         detect::DetectorOptions().class_mean_sizes);

@@ -12,6 +12,7 @@
 #include "monolss/nn/train/internal/torch_tensors.h"
 #include "monolss/nn/train/internal/train_batch.h"
 #include "tests/core/test_support.h"
+#include "tests/nn/near_ties.h"
 
 namespace monolss {
 namespace {
@@ -39,9 +40,7 @@ void ExpectClose(const torch::Tensor& got, const torch::Tensor& want_any, const 
   const torch::Tensor want = want_any.to(torch::kFloat32);
   ASSERT_EQ(got.sizes(), want.sizes()) << what;
   const double max_diff = (got.to(torch::kFloat32) - want).abs().max().item<double>();
-  const double rel_l2 = ((got.to(torch::kFloat32) - want).norm() / want.norm().clamp_min(1e-30)).item<double>();
-  std::printf("[  PARITY  ] %s: max abs diff %.3g (max |want| %.3g, relative L2 %.3g; atol %.3g, rtol %.3g)\n",
-              what.c_str(), max_diff, want.abs().max().item<double>(), rel_l2, atol, rtol);
+  testing::PrintParity(what, max_diff, want.abs().max().item<double>(), atol, rtol);
   EXPECT_TRUE(torch::allclose(got.to(torch::kFloat32), want, rtol, atol))
       << what << ": max abs diff " << max_diff << " (max |want| " << want.abs().max().item<double>() << ")";
 }
@@ -146,8 +145,8 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
   //   whole network with train-mode BatchNorm) by 1.2e-3 to 2.1e-3 of its scale (relative L2
   //   1.9e-3 to 2.7e-3); the fixture's own 1- against 2-thread spread is 4.4e-4: rel 1e-2.
   // A wrong loss term or LSS mask moves these by far more (and the loss terms above already fail).
-  const auto expect_gradient = [&](const torch::Tensor& got, const torch::Tensor& want, const std::string& what,
-                                   double rel) {
+  const auto expect_gradient = [&](const torch::Tensor& got, const torch::Tensor& want,
+                                   const std::string& what, double rel) {
     const double scale = want.abs().max().item<double>();
     ExpectClose(got, want, what, 0, rel * scale);
     const double rel_l2 = ((got - want).norm() / want.norm()).item<double>();
@@ -164,7 +163,8 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
     (c == "e0" ? e0 : e120).Weighted(ones).backward({}, /*retain_graph=*/c == "e0");
     for (const char* name : grads) {
       const bool deep = std::string(name).rfind("backbone", 0) == 0;
-      expect_gradient(params[name].grad(), ref(c + "_grad_" + name), c + " grad " + name, deep ? 1e-2 : 5e-5);
+      expect_gradient(params[name].grad(), ref(c + "_grad_" + name), c + " grad " + name,
+                      deep ? 1e-2 : 5e-5);
     }
     if (c == "e120") {
       // The attention logits' gradient (through the LSS softmax: y_i (u_i - sum_j y_j u_j), a
@@ -178,8 +178,10 @@ TEST_F(TrainParity, OutputsLossesAndGradientsEqualTheOfficialOnes) {
       // (softmax rows): its true value is 0 and both sides are rounding. Its difference is bounded
       // by the differences of the summed terms plus the rounding of two 98-term float sums.
       const double eps32 = std::ldexp(1.0, -24), n = static_cast<double>(want_g.numel());
-      const double bound = (g - want_g).abs().sum().item<double>() + 2 * n * eps32 * want_g.abs().sum().item<double>();
-      ExpectClose(params["attention.2.bias"].grad(), ref("e120_grad_attention.2.bias"), "attention.2.bias", 0, bound);
+      const double bound = (g - want_g).abs().sum().item<double>() +
+                           2 * n * eps32 * want_g.abs().sum().item<double>();
+      ExpectClose(params["attention.2.bias"].grad(), ref("e120_grad_attention.2.bias"),
+                  "attention.2.bias", 0, bound);
     }
   }
 }
