@@ -17,10 +17,8 @@ void WriteFileAtomically(const std::string& path, std::string_view contents) {
   static std::atomic<unsigned> counter{0};
   const std::string temporary = path + ".tmp." + std::to_string(::getpid()) + "." +
                                 std::to_string(counter.fetch_add(1));
-  RegisterTemporaryPath(temporary);
-  std::FILE* file = std::fopen(temporary.c_str(), "wb");
-  if (file == nullptr) {
-    UnregisterTemporaryPath(temporary);
+  std::FILE* file = nullptr;
+  if (!CreateTemporaryPath(temporary, [&] { return (file = std::fopen(temporary.c_str(), "wb")) != nullptr; })) {
     throw Error(path + ": cannot write (" + std::strerror(errno) + ")");
   }
   const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();

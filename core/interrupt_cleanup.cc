@@ -19,6 +19,14 @@ std::set<std::string>& Registry() {
 
 }  // namespace
 
+bool CreateTemporaryPath(const std::string& path, const std::function<bool()>& create) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry().insert(path);
+  if (create()) return true;
+  Registry().erase(path);
+  return false;
+}
+
 void RegisterTemporaryPath(const std::string& path) {
   std::lock_guard<std::mutex> lock(RegistryMutex());
   Registry().insert(path);
@@ -30,7 +38,8 @@ void UnregisterTemporaryPath(const std::string& path) {
 }
 
 void RemoveTemporaryPaths() {
-  std::lock_guard<std::mutex> lock(RegistryMutex());
+  // Never unlocked: the process exits next, and no thread may create a temporary path meanwhile.
+  RegistryMutex().lock();
   for (const std::string& path : Registry()) {
     // Renamed first, so that threads still writing by path fail instead of refilling it.
     const std::string doomed = path + ".removing";

@@ -4,15 +4,21 @@
 // The library itself never installs signal handlers.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace monolss {
 
+// Registers `path`, then runs `create` (which makes it) under the same lock, so that a stop can
+// never fall between a path appearing and it being known. `create` returns false when it failed;
+// the path is then unregistered again and false returned.
+bool CreateTemporaryPath(const std::string& path, const std::function<bool()>& create);
 void RegisterTemporaryPath(const std::string& path);
 void UnregisterTemporaryPath(const std::string& path);
 
 // Removes every registered path (files and whole directories); safe to call from any thread,
-// not from a signal handler.
+// not from a signal handler. It is for a process about to exit: afterwards, registering and
+// creating block, so that no other thread can make a new temporary path before the exit.
 void RemoveTemporaryPaths();
 
 }  // namespace monolss

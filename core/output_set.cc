@@ -104,9 +104,9 @@ OutputSet::OutputSet(std::string what, std::string target, std::string command, 
   }
   staging_ = absolute.string() + ".incomplete." + std::to_string(::getpid());
   fs::remove_all(staging_, error);
-  fs::create_directory(staging_, error);
-  if (error) throw Error(what_ + " " + target_ + ": cannot write beside it (" + error.message() + ")");
-  RegisterTemporaryPath(staging_);
+  if (!CreateTemporaryPath(staging_, [&] { return fs::create_directory(staging_, error) && !error; })) {
+    throw Error(what_ + " " + target_ + ": cannot write beside it (" + error.message() + ")");
+  }
 }
 
 OutputSet::~OutputSet() {

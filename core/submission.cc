@@ -137,17 +137,17 @@ void WriteSubmissionZip(const std::string& zip_path, const std::vector<std::stri
   RegisterTemporaryPath(staging);
   WriteZipAtomically(staging, entries);
   const std::vector<SubmissionProblem> problems = CheckSubmissionZip(staging, ids);
-  UnregisterTemporaryPath(staging);  // from here on removed below, or in place
   std::error_code ignored;
   if (!problems.empty()) {
     std::filesystem::remove(staging, ignored);
+    UnregisterTemporaryPath(staging);
     throw Error(zip_path + ": not written, the archive would be invalid: " + FormatProblem(problems.front()));
   }
-  std::filesystem::rename(staging, zip_path, ignored);
-  if (ignored) {
-    std::filesystem::remove(staging, ignored);
-    throw Error(zip_path + ": cannot write the archive");
-  }
+  std::error_code renamed;
+  std::filesystem::rename(staging, zip_path, renamed);
+  if (renamed) std::filesystem::remove(staging, ignored);
+  UnregisterTemporaryPath(staging);  // only now: a stop before the rename still removes it
+  if (renamed) throw Error(zip_path + ": cannot write the archive");
 }
 
 std::vector<SubmissionProblem> CheckSubmissionZip(const std::string& zip_path,

@@ -2,6 +2,7 @@
 // refused without --overwrite and never touched with it; dead runs' leftovers cleaned up.
 #include "monolss/core/output_set.h"
 
+#include <cstdlib>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -113,7 +114,13 @@ TEST(OutputSet, InterruptCleanupRemovesTheStagingDirectory) {
   dir.Write("out.incomplete.x", "");  // an unrelated name that only looks alike
   std::FILE* f = std::fopen((set.path() + "/a.txt").c_str(), "w");
   std::fclose(f);
-  RemoveTemporaryPaths();
+  // In a child, as in a stopped program: RemoveTemporaryPaths() is its last act before the exit.
+  EXPECT_EXIT(
+      {
+        RemoveTemporaryPaths();
+        std::_Exit(0);
+      },
+      ::testing::ExitedWithCode(0), "");
   EXPECT_FALSE(fs::exists(set.path()));
   EXPECT_TRUE(fs::exists(dir.path() + "/out.incomplete.x"));
 }
