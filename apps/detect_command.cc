@@ -37,6 +37,7 @@ struct DetectArgs {
   int threads = 0, batch = 1, every = 1, max_frames = 0;
   bool overwrite = false;
   std::string virtual_camera = "auto";
+  std::string convolutions = "auto";
   double virtual_focal = detect::VirtualCameraOptions().focal;
   std::vector<int> input_size = {1280, 384};
 };
@@ -177,6 +178,10 @@ int RunDetect(const DetectArgs& args) {
   options.input_width = args.input_size.at(0);
   options.input_height = args.input_size.at(1);
   options.virtual_camera = VirtualCamera(args);
+  options.convolutions = args.convolutions == "direct"     ? detect::ConvolutionAlgorithm::kDirect
+                         : args.convolutions == "winograd" ? detect::ConvolutionAlgorithm::kOwnWinograd
+                         : args.convolutions == "fastest"  ? detect::ConvolutionAlgorithm::kFastest
+                                                           : detect::ConvolutionAlgorithm::kAuto;
   const detect::Detector detector(options);
   ReleaseLoadingMemory();
 
@@ -282,6 +287,13 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->expected(2)
       ->capture_default_str()
       ->check(InRange(32, 8192));
+  command->add_option("--convolutions", args->convolutions,
+                      "How the 3x3 convolutions run. auto: by a rule measured per CPU kind (the engine's own "
+                      "Winograd on AVX2); fastest: per layer, the faster of the engine's Winograd and oneDNN's, "
+                      "timed at load (a few seconds); winograd: the engine's wherever it applies; direct: oneDNN's "
+                      "direct ones only")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "fastest", "winograd", "direct"}));
   command->add_option("--every", args->every, "Every N-th frame of the video, folder or split")
       ->capture_default_str()
       ->check(AtLeast(1));

@@ -9,7 +9,8 @@ target_link_libraries(monolss_synth_bench PRIVATE monolss_synth)
 if(MONOLSS_WITH_TORCH)
   add_executable(monolss_detect_bench detect_bench.cc)
   target_include_directories(monolss_detect_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_detect_bench PRIVATE monolss_train opencv_imgcodecs)
+  target_link_libraries(monolss_detect_bench PRIVATE monolss_train monolss_detect opencv_imgcodecs opencv_imgproc
+                        OpenMP::OpenMP_CXX)
 endif()
 
 add_executable(monolss_refine_bench refine_bench.cc)

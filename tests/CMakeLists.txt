@@ -59,6 +59,7 @@ add_executable(monolss_nn_tests
   nn/preprocess_test.cc
   nn/torch_file_test.cc
   nn/training_parts_test.cc
+  nn/winograd_test.cc
   nn/augment_test.cc
   core/test_support.cc
 )
@@ -86,7 +87,7 @@ function(monolss_parity_isa_variants target all cheap)
   endforeach()
 endfunction()
 if(NOT MONOLSS_SANITIZE)  # the instruction sets' numerics, not memory errors: the release run
-  monolss_parity_isa_variants(monolss_nn_tests "EngineParity.*:RoiAlign.*:Detector.ReproducesTheOfficialDetectionsFromThePng"
+  monolss_parity_isa_variants(monolss_nn_tests "EngineParity.*:RoiAlign.*:Convolutions/DetectorAlgorithms.*"
                               "EngineParity.*:RoiAlign.*")
 endif()
 

@@ -1,13 +1,17 @@
 #include "monolss/nn/detect/internal/dense_graph.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <new>
 #include <string>
 #include <unordered_map>
 
 #include <oneapi/dnnl/dnnl.hpp>
+
+#include "monolss/nn/detect/internal/winograd.h"
 
 namespace monolss::detect {
 
@@ -40,15 +44,20 @@ constexpr size_t kWinogradScratchpadBudget = size_t{64} << 20;
 struct DenseGraph::Graph {
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
+  using Args = std::unordered_map<int, memory>;
   struct Step {
-    dnnl::primitive primitive;
-    std::unordered_map<int, memory> args;
+    dnnl::primitive primitive;  // or, when `own` is set, the engine's own kernel
+    Args args;
+    std::function<void(const Args&)> own;
+    // The primitive's scratchpad: user-managed, so that graphs (Detectors) may run at once in
+    // several threads (oneDNN's library-managed scratchpad is shared by all primitives).
+    memory::desc scratchpad;
+    std::string name, algorithm;  // for profiles
+    double macs = 0;
   };
   std::vector<Step> steps;
-  // Each step's scratchpad: user-managed, so that graphs (Detectors) may run at once in several
-  // threads (oneDNN's library-managed scratchpad is shared by all primitives of the process).
-  std::vector<memory::desc> scratchpads;
   std::vector<memory> activations;  // the intermediate tensors, placed by PlaceActivations
+  std::shared_ptr<WinogradScratch> winograd_scratch = std::make_shared<WinogradScratch>();
   std::vector<std::unique_ptr<void, void (*)(void*)>> buffers;
   memory input;                     // the caller's NCHW image
   memory level5, feature, heatmap;  // NCHW outputs, set per run
@@ -61,12 +70,40 @@ dnnl::primitive_attr UserScratchpad(dnnl::primitive_attr attr = {}) {
   return attr;
 }
 
+void Execute(DenseGraph::Graph& g, const DenseGraph::Graph::Step& step) {
+  if (step.own) {
+    step.own(step.args);
+  } else {
+    step.primitive.execute(g.stream, step.args);
+    g.stream.wait();
+  }
+}
+
+// The widest path the options let the engine's Winograd take. (Not capped by
+// ONEDNN_MAX_CPU_ISA: the parity-isa tests vary oneDNN's paths; the Winograd unit tests run each
+// of the engine's own.)
+WinogradIsa Cap(VectorIsaCap cap) {
+  switch (cap) {
+    case VectorIsaCap::kPortable:
+      return WinogradIsa::kPortable;
+    case VectorIsaCap::kAvx2:
+      return WinogradIsa::kAvx2;
+    case VectorIsaCap::kAvx512:
+      break;
+  }
+  return WinogradIsa::kAvx512;
+}
+
 // Builds the graph by walking the network in the order of the official forward.
 struct Builder {
+  using Step = DenseGraph::Graph::Step;
+  using Args = DenseGraph::Graph::Args;
   DenseGraph::Graph& g;
   NetworkWeights& weights;
-  bool winograd;
+  GraphOptions options;
   Tag layout = BlockedLayout();
+
+  int64_t Block() const { return layout == Tag::nChw16c ? 16 : 8; }
 
   memory Activation(int64_t channels, int64_t height, int64_t width) const {
     const memory m({{1, channels, height, width}, kF32, layout}, g.engine, DNNL_MEMORY_NONE);
@@ -75,13 +112,22 @@ struct Builder {
   }
 
   template <typename Primitive, typename PrimitiveDesc>
-  void Add(const PrimitiveDesc& pd, std::unordered_map<int, memory> args) const {
-    g.steps.push_back({Primitive(pd), std::move(args)});
-    g.scratchpads.push_back(pd.scratchpad_desc());
+  Step Make(const PrimitiveDesc& pd, Args args, std::string name, double macs = 0) const {
+    Step step{Primitive(pd), std::move(args)};
+    step.scratchpad = pd.scratchpad_desc();
+    step.name = std::move(name);
+    step.algorithm = pd.impl_info_str();
+    step.macs = macs;
+    return step;
   }
 
-  void Reorder(const memory& from, const memory& to) const {
-    Add<dnnl::reorder>(dnnl::reorder::primitive_desc(from, to, UserScratchpad()), {{DNNL_ARG_FROM, from}, {DNNL_ARG_TO, to}});
+  void Add(Step step) const { g.steps.push_back(std::move(step)); }
+
+  Step MakeReorder(const memory& from, const memory& to, std::string name) const {
+    Step step = Make<dnnl::reorder>(dnnl::reorder::primitive_desc(from, to, UserScratchpad()),
+                                    {{DNNL_ARG_FROM, from}, {DNNL_ARG_TO, to}}, std::move(name));
+    step.algorithm = "reorder";
+    return step;
   }
 
   // Weights into the layout a primitive chose, once, at build time.
@@ -92,15 +138,73 @@ struct Builder {
     g.stream.wait();
   }
 
-  // relu?(conv(concat(inputs)) + bias [+ residual]): one convolution per input on its slice
-  // of the weights, each after the first accumulating into the output.
-  memory Conv(const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
+  // relu?(conv(concat(inputs)) + bias [+ residual]) by the algorithm the options ask for.
+  memory Conv(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
               const memory* residual = nullptr) const {
-    const int64_t out_channels = conv.out_channels, k = conv.kernel, stride = conv.stride, pad = conv.padding;
+    const int64_t k = conv.kernel, stride = conv.stride, pad = conv.padding;
     const memory::dims in = inputs[0].get_desc().dims();
     const int64_t oh = (in[2] + 2 * pad - k) / stride + 1, ow = (in[3] + 2 * pad - k) / stride + 1;
-    const memory out = Activation(out_channels, oh, ow);
-    if (residual) Reorder(*residual, out);
+    const memory out = Activation(conv.out_channels, oh, ow);
+    bool own_applies = k == 3 && stride == 1 && conv.out_channels % 16 == 0;
+    for (const memory& x : inputs) own_applies &= x.get_desc().dims()[1] % 16 == 0 && x.get_desc().dims()[1] % Block() == 0;
+    ConvolutionAlgorithm choice = options.convolutions;
+    if (choice == ConvolutionAlgorithm::kAuto) {
+      const bool avx2 = BestWinogradIsa(static_cast<int>(Block()), Cap(options.winograd_isa)) == WinogradIsa::kAvx2;
+      choice = avx2 && conv.in_channels >= 32 ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
+    }
+    if (own_applies && choice == ConvolutionAlgorithm::kOwnWinograd) {
+      Add(OwnWinograd(name, inputs, conv, relu, residual, out));
+      return out;
+    }
+    const bool onednn_winograd = choice == ConvolutionAlgorithm::kFastest || choice == ConvolutionAlgorithm::kOnednnWinograd;
+    std::vector<Step> onednn = OnednnConv(name, inputs, conv, relu, residual, out, onednn_winograd);
+    if (own_applies && choice == ConvolutionAlgorithm::kFastest) {
+      std::vector<Step> own = {OwnWinograd(name, inputs, conv, relu, residual, out)};
+      if (Seconds(own) < Seconds(onednn)) onednn = std::move(own);
+    }
+    for (Step& step : onednn) Add(std::move(step));
+    return out;
+  }
+
+  // The engine's own Winograd convolution as one step (winograd.h).
+  Step OwnWinograd(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
+                   const memory* residual, const memory& out) const {
+    const memory::dims d = out.get_desc().dims();
+    const WinogradIsa isa = BestWinogradIsa(static_cast<int>(Block()), Cap(options.winograd_isa));
+    const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
+                                                       d[2], d[3], static_cast<int>(Block()), isa,
+                                                       g.winograd_scratch);
+    Step step;
+    std::vector<int64_t> channels;
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      step.args[DNNL_ARG_MULTIPLE_SRC + static_cast<int>(i)] = inputs[i];
+      channels.push_back(inputs[i].get_desc().dims()[1]);
+    }
+    if (residual) step.args[DNNL_ARG_SRC_2] = *residual;
+    step.args[DNNL_ARG_DST] = out;
+    const bool has_residual = residual != nullptr;
+    step.own = [kernel, channels, has_residual, relu](const Args& args) {
+      std::vector<const float*> x;
+      for (size_t i = 0; i < channels.size(); ++i) {
+        x.push_back(static_cast<const float*>(args.at(DNNL_ARG_MULTIPLE_SRC + static_cast<int>(i)).get_data_handle()));
+      }
+      const float* r = has_residual ? static_cast<const float*>(args.at(DNNL_ARG_SRC_2).get_data_handle()) : nullptr;
+      kernel->Run(x, channels, r, static_cast<float*>(args.at(DNNL_ARG_DST).get_data_handle()), relu);
+    };
+    step.name = name;
+    step.algorithm = std::string("winograd_4x3:") + WinogradIsaName(isa) + " (own)";
+    step.macs = static_cast<double>(conv.out_channels) * conv.in_channels * 9 * d[2] * d[3];
+    return step;
+  }
+
+  // oneDNN convolutions: one per input on its slice of the weights, each after the first
+  // accumulating into the output (after the residual, copied there first).
+  std::vector<Step> OnednnConv(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv,
+                               bool relu, const memory* residual, const memory& out, bool winograd) const {
+    const int64_t out_channels = conv.out_channels, k = conv.kernel, stride = conv.stride, pad = conv.padding;
+    const memory::dims od = out.get_desc().dims();
+    std::vector<Step> steps;
+    if (residual) steps.push_back(MakeReorder(*residual, out, name + " (residual)"));
     int64_t offset = 0;
     for (size_t i = 0; i < inputs.size(); ++i) {
       const int64_t channels = inputs[i].get_desc().dims()[1];
@@ -149,23 +253,57 @@ struct Builder {
       memory weights_memory(pd.weights_desc(), g.engine);
       memory user({{out_channels, channels, k, k}, kF32, Tag::oihw}, g.engine, part_data);
       ReorderNow(user, weights_memory);  // before `slice` goes
-      std::unordered_map<int, memory> args = {
-          {DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}};
+      Args args = {{DNNL_ARG_SRC, inputs[i]}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}};
       if (i == 0) {
         const memory b(bias_desc, g.engine);
         std::memcpy(b.get_data_handle(), conv.bias.data(), out_channels * sizeof(float));
         args[DNNL_ARG_BIAS] = b;
       }
-      Add<dnnl::convolution_forward>(pd, std::move(args));
+      const double macs = static_cast<double>(out_channels) * channels * k * k * od[2] * od[3];
+      steps.push_back(Make<dnnl::convolution_forward>(pd, std::move(args), name, macs));
     }
-    return out;
+    return steps;
+  }
+
+  // The fastest of a few runs of `steps`, on scratch buffers: the activations are not placed yet.
+  double Seconds(std::vector<Step>& steps) const {
+    std::vector<std::unique_ptr<void, void (*)(void*)>> scratch;
+    const auto buffer = [&](size_t bytes) {
+      void* data = std::aligned_alloc(64, (bytes + 63) / 64 * 64);
+      if (!data) throw std::bad_alloc();
+      std::memset(data, 0, bytes);
+      scratch.emplace_back(data, std::free);
+      return data;
+    };
+    std::vector<memory> unplaced;
+    std::vector<Step> runs = steps;  // with their scratchpads
+    for (Step& step : runs) {
+      for (auto& [arg, m] : step.args) {
+        if (m.get_data_handle() == nullptr) {
+          m.set_data_handle(buffer(m.get_desc().get_size()));
+          unplaced.push_back(m);
+        }
+      }
+      if (step.scratchpad.get_size() > 0) {
+        step.args[DNNL_ARG_SCRATCHPAD] = memory(step.scratchpad, g.engine, buffer(step.scratchpad.get_size()));
+      }
+    }
+    double best = 1e30;
+    for (int run = 0; run < 4; ++run) {  // the first warms the caches and the kernel's buffers
+      const auto start = std::chrono::steady_clock::now();
+      for (const Step& step : runs) Execute(g, step);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (run > 0) best = std::min(best, seconds);
+    }
+    for (memory& m : unplaced) m.set_data_handle(DNNL_MEMORY_NONE);
+    return best;
   }
 
   // conv + BatchNorm [+ ReLU] of an input of `in` channels.
   memory ConvBn(const memory& x, const std::string& conv, const std::string& bn, int64_t out,
                 int64_t kernel, int64_t stride, bool relu, const memory* residual = nullptr) const {
     const int64_t in = x.get_desc().dims()[1];
-    return Conv({x}, weights.Conv(conv, bn, out, in, kernel, stride, false), relu, residual);
+    return Conv(conv, {x}, weights.Conv(conv, bn, out, in, kernel, stride, false), relu, residual);
   }
 
   memory MaxPool(const memory& x, int64_t k) const {
@@ -173,7 +311,8 @@ struct Builder {
     const memory out = Activation(d[1], d[2] / k, d[3] / k);
     const dnnl::pooling_forward::desc desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::pooling_max,
                                            x.get_desc(), out.get_desc(), {k, k}, {k, k}, {0, 0}, {0, 0});
-    Add<dnnl::pooling_forward>(dnnl::pooling_forward::primitive_desc(desc, UserScratchpad(), g.engine), {{DNNL_ARG_SRC, x}, {DNNL_ARG_DST, out}});
+    Add(Make<dnnl::pooling_forward>(dnnl::pooling_forward::primitive_desc(desc, UserScratchpad(), g.engine),
+                                    {{DNNL_ARG_SRC, x}, {DNNL_ARG_DST, out}}, "max pooling"));
     return out;
   }
 
@@ -190,7 +329,8 @@ struct Builder {
     memory weights_memory(pd.weights_desc(), g.engine);
     memory user({{d[1], 1, 1, 4, 4}, kF32, Tag::goihw}, g.engine, w.data());
     ReorderNow(user, weights_memory);
-    Add<dnnl::deconvolution_forward>(pd, {{DNNL_ARG_SRC, x}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}});
+    Add(Make<dnnl::deconvolution_forward>(pd, {{DNNL_ARG_SRC, x}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out}},
+                                          name, 16.0 * d[1] * d[2] * d[3]));
     return out;
   }
 
@@ -216,7 +356,7 @@ struct Builder {
       const memory x2 = Block(name + ".tree2", x1, x1, out, 1);
       std::vector<memory> inputs = {x2, x1};
       inputs.insert(inputs.end(), children.begin(), children.end());
-      return Conv(inputs, weights.Conv(name + ".root.conv", name + ".root.bn", out, root_dim, 1, 1, false), true);
+      return Conv(name + ".root.conv", inputs, weights.Conv(name + ".root.conv", name + ".root.bn", out, root_dim, 1, 1, false), true);
     }
     if (in != out) {  // a two-level tree's own projection: in the checkpoint, never run
       weights.Conv(name + ".project.0", name + ".project.1", out, in, 1, 1, false);
@@ -251,7 +391,7 @@ struct Builder {
         const std::string m = std::to_string(j - first);
         const memory projected = ConvBn(layers[j], ida + ".proj_" + m + ".conv", ida + ".proj_" + m + ".bn", channels, 3, 1, true);
         const memory upsampled = Upsample(projected, ida + ".up_" + m);
-        layers[j] = Conv({layers[j - 1], upsampled},
+        layers[j] = Conv(ida + ".node_" + m + ".conv", {layers[j - 1], upsampled},
                          weights.Conv(ida + ".node_" + m + ".conv", ida + ".node_" + m + ".bn", channels, 2 * channels, 3, 1, false),
                          true);
       }
@@ -303,35 +443,35 @@ struct Builder {
     }
     // Steps run one after another: one scratchpad buffer, as large as the largest, serves all.
     size_t scratch_bytes = 0;
-    for (const memory::desc& d : g.scratchpads) scratch_bytes = std::max(scratch_bytes, d.get_size());
+    for (const Step& step : g.steps) scratch_bytes = std::max(scratch_bytes, step.scratchpad.get_size());
     if (scratch_bytes == 0) return;
     void* scratch = std::aligned_alloc(64, (scratch_bytes + 63) / 64 * 64);
     if (!scratch) throw std::bad_alloc();
     g.buffers.emplace_back(scratch, std::free);
-    for (size_t s = 0; s < g.steps.size(); ++s) {
-      if (g.scratchpads[s].get_size() > 0) g.steps[s].args[DNNL_ARG_SCRATCHPAD] = memory(g.scratchpads[s], g.engine, scratch);
+    for (Step& step : g.steps) {
+      if (step.scratchpad.get_size() > 0) step.args[DNNL_ARG_SCRATCHPAD] = memory(step.scratchpad, g.engine, scratch);
     }
   }
 
   // The caller's NCHW array behind the returned memory receives `from`.
   memory Output(const memory& from) const {
     memory user({from.get_desc().dims(), kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
-    Reorder(from, user);
+    Add(MakeReorder(from, user, "output"));
     return user;
   }
 };
 
 }  // namespace
 
-DenseGraph::DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, bool winograd)
+DenseGraph::DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, const GraphOptions& options)
     : graph_(std::make_unique<Graph>()) {
   Graph& g = *graph_;
-  const Builder b{g, weights, winograd};
+  const Builder b{g, weights, options};
   g.input = memory({{1, 3, height, width}, kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
   const std::vector<memory> levels = b.Backbone(g.input);
   const memory feature = b.Neck(std::vector<memory>(levels.begin() + 2, levels.end()));
-  const memory hidden = b.Conv({feature}, weights.Conv("heatmap.0", "", 256, 64, 3, 1, true), true);
-  const memory heat = b.Conv({hidden}, weights.Conv("heatmap.2", "", 3, 256, 1, 1, true), false);
+  const memory hidden = b.Conv("heatmap.0", {feature}, weights.Conv("heatmap.0", "", 256, 64, 3, 1, true), true);
+  const memory heat = b.Conv("heatmap.2", {hidden}, weights.Conv("heatmap.2", "", 3, 256, 1, 1, true), false);
   g.level5 = b.Output(levels[5]);
   g.feature = b.Output(feature);
   g.heatmap = b.Output(heat);
@@ -356,9 +496,22 @@ DenseMaps DenseGraph::Run(const float* image) {
   g.level5.set_data_handle(out.level5.data());
   g.feature.set_data_handle(out.feature.data());
   g.heatmap.set_data_handle(out.heatmap.data());
-  for (Graph::Step& step : g.steps) step.primitive.execute(g.stream, step.args);
-  g.stream.wait();
+  for (const Graph::Step& step : g.steps) Execute(g, step);
   return out;
+}
+
+std::vector<StepProfile> DenseGraph::Profile(const float* image) {
+  // The outputs' handles point into `maps` (moved out of Run with their buffers) while the
+  // steps run again.
+  const DenseMaps maps = Run(image);
+  std::vector<StepProfile> profile;
+  for (const Graph::Step& step : graph_->steps) {
+    const auto start = std::chrono::steady_clock::now();
+    Execute(*graph_, step);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    profile.push_back({step.name, step.algorithm, step.macs, ms});
+  }
+  return profile;
 }
 
 }  // namespace monolss::detect

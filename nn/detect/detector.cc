@@ -54,7 +54,8 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
   impl_->options = options;
   const ThreadScope threads(options.num_threads);  // oneDNN fixes its thread count at creation
   impl_->network = std::make_unique<Network>(torchio::ReadTorchFile(options.weights_path), options.weights_path,
-                                             options.input_height, options.input_width, options.winograd);
+                                             options.input_height, options.input_width,
+                                             GraphOptions{options.convolutions, options.winograd_isa});
 }
 
 Detector::~Detector() = default;

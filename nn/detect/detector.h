@@ -20,6 +20,7 @@
 #include "monolss/core/camera.h"
 #include "monolss/core/detection.h"
 #include "monolss/nn/detect/camera_view.h"
+#include "monolss/nn/detect/convolution_algorithm.h"
 
 namespace monolss::detect {
 
@@ -30,9 +31,10 @@ struct DetectorOptions {
   // depth confidence is multiplied in) reaches the threshold. Only those peaks run the RoI stage.
   double score_threshold = 0.2;
   int top_k = 50;
-  // Winograd F(4x4,3x3) for the stride-1 3x3 convolutions where the CPU has it (AVX-512);
-  // false: direct convolutions only. The detections agree to float rounding.
-  bool winograd = true;
+  // How the stride-1 3x3 convolutions run (convolution_algorithm.h). The detections agree to
+  // float rounding whichever runs.
+  ConvolutionAlgorithm convolutions = ConvolutionAlgorithm::kAuto;
+  VectorIsaCap winograd_isa = VectorIsaCap::kAvx512;  // the widest the engine's Winograd may use
   // The official model's fixed configuration; Validate() rejects anything else.
   int input_width = 1280, input_height = 384, downsample = 4, roi_size = 7;
   std::array<std::string, 3> class_names = {"Pedestrian", "Car", "Cyclist"};

@@ -23,9 +23,9 @@ void ExpectUnusedTensors(NetworkWeights& weights) {
 }  // namespace
 
 Network::Network(torchio::TorchFile file, const std::string& source, int64_t height, int64_t width,
-                 bool winograd) {
+                 const GraphOptions& options) {
   NetworkWeights weights(std::move(file), source);
-  graph_ = std::make_unique<DenseGraph>(weights, height, width, winograd);
+  graph_ = std::make_unique<DenseGraph>(weights, height, width, options);
   box_heads_ = std::make_unique<BoxHeads>(weights);
   roi_heads_ = std::make_unique<RoiHeads>(weights);
   ExpectUnusedTensors(weights);

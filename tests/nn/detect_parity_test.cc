@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "monolss/core/error.h"
@@ -13,6 +14,7 @@
 #include "monolss/nn/detect/internal/network.h"
 #include "monolss/nn/detect/internal/peaks.h"
 #include "monolss/nn/detect/internal/roi_stage.h"
+#include "monolss/nn/detect/internal/winograd.h"
 #include "monolss/nn/detect/preprocess.h"
 #include "monolss/nn/detect/roi_align.h"
 #include "monolss/nn/torchio/torch_file.h"
@@ -64,7 +66,7 @@ class EngineParity : public ::testing::Test {
   static void SetUpTestSuite() {
     if (testing::SharedDir().empty()) return;
     checkpoint_ = new torchio::TorchFile(torchio::ReadTorchFile(FixturePath("checkpoint_zip.pth")));
-    network_ = new Network(*checkpoint_, "checkpoint_zip.pth", 384, 1280);
+    network_ = new Network(*checkpoint_, "checkpoint_zip.pth", 384, 1280, {ConvolutionAlgorithm::kOwnWinograd});
     reference_ = new FixtureFile("infer_000001.pt");
   }
   static void TearDownTestSuite() {
@@ -95,16 +97,31 @@ torchio::TorchFile* EngineParity::checkpoint_ = nullptr;
 Network* EngineParity::network_ = nullptr;
 FixtureFile* EngineParity::reference_ = nullptr;
 
-// The dense graph (BatchNorm folded, oneDNN, with and without Winograd) against the official
+// Every way this CPU can run the stride-1 3x3 convolutions, each fixed (not timed): oneDNN's
+// direct ones, the engine's Winograd on its widest path (and on AVX2 where that is AVX-512),
+// oneDNN's Winograd where the CPU has one.
+std::vector<std::pair<std::string, GraphOptions>> AlgorithmsOfThisCpu() {
+  std::vector<std::pair<std::string, GraphOptions>> all = {
+      {"direct", {ConvolutionAlgorithm::kDirect}},
+      {"own winograd, widest path", {ConvolutionAlgorithm::kOwnWinograd}}};
+  if (CpuRuns(WinogradIsa::kAvx512)) {
+    all.push_back({"own winograd avx2", {ConvolutionAlgorithm::kOwnWinograd, VectorIsaCap::kAvx2}});
+    all.push_back({"onednn winograd", {ConvolutionAlgorithm::kOnednnWinograd}});
+  }
+  return all;
+}
+
+// The dense graph (BatchNorm folded; oneDNN and the engine's Winograd) against the official
 // taps. Folding and another summation order leave 1.2e-4 on level 5 (values up to 6.3) with
 // AVX-512 and at most 1.3e-4 with AVX2, AVX and SSE4.1, so that tap gets atol 2e-4 beside rtol
 // 1e-4; the neck feature (measured <= 8.7e-5 of 7.5) rtol and atol 1e-4.
 TEST_F(EngineParity, DenseTapsMatchTheOfficialTensors) {
   MONOLSS_REQUIRE_SHARED();
   const std::vector<float> input = Values("input");
-  for (const bool winograd : {true, false}) {
-    SCOPED_TRACE(winograd ? "winograd" : "direct");
-    Network net(*checkpoint_, "checkpoint_zip.pth", 384, 1280, winograd);
+  for (const auto& [name, options] : AlgorithmsOfThisCpu()) {
+    SCOPED_TRACE(name);
+    std::printf("[ ALGORITHM] %s\n", name.c_str());
+    Network net(*checkpoint_, "checkpoint_zip.pth", 384, 1280, options);
     const DenseMaps maps = net.Dense(input.data());
     EXPECT_EQ(maps.height, kH);
     EXPECT_EQ(maps.width, kW);

@@ -30,6 +30,7 @@ DetectorOptions FixtureOptions(double threshold, int threads = 2) {
   options.weights_path = FixturePath("checkpoint_zip.pth");
   options.num_threads = threads;
   options.score_threshold = threshold;
+  options.convolutions = ConvolutionAlgorithm::kOwnWinograd;  // fixed, not timed at load
   return options;
 }
 
@@ -77,10 +78,15 @@ TEST(Detector, EachDistortedCameraGetsItsOwnSampleMap) {
 
 // Our preprocessing, engine and decoding give the official detection files (the %.6f ones) and
 // the official threshold counts.
-TEST(Detector, ReproducesTheOfficialDetectionsFromThePng) {
+// With oneDNN's direct convolutions and with the engine's own Winograd (FixtureOptions).
+class DetectorAlgorithms : public ::testing::TestWithParam<ConvolutionAlgorithm> {};
+
+TEST_P(DetectorAlgorithms, ReproducesTheOfficialDetectionsFromThePng) {
   MONOLSS_REQUIRE_SHARED();
-  const Detector detector(FixtureOptions(0));
-  const Detector strict(FixtureOptions(0.065));
+  DetectorOptions all = FixtureOptions(0), passing_only = FixtureOptions(0.065);
+  all.convolutions = passing_only.convolutions = GetParam();
+  const Detector detector(all);
+  const Detector strict(passing_only);
   const std::map<std::string, size_t> counts_at_0065 = {{"000001", 6}, {"000002", 9}, {"000004", 18}};
   for (const auto& [id, count_0065] : counts_at_0065) {
     const cv::Mat image = cv::imread(Kitti("image_2/" + id + ".png"));
@@ -130,6 +136,12 @@ TEST(Detector, ReproducesTheOfficialDetectionsFromThePng) {
     EXPECT_TRUE(Detector(FixtureOptions(0.2)).Detect(image, calib).empty());
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Convolutions, DetectorAlgorithms,
+                         ::testing::Values(ConvolutionAlgorithm::kDirect, ConvolutionAlgorithm::kOwnWinograd),
+                         [](const ::testing::TestParamInfo<ConvolutionAlgorithm>& info) {
+                           return info.param == ConvolutionAlgorithm::kDirect ? "Direct" : "OwnWinograd";
+                         });
 
 TEST(Detector, BatchesGiveEachImageItsOwnDetections) {
   MONOLSS_REQUIRE_SHARED();

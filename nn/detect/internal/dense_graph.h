@@ -1,7 +1,8 @@
 // Internal: the dense part of the network (DLA-34 backbone, DLAUp neck, heatmap head) as one
-// chain of oneDNN primitives in a blocked layout (nChw16c with AVX-512, nChw8c without), built
-// for one image of one input size from the BatchNorm-folded weights. What it gains over layer-by-layer
-// convolutions: Winograd F(4x4,3x3) for the stride-1 3x3 convolutions, ReLU and residual
+// chain of oneDNN primitives and the engine's own Winograd convolutions (winograd.h) in a blocked
+// layout (nChw16c with AVX-512, nChw8c without), built for one image of one input size from the
+// BatchNorm-folded weights. What it gains over layer-by-layer convolutions: Winograd F(4x4,3x3)
+// for the stride-1 3x3 convolutions, ReLU and residual
 // additions fused into the convolutions, channel concatenations never built (a convolution of a
 // concatenation is the sum of convolutions of its parts), and buffers allocated once, shared by
 // tensors whose lifetimes do not overlap.
@@ -13,8 +14,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "monolss/nn/detect/convolution_algorithm.h"
 #include "monolss/nn/detect/internal/network_weights.h"
 
 namespace monolss::detect {
@@ -26,17 +29,32 @@ struct DenseMaps {
   int64_t height = 0, width = 0;  // of the feature and heatmap
 };
 
+struct GraphOptions {
+  ConvolutionAlgorithm convolutions = ConvolutionAlgorithm::kAuto;
+  VectorIsaCap winograd_isa = VectorIsaCap::kAvx512;
+};
+
+// One step of the graph as it ran once on its own (DenseGraph::Profile).
+struct StepProfile {
+  std::string name;       // the module ("backbone.level2.tree1.conv2"), or what the step does
+  std::string algorithm;  // "winograd f4 avx2 (own)", "direct jit:avx2", "reorder", ...
+  double macs = 0;        // multiply-accumulates of the layer as a direct convolution
+  double milliseconds = 0;
+};
+
 class DenseGraph {
  public:
-  // Asks `weights` for every layer of the dense part; winograd = false uses direct
-  // convolutions only.
-  DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, bool winograd);
+  // Asks `weights` for every layer of the dense part. With ConvolutionAlgorithm::kFastest,
+  // times the candidates of every stride-1 3x3 layer (a few runs each) and keeps the faster.
+  DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, const GraphOptions& options);
   ~DenseGraph();
   DenseGraph(const DenseGraph&) = delete;
   DenseGraph& operator=(const DenseGraph&) = delete;
 
   // `image`: (3,H,W) NCHW floats of the size the graph was built for.
   DenseMaps Run(const float* image);
+  // Runs every step once more on its own after a whole run, timing each.
+  std::vector<StepProfile> Profile(const float* image);
 
   struct Graph;
 

@@ -22,11 +22,12 @@ class Network {
   // Takes and checks every tensor of the checkpoint (throws monolss::Error listing what does
   // not fit) and builds the dense graph for one image of height x width.
   Network(torchio::TorchFile file, const std::string& source, int64_t height, int64_t width,
-          bool winograd = true);
+          const GraphOptions& options = {});
   ~Network();
 
   // `image`: (3, height, width) NCHW, normalised.
   DenseMaps Dense(const float* image) { return graph_->Run(image); }
+  std::vector<StepProfile> ProfileDense(const float* image) { return graph_->Profile(image); }
   const BoxHeads& box_heads() const { return *box_heads_; }
   const RoiHeads& roi_heads() const { return *roi_heads_; }
 

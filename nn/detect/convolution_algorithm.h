@@ -1,0 +1,26 @@
+// How the detector runs its stride-1 3x3 convolutions (88 % of its arithmetic; docs/detection.md,
+// "Convolutions").
+#pragma once
+
+namespace monolss::detect {
+
+enum class ConvolutionAlgorithm {
+  // By a rule measured per instruction set: on AVX2 CPUs the engine's own Winograd F(4x4,3x3)
+  // for every layer but the full-resolution 16-channel one (whose transforms cost what they
+  // save); on AVX-512 CPUs oneDNN's Winograd (the engine's AVX-512 path is not yet measured
+  // against it); on older CPUs oneDNN's direct convolutions.
+  kAuto,
+  // Per layer, the faster of the engine's own Winograd and oneDNN's convolution (its Winograd
+  // where the CPU has AVX-512, else direct), timed on the layer when the detector loads: a few
+  // seconds more at load, and both candidates' weights in memory meanwhile.
+  kFastest,
+  kDirect,          // oneDNN's direct convolutions only
+  kOwnWinograd,     // the engine's Winograd wherever it applies (16-multiple channels)
+  kOnednnWinograd,  // oneDNN's Winograd wherever it has one (AVX-512 only), else direct
+};
+
+// The instruction sets the engine's Winograd may use, widest first; a lower cap forces a
+// narrower path (the AVX2 one on an AVX-512 machine, say).
+enum class VectorIsaCap { kAvx512, kAvx2, kPortable };
+
+}  // namespace monolss::detect

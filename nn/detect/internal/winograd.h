@@ -1,0 +1,63 @@
+// Internal: the engine's own Winograd F(4x4,3x3) convolution for stride-1, padding-1 3x3 layers
+// (oneDNN 2.6 has Winograd only for AVX-512). Each 4x4 output tile comes from a 6x6 input tile:
+// 36 multiplications per output channel and input channel instead of 144.
+//
+//   1. input transform: every 6x6 tile of every input channel, B^T d B;
+//   2. 36 matrix products (tiles x C) x (C x K), one per point of the transformed tile;
+//   3. output transform: A^T m A, plus the bias, the residual, then ReLU, into the output.
+//
+// Tiles are processed in chunks small enough for a core's cache, one chunk per OpenMP thread at
+// a time. Activations are in the engine's blocked layout (nChw8c or nChw16c). Several inputs are
+// one convolution of their concatenation along channels (their transformed tiles side by side).
+//
+// The kernels exist three times, chosen when the convolution is built: portable C++ (the
+// reference in tests), AVX2+FMA and AVX-512F; a path runs only on a CPU that reports it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace monolss::detect {
+
+enum class WinogradIsa { kPortable, kAvx2, kAvx512 };
+
+// Per-thread scratch buffers, shared by convolutions that never run at the same time (a graph's).
+using WinogradScratch = std::vector<std::vector<float>>;
+
+// The best path this CPU runs for a layout of `block` channels (AVX-512 needs 16), at most
+// `cap`.
+WinogradIsa BestWinogradIsa(int block, WinogradIsa cap = WinogradIsa::kAvx512);
+bool CpuRuns(WinogradIsa isa);
+const char* WinogradIsaName(WinogradIsa isa);
+
+class WinogradConv {
+ public:
+  // `weight` OIHW (out_channels, in_channels, 3, 3), `bias` (out_channels); the activations are
+  // `height` x `width` in a layout of `block` channels (8 or 16). Channel counts must be
+  // multiples of 16 and of `block`; `isa` must run on this CPU (std::invalid_argument
+  // otherwise).
+  WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
+               int64_t in_channels, int64_t height, int64_t width, int block, WinogradIsa isa,
+               std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
+
+  // out = relu?(conv(concat(inputs)) + bias [+ residual]); inputs[i] has in_channels_of[i]
+  // channels (summing to in_channels); `residual` (may be null) and `out` have out_channels.
+  // `out` must not alias an input or the residual.
+  void Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
+           const float* residual, float* out, bool relu);
+
+  WinogradIsa isa() const { return isa_; }
+  size_t weight_bytes() const { return weights_.size() * sizeof(float); }
+
+ private:
+  int64_t out_channels_, in_channels_, height_, width_;
+  int block_;
+  WinogradIsa isa_;
+  std::vector<float> weights_;  // [36][out/16][in][16]
+  std::vector<float> bias_;
+  std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products
+};
+
+}  // namespace monolss::detect

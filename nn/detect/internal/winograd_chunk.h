@@ -1,0 +1,37 @@
+// Internal to the Winograd convolution (winograd.h): one chunk of output tiles, as its kernels
+// (portable, AVX2, AVX-512) receive it. Plain data only: this header is shared by translation
+// units compiled for different instruction sets.
+#pragma once
+
+#include <cstdint>
+
+namespace monolss::detect {
+
+struct WinogradChunk {
+  int64_t height, width, tiles_wide;  // the activations' size; tiles per row of the output
+  int64_t block;                      // channels per block of the layout (8 or 16)
+  int num_inputs;
+  const float* const* inputs;     // num_inputs tensors, concatenated along channels
+  const int64_t* input_channels;  // of each input
+  int64_t in_channels;            // their sum
+  int64_t out_channels;
+  const float* weights;   // [36][out_channels / 16][in_channels][16]
+  const float* bias;      // [out_channels]
+  const float* residual;  // like out, or null
+  float* out;
+  bool relu;
+  int64_t first_tile, num_tiles;  // the chunk's tiles, row-major over the output
+  int64_t first_out, num_out;     // the chunk's output channels (multiples of 16)
+  // Scratch, point-major: point p's tiles at transformed + p * transformed_stride, each tile's
+  // channels contiguous (in_channels of them; out_channels in products). The strides are padded
+  // off multiples of 4 KB, where the 36 points would fall into one set of the L1 cache.
+  float* transformed;
+  float* products;
+  int64_t transformed_stride, products_stride;
+};
+
+void RunWinogradChunkPortable(const WinogradChunk& chunk);
+void RunWinogradChunkAvx2(const WinogradChunk& chunk);
+void RunWinogradChunkAvx512(const WinogradChunk& chunk);
+
+}  // namespace monolss::detect

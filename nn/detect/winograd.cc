@@ -1,0 +1,181 @@
+#include "monolss/nn/detect/internal/winograd.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <utility>
+
+#include "monolss/nn/detect/internal/winograd_chunk.h"
+
+namespace monolss::detect {
+namespace {
+
+// G of F(4x4,3x3) (Lavin and Gray's points 0, +-1, +-2, infinity): a 3x3 kernel g becomes the
+// 6x6 G g G^T. Its inverse factors are those of the input and output transforms in
+// winograd_kernels.inc.
+constexpr double kG[6][3] = {{1.0 / 4, 0, 0},
+                             {-1.0 / 6, -1.0 / 6, -1.0 / 6},
+                             {-1.0 / 6, 1.0 / 6, -1.0 / 6},
+                             {1.0 / 24, 1.0 / 12, 1.0 / 6},
+                             {1.0 / 24, -1.0 / 12, 1.0 / 6},
+                             {0, 0, 1}};
+
+// How a convolution is split into chunks, each one thread's at a time: tiles per chunk, and
+// slices of the output channels.
+struct Split {
+  int64_t tiles_per_chunk, chunks, slices, out_per_slice;
+};
+
+// A chunk's transformed tiles and products stay within ~1 MB, in the caches of the core that
+// multiplies them, and take at least 12 tiles (the rows of the AVX-512 register block, twice
+// AVX2's); where the weights exceed ~1 MB per point (512 x 512 channels) at least 48, so that the
+// weights read per chunk serve enough tiles (measured on an AVX2 Zen 3: 12 tiles 19 ms, 48
+// tiles 10 ms for 512 -> 512 channels at 12 x 40; 64 -> 64 at 96 x 320: 14 ms with 12, 18 ms
+// with 48). Layers with fewer chunks than threads (the deepest, 30 tiles) are also split by
+// output channels.
+Split SplitOf(int64_t tiles, int64_t in_channels, int64_t out_channels, int threads) {
+  const int64_t by_cache = (1 << 18) / (36 * (in_channels + out_channels));
+  const int64_t fewest = in_channels * out_channels >= (1 << 18) ? 48 : 12;
+  int64_t n = std::clamp<int64_t>(by_cache, fewest, 240);
+  n = std::min(n, (tiles + 11) / 12 * 12);
+  n = (n + 11) / 12 * 12;
+  Split split{n, (tiles + n - 1) / n, 1, out_channels};
+  while (split.chunks * split.slices < threads && split.out_per_slice % 32 == 0) {
+    split.slices *= 2;
+    split.out_per_slice /= 2;
+  }
+  return split;
+}
+
+// Floats from one point of a chunk's scratch to the next: `per_point`, padded by a cache line
+// when it is a multiple of 4 KB.
+int64_t PointStride(int64_t per_point) { return per_point % 1024 == 0 ? per_point + 16 : per_point; }
+
+void (*KernelOf(WinogradIsa isa))(const WinogradChunk&) {
+  switch (isa) {
+    case WinogradIsa::kAvx512:
+      return RunWinogradChunkAvx512;
+    case WinogradIsa::kAvx2:
+      return RunWinogradChunkAvx2;
+    case WinogradIsa::kPortable:
+      break;
+  }
+  return RunWinogradChunkPortable;
+}
+
+}  // namespace
+
+bool CpuRuns(WinogradIsa isa) {
+  switch (isa) {
+    case WinogradIsa::kAvx512:
+      return __builtin_cpu_supports("avx512f");
+    case WinogradIsa::kAvx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case WinogradIsa::kPortable:
+      break;
+  }
+  return true;
+}
+
+WinogradIsa BestWinogradIsa(int block, WinogradIsa cap) {
+  if (cap >= WinogradIsa::kAvx512 && block % 16 == 0 && CpuRuns(WinogradIsa::kAvx512)) return WinogradIsa::kAvx512;
+  if (cap >= WinogradIsa::kAvx2 && CpuRuns(WinogradIsa::kAvx2)) return WinogradIsa::kAvx2;
+  return WinogradIsa::kPortable;
+}
+
+const char* WinogradIsaName(WinogradIsa isa) {
+  switch (isa) {
+    case WinogradIsa::kAvx512:
+      return "avx512";
+    case WinogradIsa::kAvx2:
+      return "avx2";
+    case WinogradIsa::kPortable:
+      break;
+  }
+  return "portable";
+}
+
+WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
+                           int64_t in_channels, int64_t height, int64_t width, int block, WinogradIsa isa,
+                           std::shared_ptr<WinogradScratch> scratch)
+    : out_channels_(out_channels),
+      in_channels_(in_channels),
+      height_(height),
+      width_(width),
+      block_(block),
+      isa_(isa),
+      bias_(bias),
+      scratch_(std::move(scratch)) {
+  const int lanes = isa == WinogradIsa::kAvx512 ? 16 : isa == WinogradIsa::kAvx2 ? 8 : 1;
+  if ((block != 8 && block != 16) || block % lanes != 0 || out_channels % 16 != 0 || in_channels % 16 != 0 ||
+      in_channels % block != 0 || height < 1 || width < 1) {
+    throw std::invalid_argument("WinogradConv: unsupported shape or layout");
+  }
+  if (!CpuRuns(isa)) throw std::invalid_argument(std::string("WinogradConv: this CPU has no ") + WinogradIsaName(isa));
+  if (weight.size() != static_cast<size_t>(out_channels * in_channels * 9) ||
+      bias.size() != static_cast<size_t>(out_channels)) {
+    throw std::invalid_argument("WinogradConv: weights of the wrong size");
+  }
+  const int64_t panels = out_channels / 16;
+  weights_.resize(36 * out_channels * in_channels);
+  for (int64_t o = 0; o < out_channels; ++o) {
+    for (int64_t c = 0; c < in_channels; ++c) {
+      const float* g = weight.data() + (o * in_channels + c) * 9;
+      double gg[6][3];  // G g
+      for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j < 3; ++j) gg[i][j] = kG[i][0] * g[j] + kG[i][1] * g[3 + j] + kG[i][2] * g[6 + j];
+      }
+      for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j < 6; ++j) {
+          const double u = gg[i][0] * kG[j][0] + gg[i][1] * kG[j][1] + gg[i][2] * kG[j][2];
+          weights_[(((i * 6 + j) * panels + o / 16) * in_channels + c) * 16 + o % 16] = static_cast<float>(u);
+        }
+      }
+    }
+  }
+}
+
+void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
+                       const float* residual, float* out, bool relu) {
+  int64_t total = 0;
+  for (const int64_t c : in_channels_of) {
+    if (c % 16 != 0 || c % block_ != 0) throw std::invalid_argument("WinogradConv: an input's channels");
+    total += c;
+  }
+  if (total != in_channels_ || inputs.size() != in_channels_of.size()) {
+    throw std::invalid_argument("WinogradConv: inputs do not match the weights");
+  }
+  const int64_t tiles_wide = (width_ + 3) / 4, tiles = (height_ + 3) / 4 * tiles_wide;
+  const int threads = omp_get_max_threads();
+  const Split split = SplitOf(tiles, in_channels_, out_channels_, threads);
+  const int64_t transformed_stride = PointStride(split.tiles_per_chunk * in_channels_);
+  const int64_t products_stride = PointStride(split.tiles_per_chunk * out_channels_);
+  const size_t scratch_floats = 36 * (transformed_stride + products_stride);
+  WinogradScratch& scratch_of = *scratch_;
+  if (scratch_of.size() < static_cast<size_t>(threads)) scratch_of.resize(threads);
+  for (auto& s : scratch_of) s.resize(std::max(s.size(), scratch_floats));
+  void (*kernel)(const WinogradChunk&) = KernelOf(isa_);
+  WinogradChunk base{};
+  base.height = height_, base.width = width_, base.tiles_wide = tiles_wide, base.block = block_;
+  base.num_inputs = static_cast<int>(inputs.size());
+  base.inputs = inputs.data(), base.input_channels = in_channels_of.data();
+  base.in_channels = in_channels_, base.out_channels = out_channels_;
+  base.weights = weights_.data(), base.bias = bias_.data(), base.residual = residual, base.out = out;
+  base.relu = relu;
+  base.transformed_stride = transformed_stride, base.products_stride = products_stride;
+  base.num_out = split.out_per_slice;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int64_t item = 0; item < split.chunks * split.slices; ++item) {
+    WinogradChunk c = base;
+    c.first_tile = item / split.slices * split.tiles_per_chunk;
+    c.num_tiles = std::min(split.tiles_per_chunk, tiles - c.first_tile);
+    c.first_out = item % split.slices * split.out_per_slice;
+    float* scratch = scratch_of[omp_get_thread_num()].data();
+    c.transformed = scratch;
+    c.products = scratch + 36 * transformed_stride;
+    kernel(c);
+  }
+}
+
+}  // namespace monolss::detect

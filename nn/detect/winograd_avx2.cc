@@ -1,0 +1,30 @@
+// The AVX2+FMA Winograd kernels (this file is compiled with -mavx2 -mfma; it runs only where
+// the CPU reports both): 8 channels per vector, a 6 x 16 register block in the products.
+#include <immintrin.h>
+
+#include "monolss/nn/detect/internal/winograd_chunk.h"
+
+namespace monolss::detect {
+namespace winograd_avx2 {
+
+struct Simd {
+  using V = __m256;
+  static constexpr int L = 8;
+  static V Load(const float* p) { return _mm256_loadu_ps(p); }
+  static void Store(float* p, V v) { _mm256_storeu_ps(p, v); }
+  static V Zero() { return _mm256_setzero_ps(); }
+  static V Set1(float x) { return _mm256_set1_ps(x); }
+  static V Add(V a, V b) { return _mm256_add_ps(a, b); }
+  static V Sub(V a, V b) { return _mm256_sub_ps(a, b); }
+  static V Max(V a, V b) { return _mm256_max_ps(a, b); }
+  static V Fma(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
+};
+constexpr int kRows = 6;
+
+#include "monolss/nn/detect/winograd_kernels.inc"
+
+}  // namespace winograd_avx2
+
+void RunWinogradChunkAvx2(const WinogradChunk& chunk) { winograd_avx2::RunChunk(chunk); }
+
+}  // namespace monolss::detect

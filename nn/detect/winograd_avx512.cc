@@ -1,0 +1,30 @@
+// The AVX-512F Winograd kernels (this file is compiled with -mavx512f; it runs only where the
+// CPU reports it): 16 channels per vector, a 12 x 16 register block in the products.
+#include <immintrin.h>
+
+#include "monolss/nn/detect/internal/winograd_chunk.h"
+
+namespace monolss::detect {
+namespace winograd_avx512 {
+
+struct Simd {
+  using V = __m512;
+  static constexpr int L = 16;
+  static V Load(const float* p) { return _mm512_loadu_ps(p); }
+  static void Store(float* p, V v) { _mm512_storeu_ps(p, v); }
+  static V Zero() { return _mm512_setzero_ps(); }
+  static V Set1(float x) { return _mm512_set1_ps(x); }
+  static V Add(V a, V b) { return _mm512_add_ps(a, b); }
+  static V Sub(V a, V b) { return _mm512_sub_ps(a, b); }
+  static V Max(V a, V b) { return _mm512_max_ps(a, b); }
+  static V Fma(V a, V b, V c) { return _mm512_fmadd_ps(a, b, c); }
+};
+constexpr int kRows = 12;
+
+#include "monolss/nn/detect/winograd_kernels.inc"
+
+}  // namespace winograd_avx512
+
+void RunWinogradChunkAvx512(const WinogradChunk& chunk) { winograd_avx512::RunChunk(chunk); }
+
+}  // namespace monolss::detect

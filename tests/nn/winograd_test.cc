@@ -1,0 +1,165 @@
+// The engine's Winograd F(4x4,3x3) convolution against an exact (double) direct convolution, for
+// every stride-1 3x3 layer shape of the network and sizes that are not multiples of the tile, on
+// every instruction-set path this CPU runs (the portable one everywhere, AVX2 also on AVX-512
+// machines). Bias, residual, ReLU and several inputs (a convolution of their concatenation)
+// included.
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "monolss/nn/detect/internal/winograd.h"
+
+namespace monolss::detect {
+namespace {
+
+struct Shape {
+  std::vector<int64_t> inputs;  // channels of each input
+  int64_t out, height, width;
+  const char* layer;
+};
+
+// Every distinct stride-1 3x3 convolution of the network at the official 1280x384 input
+// (dense_graph.cc), then edge cases.
+const Shape kShapes[] = {
+    {{16}, 16, 384, 1280, "backbone.level0"},
+    {{64}, 64, 96, 320, "backbone.level2 blocks"},
+    {{128}, 128, 48, 160, "backbone.level3 blocks"},
+    {{256}, 256, 24, 80, "backbone.level4 blocks"},
+    {{512}, 512, 12, 40, "backbone.level5 blocks"},
+    {{512}, 256, 12, 40, "ida_0.proj_1"},
+    {{256, 256}, 256, 24, 80, "ida_0.node_1"},
+    {{256}, 128, 24, 80, "ida_1.proj"},
+    {{128, 128}, 128, 48, 160, "ida_1.node"},
+    {{128}, 64, 48, 160, "ida_2.proj"},
+    {{64, 64}, 64, 96, 320, "ida_2.node"},
+    {{64}, 256, 96, 320, "heatmap.0"},
+    {{16}, 32, 13, 37, "odd size"},
+    {{32, 16}, 16, 5, 6, "odd size, two inputs"},
+    {{16}, 16, 1, 1, "one pixel"},
+    {{16}, 48, 3, 9, "smaller than a tile"},
+};
+
+std::vector<float> Random(size_t n, std::mt19937& rng, float scale) {
+  std::uniform_real_distribution<float> u(-scale, scale);
+  std::vector<float> v(n);
+  for (float& x : v) x = u(rng);
+  return v;
+}
+
+// Index of (channel, h, w) in a layout of `block` channels.
+int64_t At(int64_t channel, int64_t h, int64_t w, int64_t height, int64_t width, int block) {
+  return ((channel / block * height + h) * width + w) * block + channel % block;
+}
+
+std::vector<WinogradIsa> PathsOfThisCpu(int block) {
+  std::vector<WinogradIsa> paths;
+  for (const WinogradIsa isa : {WinogradIsa::kPortable, WinogradIsa::kAvx2, WinogradIsa::kAvx512}) {
+    const int lanes = isa == WinogradIsa::kAvx512 ? 16 : 1;
+    if (CpuRuns(isa) && block % lanes == 0) paths.push_back(isa);
+  }
+  return paths;
+}
+
+void CheckShape(const Shape& s, int block) {
+  std::mt19937 rng(7);
+  int64_t in_channels = 0;
+  for (const int64_t c : s.inputs) in_channels += c;
+  const int64_t plane = s.height * s.width;
+  // Weights and activations of the magnitudes of the folded network (|w| ~ 0.05, |x| ~ 1).
+  const std::vector<float> weight = Random(s.out * in_channels * 9, rng, 0.05f), bias = Random(s.out, rng, 0.5f);
+  std::vector<std::vector<float>> inputs;
+  for (const int64_t c : s.inputs) inputs.push_back(Random(c * plane, rng, 1.f));
+  const std::vector<float> residual = Random(s.out * plane, rng, 1.f);
+  const auto input_value = [&](int64_t channel, int64_t h, int64_t w) -> double {
+    for (size_t i = 0; i < s.inputs.size(); ++i) {
+      if (channel < s.inputs[i]) return inputs[i][At(channel, h, w, s.height, s.width, block)];
+      channel -= s.inputs[i];
+    }
+    throw std::logic_error("channel");
+  };
+  // Sampled outputs: the first and last two rows and columns (padding, partial tiles) and random
+  // positions elsewhere, each with a random output channel.
+  struct Sample {
+    int64_t k, h, w;
+  };
+  std::vector<Sample> samples;
+  std::uniform_int_distribution<int64_t> k_of(0, s.out - 1), h_of(0, s.height - 1), w_of(0, s.width - 1);
+  for (int64_t h = 0; h < s.height; ++h) {
+    for (const int64_t w : {int64_t{0}, int64_t{1}, s.width - 2, s.width - 1}) {
+      if (w >= 0 && w < s.width) samples.push_back({k_of(rng), h, w});
+    }
+  }
+  for (int64_t w = 0; w < s.width; ++w) {
+    for (const int64_t h : {int64_t{0}, int64_t{1}, s.height - 2, s.height - 1}) {
+      if (h >= 0 && h < s.height) samples.push_back({k_of(rng), h, w});
+    }
+  }
+  for (int i = 0; i < 3000; ++i) samples.push_back({k_of(rng), h_of(rng), w_of(rng)});
+
+  std::vector<const float*> pointers;
+  for (const auto& x : inputs) pointers.push_back(x.data());
+  for (const WinogradIsa isa : PathsOfThisCpu(block)) {
+    for (const bool with_residual : {false, true}) {
+      SCOPED_TRACE(std::string(s.layer) + ", " + WinogradIsaName(isa) + ", block " + std::to_string(block) +
+                   (with_residual ? ", residual + relu" : ""));
+      WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa);
+      std::vector<float> out(s.out * plane, NAN);
+      conv.Run(pointers, s.inputs, with_residual ? residual.data() : nullptr, out.data(), with_residual);
+      double worst = 0;
+      for (const Sample& p : samples) {
+        double exact = bias[p.k], magnitude = std::fabs(bias[p.k]);
+        for (int64_t c = 0; c < in_channels; ++c) {
+          for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) {
+              const int64_t h = p.h + i - 1, w = p.w + j - 1;
+              if (h < 0 || h >= s.height || w < 0 || w >= s.width) continue;
+              const double term = weight[((p.k * in_channels + c) * 3 + i) * 3 + j] * input_value(c, h, w);
+              exact += term;
+              magnitude += std::fabs(term);
+            }
+          }
+        }
+        if (with_residual) {
+          const double r = residual[At(p.k, p.h, p.w, s.height, s.width, block)];
+          exact = std::max(0.0, exact + r);
+          magnitude += std::fabs(r);
+        }
+        const double got = out[At(p.k, p.h, p.w, s.height, s.width, block)];
+        // F(4x4,3x3) in float32: the transforms' coefficients (up to 8 x 5 in B, 8 in A) grow the
+        // rounding to a few 1e-6 of the summed magnitudes (measured: <= 2.7e-6 over these shapes).
+        ASSERT_TRUE(std::isfinite(got)) << "k " << p.k << " at (" << p.h << ", " << p.w << ")";
+        ASSERT_LE(std::fabs(got - exact), 1e-5 * magnitude)
+            << "k " << p.k << " at (" << p.h << ", " << p.w << "): " << got << " != " << exact;
+        worst = std::max(worst, std::fabs(got - exact) / magnitude);
+      }
+      std::printf("[ WINOGRAD ] %-24s %-8s block %2d: largest error %.2e of the summed magnitudes\n", s.layer,
+                  WinogradIsaName(isa), block, worst);
+    }
+  }
+}
+
+TEST(Winograd, EveryLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
+  for (const Shape& s : kShapes) {
+    for (const int block : {8, 16}) CheckShape(s, block);
+  }
+}
+
+TEST(Winograd, ShapesItCannotRunAreRefused) {
+  const std::vector<float> w(16 * 24 * 9), b(16);
+  EXPECT_THROW(WinogradConv(w, b, 16, 24, 8, 8, 8, WinogradIsa::kPortable), std::invalid_argument);  // 24 channels
+  const std::vector<float> w16(16 * 16 * 9);
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 4, WinogradIsa::kPortable), std::invalid_argument);  // layout
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, WinogradIsa::kAvx512), std::invalid_argument);  // 8 < 16 lanes
+  EXPECT_THROW(WinogradConv(w, b, 16, 16, 8, 8, 8, WinogradIsa::kPortable), std::invalid_argument);  // weights' size
+  if (!CpuRuns(WinogradIsa::kAvx512)) {
+    EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 16, WinogradIsa::kAvx512), std::invalid_argument);
+  }
+}
+
+}  // namespace
+}  // namespace monolss::detect
