@@ -97,13 +97,14 @@ torchio::TorchFile* EngineParity::checkpoint_ = nullptr;
 Network* EngineParity::network_ = nullptr;
 FixtureFile* EngineParity::reference_ = nullptr;
 
-// Every way this CPU can run the stride-1 3x3 convolutions, each fixed (not timed): oneDNN's
-// direct ones, the engine's Winograd on its widest path (and on AVX2 where that is AVX-512),
-// oneDNN's Winograd where the CPU has one.
+// Every way this CPU can run the stride-1 3x3 convolutions: oneDNN's direct ones, the engine's
+// Winograd on its widest path (and on AVX2 where that is AVX-512), oneDNN's Winograd where the
+// CPU has one, and each layer's faster one as timed at load.
 std::vector<std::pair<std::string, GraphOptions>> AlgorithmsOfThisCpu() {
   std::vector<std::pair<std::string, GraphOptions>> all = {
       {"direct", {ConvolutionAlgorithm::kDirect}},
-      {"own winograd, widest path", {ConvolutionAlgorithm::kOwnWinograd}}};
+      {"own winograd, widest path", {ConvolutionAlgorithm::kOwnWinograd}},
+      {"fastest, timed at load", {ConvolutionAlgorithm::kFastest}}};
   if (CpuRuns(WinogradIsa::kAvx512)) {
     all.push_back({"own winograd avx2", {ConvolutionAlgorithm::kOwnWinograd, VectorIsaCap::kAvx2}});
     all.push_back({"onednn winograd", {ConvolutionAlgorithm::kOnednnWinograd}});
