@@ -48,9 +48,14 @@ Split SplitOf(int64_t tiles, int64_t in_channels, int64_t out_channels, int thre
   return split;
 }
 
-// Floats from one point of a chunk's scratch to the next: `per_point`, padded by a cache line
-// when it is a multiple of 4 KB.
-int64_t PointStride(int64_t per_point) { return per_point % 1024 == 0 ? per_point + 16 : per_point; }
+// Floats from one point of a chunk's scratch to the next: `per_point` rounded up to an odd
+// number of cache lines. The kernels touch all 36 points of a tile at once; with an even number
+// of lines between them they fall into a few sets of the L1 cache and evict each other (3 KB
+// apart: 4 of its 64 sets).
+int64_t PointStride(int64_t per_point) {
+  const int64_t lines = (per_point + 15) / 16;
+  return (lines % 2 == 0 ? lines + 1 : lines) * 16;
+}
 
 void (*KernelOf(WinogradIsa isa))(const WinogradChunk&) {
   switch (isa) {

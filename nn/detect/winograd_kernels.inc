@@ -34,29 +34,38 @@ inline void OutputColumn(const V x[6], V y[4]) {
 
 // One 6x6 tile at (top, left) of L channels starting at `channel` (`plane` points at them, a
 // position's L values at plane + (h * width + w) * block), zero outside the image, into
-// dst[point * point_stride].
+// dst[point * point_stride]. Column by column, then row by row through a small buffer in L1:
+// with the whole tile in variables, the compiler spills most of it (3x slower).
 inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64_t top, int64_t left, float* dst,
                                int64_t point_stride) {
-  V d[6][6];
-  for (int i = 0; i < 6; ++i) {
-    const int64_t h = top + i;
+  alignas(64) float half[36 * L];  // B^T d
+  const int64_t row_step = c.width * c.block;
+  if (top >= 0 && left >= 0 && top + 6 <= c.height && left + 6 <= c.width) {  // most tiles
+    const float* corner = plane + top * row_step + left * c.block;
+    for (int j = 0; j < 6; ++j) {
+      V x[6], y[6];
+      for (int i = 0; i < 6; ++i) x[i] = Simd::Load(corner + i * row_step + j * c.block);
+      InputColumn(x, y);
+      for (int i = 0; i < 6; ++i) Simd::Store(half + (i * 6 + j) * L, y[i]);
+    }
+  } else {
     for (int j = 0; j < 6; ++j) {
       const int64_t w = left + j;
-      const bool inside = h >= 0 && h < c.height && w >= 0 && w < c.width;
-      d[i][j] = inside ? Simd::Load(plane + (h * c.width + w) * c.block) : Simd::Zero();
+      V x[6], y[6];
+      for (int i = 0; i < 6; ++i) {
+        const int64_t h = top + i;
+        x[i] = h >= 0 && h < c.height && w >= 0 && w < c.width ? Simd::Load(plane + h * row_step + w * c.block)
+                                                                : Simd::Zero();
+      }
+      InputColumn(x, y);
+      for (int i = 0; i < 6; ++i) Simd::Store(half + (i * 6 + j) * L, y[i]);
     }
   }
-  V column[6], rows[6][6];
-  for (int j = 0; j < 6; ++j) {
-    V out[6];
-    for (int i = 0; i < 6; ++i) column[i] = d[i][j];
-    InputColumn(column, out);
-    for (int i = 0; i < 6; ++i) rows[i][j] = out[i];
-  }
   for (int i = 0; i < 6; ++i) {
-    V out[6];
-    InputColumn(rows[i], out);
-    for (int j = 0; j < 6; ++j) Simd::Store(dst + (i * 6 + j) * point_stride, out[j]);
+    V x[6], y[6];
+    for (int j = 0; j < 6; ++j) x[j] = Simd::Load(half + (i * 6 + j) * L);
+    InputColumn(x, y);
+    for (int j = 0; j < 6; ++j) Simd::Store(dst + (i * 6 + j) * point_stride, y[j]);
   }
 }
 
@@ -64,20 +73,19 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
 // bias and residual, ReLU, stored where they lie inside the image.
 inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
                                 int64_t left, int64_t plane_offset, V bias) {
-  V m[6][6];
-  for (int p = 0; p < 36; ++p) m[p / 6][p % 6] = Simd::Load(src + p * point_stride);
-  V half[4][6];  // A^T m
+  alignas(64) float half[24 * L];  // A^T m
   for (int j = 0; j < 6; ++j) {
-    V column[6], out[4];
-    for (int i = 0; i < 6; ++i) column[i] = m[i][j];
-    OutputColumn(column, out);
-    for (int i = 0; i < 4; ++i) half[i][j] = out[i];
+    V x[6], y[4];
+    for (int i = 0; i < 6; ++i) x[i] = Simd::Load(src + (i * 6 + j) * point_stride);
+    OutputColumn(x, y);
+    for (int i = 0; i < 4; ++i) Simd::Store(half + (i * 6 + j) * L, y[i]);
   }
   for (int i = 0; i < 4; ++i) {
     const int64_t h = top + i;
     if (h >= c.height) break;
-    V y[4];
-    OutputColumn(half[i], y);
+    V x[6], y[4];
+    for (int j = 0; j < 6; ++j) x[j] = Simd::Load(half + (i * 6 + j) * L);
+    OutputColumn(x, y);
     for (int j = 0; j < 4; ++j) {
       const int64_t w = left + j;
       if (w >= c.width) break;
@@ -117,17 +125,18 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
 inline void RunChunk(const WinogradChunk& c) {
   const int64_t nt = c.num_tiles, plane = c.height * c.width * c.block;
   // 1. Every input channel's tiles, the inputs side by side: transformed[point][tile][channel].
-  for (int64_t t = 0; t < nt; ++t) {
-    const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * 4 - 1, left = tile % c.tiles_wide * 4 - 1;
-    int64_t first_channel = 0;
-    for (int i = 0; i < c.num_inputs; ++i) {
-      for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
-        const float* at = c.inputs[i] + ch / c.block * plane + ch % c.block;
+  // Channel group by channel group, as the output transform below.
+  int64_t first_channel = 0;
+  for (int i = 0; i < c.num_inputs; ++i) {
+    for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
+      const float* at = c.inputs[i] + ch / c.block * plane + ch % c.block;
+      for (int64_t t = 0; t < nt; ++t) {
+        const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * 4 - 1, left = tile % c.tiles_wide * 4 - 1;
         TransformInputTile(c, at, top, left, c.transformed + t * c.in_channels + first_channel + ch,
                            c.transformed_stride);
       }
-      first_channel += c.input_channels[i];
     }
+    first_channel += c.input_channels[i];
   }
   // 2. One product per point: products[point] = transformed[point] x weights[point].
   const int64_t panels = c.out_channels / 16;
@@ -143,12 +152,14 @@ inline void RunChunk(const WinogradChunk& c) {
       }
     }
   }
-  // 3. Back to 4x4 output tiles.
-  for (int64_t t = 0; t < nt; ++t) {
-    const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * 4, left = tile % c.tiles_wide * 4;
-    for (int64_t k = c.first_out; k < c.first_out + c.num_out; k += L) {
+  // 3. Back to 4x4 output tiles, channel group by channel group (the tiles of a chunk lie side
+  // by side in a row: each group's stores then stay within a few pages).
+  for (int64_t k = c.first_out; k < c.first_out + c.num_out; k += L) {
+    const V bias = Simd::Load(c.bias + k);
+    for (int64_t t = 0; t < nt; ++t) {
+      const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * 4, left = tile % c.tiles_wide * 4;
       TransformOutputTile(c, c.products + t * c.out_channels + k, c.products_stride, top, left,
-                          k / c.block * plane + k % c.block, Simd::Load(c.bias + k));
+                          k / c.block * plane + k % c.block, bias);
     }
   }
 }
