@@ -12,7 +12,8 @@ extraction and the decoding at threshold 0.2, on --threads threads:
   - torch.jit.trace + torch.jit.freeze + torch.jit.optimize_for_inference of the whole forward
     (K=50 makes its shapes fixed; if tracing fails, of the dense part only, said so).
 With --monolss-bench, that program runs right after on the same image and threads, so that both
-numbers come from one run on one machine. Needs Debian's python3-torch, python3-torchvision,
+numbers come from one run on one machine (its "peak RSS" line then includes this Python
+process's: Linux carries the peak over exec). Needs Debian's python3-torch, python3-torchvision,
 python3-opencv and python3-numpy.
 """
 import argparse

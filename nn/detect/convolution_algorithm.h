@@ -6,9 +6,8 @@ namespace monolss::detect {
 
 enum class ConvolutionAlgorithm {
   // By a rule measured per instruction set: on AVX2 CPUs the engine's own Winograd F(4x4,3x3)
-  // for every layer but the full-resolution 16-channel one (whose transforms cost what they
-  // save); on AVX-512 CPUs oneDNN's Winograd (the engine's AVX-512 path is not yet measured
-  // against it); on older CPUs oneDNN's direct convolutions.
+  // (faster than direct on every layer there); on AVX-512 CPUs oneDNN's Winograd (the engine's
+  // AVX-512 path is not yet measured against it); on older CPUs oneDNN's direct convolutions.
   kAuto,
   // Per layer, the faster of the engine's own Winograd and oneDNN's convolution (its Winograd
   // where the CPU has AVX-512, else direct), timed on the layer when the detector loads: a few

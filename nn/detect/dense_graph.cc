@@ -150,7 +150,7 @@ struct Builder {
     ConvolutionAlgorithm choice = options.convolutions;
     if (choice == ConvolutionAlgorithm::kAuto) {
       const bool avx2 = BestWinogradIsa(static_cast<int>(Block()), Cap(options.winograd_isa)) == WinogradIsa::kAvx2;
-      choice = avx2 && conv.in_channels >= 32 ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
+      choice = avx2 ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
     }
     if (own_applies && choice == ConvolutionAlgorithm::kOwnWinograd) {
       Add(OwnWinograd(name, inputs, conv, relu, residual, out));

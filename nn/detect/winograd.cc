@@ -27,7 +27,7 @@ struct Split {
   int64_t tiles_per_chunk, chunks, slices, out_per_slice;
 };
 
-// A chunk's transformed tiles and products stay within ~1 MB, in the caches of the core that
+// A chunk's transformed tiles and products stay within ~512 KB, in the L2 cache of the core that
 // multiplies them, and take at least 12 tiles (the rows of the AVX-512 register block, twice
 // AVX2's); where the weights exceed ~1 MB per point (512 x 512 channels) at least 48, so that the
 // weights read per chunk serve enough tiles (measured on an AVX2 Zen 3: 12 tiles 19 ms, 48
@@ -35,7 +35,7 @@ struct Split {
 // with 48). Layers with fewer chunks than threads (the deepest, 30 tiles) are also split by
 // output channels.
 Split SplitOf(int64_t tiles, int64_t in_channels, int64_t out_channels, int threads) {
-  const int64_t by_cache = (1 << 18) / (36 * (in_channels + out_channels));
+  const int64_t by_cache = (1 << 17) / (36 * (in_channels + out_channels));
   const int64_t fewest = in_channels * out_channels >= (1 << 18) ? 48 : 12;
   int64_t n = std::clamp<int64_t>(by_cache, fewest, 240);
   n = std::min(n, (tiles + 11) / 12 * 12);
