@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "monolss/nn/torchio/state_dict.h"
 #include "tests/core/test_support.h"
@@ -27,15 +28,18 @@ FixtureTensor FixtureFile::Get(const std::string& key) const {
     return ::testing::AssertionFailure()
            << what << ": sizes differ: " << got.size() << " vs " << want.size();
   }
-  double worst = 0, scale = 0;
+  double worst = 0, scale = 0, used = 0;
   size_t at = 0, bad = 0;
   for (size_t i = 0; i < got.size(); ++i) {
     const double diff = std::abs(static_cast<double>(got[i]) - want[i]);
-    if (!(diff <= atol + rtol * std::abs(want[i]))) ++bad;
+    const double tolerance = atol + rtol * std::abs(want[i]);
+    if (!(diff <= tolerance)) ++bad;
+    if (tolerance > 0) used = std::max(used, diff / tolerance);
     if (!(diff <= worst)) worst = diff, at = i;
     scale = std::max(scale, std::abs(static_cast<double>(want[i])));
   }
   PrintParity(what, worst, scale, atol, rtol);
+  std::printf("[  PARITY  ] %s: %.0f %% of its tolerance used at most\n", what.c_str(), 100 * used);
   if (bad == 0) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
          << what << ": " << bad << " of " << got.size() << " elements differ; worst at " << at
