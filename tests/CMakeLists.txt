@@ -87,8 +87,10 @@ function(monolss_parity_isa_variants target all cheap)
   endforeach()
 endfunction()
 if(NOT MONOLSS_SANITIZE)  # the instruction sets' numerics, not memory errors: the release run
-  monolss_parity_isa_variants(monolss_nn_tests "EngineParity.*:RoiAlign.*:Convolutions/DetectorAlgorithms.*"
-                              "EngineParity.*:RoiAlign.*")
+  # (Not the per-layer timing at load: it measures this CPU, whatever oneDNN is capped to.)
+  monolss_parity_isa_variants(monolss_nn_tests
+    "EngineParity.*:RoiAlign.*:Convolutions/DetectorAlgorithms.*-EngineParity.LayersTimedAtLoadGiveTheOfficialHeatmap"
+    "EngineParity.*:RoiAlign.*-EngineParity.LayersTimedAtLoadGiveTheOfficialHeatmap")
 endif()
 
 if(MONOLSS_WITH_TORCH)

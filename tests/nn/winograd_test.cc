@@ -145,6 +145,14 @@ void CheckShape(const Shape& s, int block) {
 
 TEST(Winograd, EveryLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
   for (const Shape& s : kShapes) {
+#if defined(__SANITIZE_ADDRESS__)
+    // The sanitizer build looks for memory errors, which the smaller shapes reach as well (the
+    // same code, edges, several inputs and channel slices included); the largest layers take it
+    // a minute (the release build runs them all).
+    int64_t in_channels = 0;
+    for (const int64_t c : s.inputs) in_channels += c;
+    if (s.height * s.width > 96 * 320 || s.out * in_channels * s.height * s.width > (int64_t{1} << 27)) continue;
+#endif
     for (const int block : {8, 16}) CheckShape(s, block);
   }
 }
