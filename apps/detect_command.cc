@@ -178,10 +178,9 @@ int RunDetect(const DetectArgs& args) {
   options.input_width = args.input_size.at(0);
   options.input_height = args.input_size.at(1);
   options.virtual_camera = VirtualCamera(args);
-  options.convolutions = args.convolutions == "direct"     ? detect::ConvolutionAlgorithm::kDirect
-                         : args.convolutions == "winograd" ? detect::ConvolutionAlgorithm::kOwnWinograd
-                         : args.convolutions == "fastest"  ? detect::ConvolutionAlgorithm::kFastest
-                                                           : detect::ConvolutionAlgorithm::kAuto;
+  for (const auto& [name, algorithm] : detect::kConvolutionAlgorithmNames) {
+    if (args.convolutions == name) options.convolutions = algorithm;
+  }
   const detect::Detector detector(options);
   ReleaseLoadingMemory();
 

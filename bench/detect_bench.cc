@@ -1,7 +1,7 @@
 // Detection speed: one 1242x375 KITTI image (preprocessing, network, decoding) on CPU,
 // median of --runs runs after warm-up, with --threads threads.
 //   monolss_detect_bench --weights CHECKPOINT --image PNG --calib TXT [--runs 10] [--threads 2]
-//                        [--threshold 0.2] [--convolutions auto|fastest|direct|own|onednn]
+//                        [--threshold 0.2] [--convolutions auto|fastest|winograd|onednn-winograd|direct]
 //                        [--winograd-isa avx512|avx2|portable] [--layers 1]
 // The optimised path runs the RoI stage only on peaks that reach the threshold: the fixture
 // checkpoint (a near-untrained net) has none at the official 0.2, so --threshold 0 (all 50 RoIs)
@@ -46,7 +46,7 @@
 namespace {
 
 using monolss::detect::ConvolutionAlgorithm;
-using monolss::detect::VectorIsaCap;
+using monolss::detect::VectorIsa;
 
 double PeakRssMiB() {
   rusage usage{};
@@ -102,18 +102,15 @@ int main(int argc, char** argv) {
     if (flag == "--winograd-isa") isa = argv[i + 1];
     if (flag == "--layers") layers = std::atoi(argv[i + 1]);
   }
-  const std::map<std::string, ConvolutionAlgorithm> algorithms = {{"auto", ConvolutionAlgorithm::kAuto},
-                                                                   {"fastest", ConvolutionAlgorithm::kFastest},
-                                                                   {"direct", ConvolutionAlgorithm::kDirect},
-                                                                   {"own", ConvolutionAlgorithm::kOwnWinograd},
-                                                                   {"onednn", ConvolutionAlgorithm::kOnednnWinograd}};
-  const std::map<std::string, VectorIsaCap> caps = {
-      {"avx512", VectorIsaCap::kAvx512}, {"avx2", VectorIsaCap::kAvx2}, {"portable", VectorIsaCap::kPortable}};
+  std::map<std::string, ConvolutionAlgorithm> algorithms;
+  for (const auto& [name, algorithm] : monolss::detect::kConvolutionAlgorithmNames) algorithms[name] = algorithm;
+  const std::map<std::string, VectorIsa> caps = {
+      {"avx512", VectorIsa::kAvx512}, {"avx2", VectorIsa::kAvx2}, {"portable", VectorIsa::kPortable}};
   if (weights.empty() || image_path.empty() || calib_path.empty() || !algorithms.count(convolutions) ||
       !caps.count(isa)) {
     std::fprintf(stderr,
                  "usage: %s --weights F --image PNG --calib TXT [--runs N] [--threads N] [--threshold T]\n"
-                 "          [--convolutions auto|fastest|direct|own|onednn] [--winograd-isa avx512|avx2|portable]"
+                 "          [--convolutions auto|fastest|winograd|onednn-winograd|direct] [--winograd-isa avx512|avx2|portable]"
                  " [--layers 1]\n",
                  argv[0]);
     return 2;

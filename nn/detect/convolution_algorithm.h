@@ -18,8 +18,20 @@ enum class ConvolutionAlgorithm {
   kOnednnWinograd,  // oneDNN's Winograd wherever it has one (AVX-512 only), else direct
 };
 
-// The instruction sets the engine's Winograd may use, widest first; a lower cap forces a
-// narrower path (the AVX2 one on an AVX-512 machine, say).
-enum class VectorIsaCap { kAvx512, kAvx2, kPortable };
+// The algorithms by the names `monolss detect --convolutions` and the benchmarks take.
+struct NamedConvolutionAlgorithm {
+  const char* name;
+  ConvolutionAlgorithm algorithm;
+};
+inline constexpr NamedConvolutionAlgorithm kConvolutionAlgorithmNames[] = {
+    {"auto", ConvolutionAlgorithm::kAuto},
+    {"fastest", ConvolutionAlgorithm::kFastest},
+    {"winograd", ConvolutionAlgorithm::kOwnWinograd},
+    {"onednn-winograd", ConvolutionAlgorithm::kOnednnWinograd},
+    {"direct", ConvolutionAlgorithm::kDirect}};
+
+// The instruction-set paths of the engine's Winograd kernels, narrowest first. As an option:
+// the widest one it may take; a lower one forces a narrower path (AVX2 on an AVX-512 machine).
+enum class VectorIsa { kPortable, kAvx2, kAvx512 };
 
 }  // namespace monolss::detect

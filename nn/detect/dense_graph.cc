@@ -79,21 +79,6 @@ void Execute(DenseGraph::Graph& g, const DenseGraph::Graph::Step& step) {
   }
 }
 
-// The widest path the options let the engine's Winograd take. (Not capped by
-// ONEDNN_MAX_CPU_ISA: the parity-isa tests vary oneDNN's paths; the Winograd unit tests run each
-// of the engine's own.)
-WinogradIsa Cap(VectorIsaCap cap) {
-  switch (cap) {
-    case VectorIsaCap::kPortable:
-      return WinogradIsa::kPortable;
-    case VectorIsaCap::kAvx2:
-      return WinogradIsa::kAvx2;
-    case VectorIsaCap::kAvx512:
-      break;
-  }
-  return WinogradIsa::kAvx512;
-}
-
 // Builds the graph by walking the network in the order of the official forward.
 struct Builder {
   using Step = DenseGraph::Graph::Step;
@@ -145,11 +130,13 @@ struct Builder {
     const memory::dims in = inputs[0].get_desc().dims();
     const int64_t oh = (in[2] + 2 * pad - k) / stride + 1, ow = (in[3] + 2 * pad - k) / stride + 1;
     const memory out = Activation(conv.out_channels, oh, ow);
-    bool own_applies = k == 3 && stride == 1 && conv.out_channels % 16 == 0;
-    for (const memory& x : inputs) own_applies &= x.get_desc().dims()[1] % 16 == 0 && x.get_desc().dims()[1] % Block() == 0;
+    std::vector<int64_t> in_channels_of;
+    for (const memory& x : inputs) in_channels_of.push_back(x.get_desc().dims()[1]);
+    const bool own_applies =
+        k == 3 && stride == 1 && WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
     ConvolutionAlgorithm choice = options.convolutions;
     if (choice == ConvolutionAlgorithm::kAuto) {
-      const bool avx2 = BestWinogradIsa(static_cast<int>(Block()), Cap(options.winograd_isa)) == WinogradIsa::kAvx2;
+      const bool avx2 = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa) == VectorIsa::kAvx2;
       choice = avx2 ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
     }
     if (own_applies && choice == ConvolutionAlgorithm::kOwnWinograd) {
@@ -170,7 +157,7 @@ struct Builder {
   Step OwnWinograd(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
                    const memory* residual, const memory& out) const {
     const memory::dims d = out.get_desc().dims();
-    const WinogradIsa isa = BestWinogradIsa(static_cast<int>(Block()), Cap(options.winograd_isa));
+    const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
     const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
                                                        d[2], d[3], static_cast<int>(Block()), isa,
                                                        g.winograd_scratch);
@@ -192,7 +179,7 @@ struct Builder {
       kernel->Run(x, channels, r, static_cast<float*>(args.at(DNNL_ARG_DST).get_data_handle()), relu);
     };
     step.name = name;
-    step.algorithm = std::string("winograd_4x3:") + WinogradIsaName(isa) + " (own)";
+    step.algorithm = std::string("winograd_4x3:") + VectorIsaName(isa) + " (own)";
     step.macs = static_cast<double>(conv.out_channels) * conv.in_channels * 9 * d[2] * d[3];
     return step;
   }

@@ -57,13 +57,13 @@ int64_t PointStride(int64_t per_point) {
   return (lines % 2 == 0 ? lines + 1 : lines) * 16;
 }
 
-void (*KernelOf(WinogradIsa isa))(const WinogradChunk&) {
+void (*KernelOf(VectorIsa isa))(const WinogradChunk&) {
   switch (isa) {
-    case WinogradIsa::kAvx512:
+    case VectorIsa::kAvx512:
       return RunWinogradChunkAvx512;
-    case WinogradIsa::kAvx2:
+    case VectorIsa::kAvx2:
       return RunWinogradChunkAvx2;
-    case WinogradIsa::kPortable:
+    case VectorIsa::kPortable:
       break;
   }
   return RunWinogradChunkPortable;
@@ -71,38 +71,44 @@ void (*KernelOf(WinogradIsa isa))(const WinogradChunk&) {
 
 }  // namespace
 
-bool CpuRuns(WinogradIsa isa) {
+bool CpuRuns(VectorIsa isa) {
   switch (isa) {
-    case WinogradIsa::kAvx512:
+    case VectorIsa::kAvx512:
       return __builtin_cpu_supports("avx512f");
-    case WinogradIsa::kAvx2:
+    case VectorIsa::kAvx2:
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    case WinogradIsa::kPortable:
+    case VectorIsa::kPortable:
       break;
   }
   return true;
 }
 
-WinogradIsa BestWinogradIsa(int block, WinogradIsa cap) {
-  if (cap >= WinogradIsa::kAvx512 && block % 16 == 0 && CpuRuns(WinogradIsa::kAvx512)) return WinogradIsa::kAvx512;
-  if (cap >= WinogradIsa::kAvx2 && CpuRuns(WinogradIsa::kAvx2)) return WinogradIsa::kAvx2;
-  return WinogradIsa::kPortable;
+VectorIsa BestVectorIsa(int block, VectorIsa cap) {
+  if (cap >= VectorIsa::kAvx512 && block % 16 == 0 && CpuRuns(VectorIsa::kAvx512)) return VectorIsa::kAvx512;
+  if (cap >= VectorIsa::kAvx2 && CpuRuns(VectorIsa::kAvx2)) return VectorIsa::kAvx2;
+  return VectorIsa::kPortable;
 }
 
-const char* WinogradIsaName(WinogradIsa isa) {
+const char* VectorIsaName(VectorIsa isa) {
   switch (isa) {
-    case WinogradIsa::kAvx512:
+    case VectorIsa::kAvx512:
       return "avx512";
-    case WinogradIsa::kAvx2:
+    case VectorIsa::kAvx2:
       return "avx2";
-    case WinogradIsa::kPortable:
+    case VectorIsa::kPortable:
       break;
   }
   return "portable";
 }
 
+bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_of, int block) {
+  bool runs = (block == 8 || block == 16) && out_channels % 16 == 0 && !in_channels_of.empty();
+  for (const int64_t c : in_channels_of) runs &= c > 0 && c % 16 == 0 && c % block == 0;
+  return runs;
+}
+
 WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
-                           int64_t in_channels, int64_t height, int64_t width, int block, WinogradIsa isa,
+                           int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa,
                            std::shared_ptr<WinogradScratch> scratch)
     : out_channels_(out_channels),
       in_channels_(in_channels),
@@ -112,12 +118,11 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       isa_(isa),
       bias_(bias),
       scratch_(std::move(scratch)) {
-  const int lanes = isa == WinogradIsa::kAvx512 ? 16 : isa == WinogradIsa::kAvx2 ? 8 : 1;
-  if ((block != 8 && block != 16) || block % lanes != 0 || out_channels % 16 != 0 || in_channels % 16 != 0 ||
-      in_channels % block != 0 || height < 1 || width < 1) {
+  const int lanes = isa == VectorIsa::kAvx512 ? 16 : isa == VectorIsa::kAvx2 ? 8 : 1;
+  if (!WinogradRuns(out_channels, {in_channels}, block) || block % lanes != 0 || height < 1 || width < 1) {
     throw std::invalid_argument("WinogradConv: unsupported shape or layout");
   }
-  if (!CpuRuns(isa)) throw std::invalid_argument(std::string("WinogradConv: this CPU has no ") + WinogradIsaName(isa));
+  if (!CpuRuns(isa)) throw std::invalid_argument(std::string("WinogradConv: this CPU has no ") + VectorIsaName(isa));
   if (weight.size() != static_cast<size_t>(out_channels * in_channels * 9) ||
       bias.size() != static_cast<size_t>(out_channels)) {
     throw std::invalid_argument("WinogradConv: weights of the wrong size");
@@ -144,11 +149,9 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
 void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
                        const float* residual, float* out, bool relu) {
   int64_t total = 0;
-  for (const int64_t c : in_channels_of) {
-    if (c % 16 != 0 || c % block_ != 0) throw std::invalid_argument("WinogradConv: an input's channels");
-    total += c;
-  }
-  if (total != in_channels_ || inputs.size() != in_channels_of.size()) {
+  for (const int64_t c : in_channels_of) total += c;
+  if (total != in_channels_ || inputs.size() != in_channels_of.size() ||
+      !WinogradRuns(out_channels_, in_channels_of, block_)) {
     throw std::invalid_argument("WinogradConv: inputs do not match the weights");
   }
   const int64_t tiles_wide = (width_ + 3) / 4, tiles = (height_ + 3) / 4 * tiles_wide;

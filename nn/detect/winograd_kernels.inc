@@ -32,8 +32,8 @@ inline void OutputColumn(const V x[6], V y[4]) {
   y[3] = Simd::Add(Simd::Fma(Simd::Set1(8.f), d34, d12), x[5]);
 }
 
-// One 6x6 tile at (top, left) of L channels starting at `channel` (`plane` points at them, a
-// position's L values at plane + (h * width + w) * block), zero outside the image, into
+// One 6x6 tile at (top, left) of L channels (`plane` points at the first, a position's L values
+// at plane + (h * width + w) * block), zero outside the image, into
 // dst[point * point_stride]. Column by column, then row by row through a small buffer in L1:
 // with the whole tile in variables, the compiler spills most of it (3x slower).
 inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64_t top, int64_t left, float* dst,

@@ -104,8 +104,8 @@ std::vector<std::pair<std::string, GraphOptions>> AlgorithmsOfThisCpu() {
   std::vector<std::pair<std::string, GraphOptions>> all = {
       {"direct", {ConvolutionAlgorithm::kDirect}},
       {"own winograd, widest path", {ConvolutionAlgorithm::kOwnWinograd}}};
-  if (CpuRuns(WinogradIsa::kAvx512)) {
-    all.push_back({"own winograd avx2", {ConvolutionAlgorithm::kOwnWinograd, VectorIsaCap::kAvx2}});
+  if (CpuRuns(VectorIsa::kAvx512)) {
+    all.push_back({"own winograd avx2", {ConvolutionAlgorithm::kOwnWinograd, VectorIsa::kAvx2}});
     all.push_back({"onednn winograd", {ConvolutionAlgorithm::kOnednnWinograd}});
   }
   return all;

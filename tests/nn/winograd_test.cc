@@ -56,10 +56,10 @@ int64_t At(int64_t channel, int64_t h, int64_t w, int64_t height, int64_t width,
   return ((channel / block * height + h) * width + w) * block + channel % block;
 }
 
-std::vector<WinogradIsa> PathsOfThisCpu(int block) {
-  std::vector<WinogradIsa> paths;
-  for (const WinogradIsa isa : {WinogradIsa::kPortable, WinogradIsa::kAvx2, WinogradIsa::kAvx512}) {
-    const int lanes = isa == WinogradIsa::kAvx512 ? 16 : 1;
+std::vector<VectorIsa> PathsOfThisCpu(int block) {
+  std::vector<VectorIsa> paths;
+  for (const VectorIsa isa : {VectorIsa::kPortable, VectorIsa::kAvx2, VectorIsa::kAvx512}) {
+    const int lanes = isa == VectorIsa::kAvx512 ? 16 : 1;
     if (CpuRuns(isa) && block % lanes == 0) paths.push_back(isa);
   }
   return paths;
@@ -103,9 +103,9 @@ void CheckShape(const Shape& s, int block) {
 
   std::vector<const float*> pointers;
   for (const auto& x : inputs) pointers.push_back(x.data());
-  for (const WinogradIsa isa : PathsOfThisCpu(block)) {
+  for (const VectorIsa isa : PathsOfThisCpu(block)) {
     for (const bool with_residual : {false, true}) {
-      SCOPED_TRACE(std::string(s.layer) + ", " + WinogradIsaName(isa) + ", block " + std::to_string(block) +
+      SCOPED_TRACE(std::string(s.layer) + ", " + VectorIsaName(isa) + ", block " + std::to_string(block) +
                    (with_residual ? ", residual + relu" : ""));
       WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa);
       std::vector<float> out(s.out * plane, NAN);
@@ -138,7 +138,7 @@ void CheckShape(const Shape& s, int block) {
         worst = std::max(worst, std::fabs(got - exact) / magnitude);
       }
       std::printf("[ WINOGRAD ] %-24s %-8s block %2d: largest error %.2e of the summed magnitudes\n", s.layer,
-                  WinogradIsaName(isa), block, worst);
+                  VectorIsaName(isa), block, worst);
     }
   }
 }
@@ -159,13 +159,13 @@ TEST(Winograd, EveryLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
 
 TEST(Winograd, ShapesItCannotRunAreRefused) {
   const std::vector<float> w(16 * 24 * 9), b(16);
-  EXPECT_THROW(WinogradConv(w, b, 16, 24, 8, 8, 8, WinogradIsa::kPortable), std::invalid_argument);  // 24 channels
+  EXPECT_THROW(WinogradConv(w, b, 16, 24, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // 24 channels
   const std::vector<float> w16(16 * 16 * 9);
-  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 4, WinogradIsa::kPortable), std::invalid_argument);  // layout
-  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, WinogradIsa::kAvx512), std::invalid_argument);  // 8 < 16 lanes
-  EXPECT_THROW(WinogradConv(w, b, 16, 16, 8, 8, 8, WinogradIsa::kPortable), std::invalid_argument);  // weights' size
-  if (!CpuRuns(WinogradIsa::kAvx512)) {
-    EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 16, WinogradIsa::kAvx512), std::invalid_argument);
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 4, VectorIsa::kPortable), std::invalid_argument);  // layout
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kAvx512), std::invalid_argument);  // 8 < 16 lanes
+  EXPECT_THROW(WinogradConv(w, b, 16, 16, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // weights' size
+  if (!CpuRuns(VectorIsa::kAvx512)) {
+    EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 16, VectorIsa::kAvx512), std::invalid_argument);
   }
 }
 

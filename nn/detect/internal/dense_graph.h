@@ -31,7 +31,7 @@ struct DenseMaps {
 
 struct GraphOptions {
   ConvolutionAlgorithm convolutions = ConvolutionAlgorithm::kAuto;
-  VectorIsaCap winograd_isa = VectorIsaCap::kAvx512;
+  VectorIsa winograd_isa = VectorIsa::kAvx512;
 };
 
 // One step of the graph as it ran once on its own (DenseGraph::Profile).

@@ -19,27 +19,30 @@
 #include <string>
 #include <vector>
 
-namespace monolss::detect {
+#include "monolss/nn/detect/convolution_algorithm.h"
 
-enum class WinogradIsa { kPortable, kAvx2, kAvx512 };
+namespace monolss::detect {
 
 // Per-thread scratch buffers, shared by convolutions that never run at the same time (a graph's).
 using WinogradScratch = std::vector<std::vector<float>>;
 
 // The best path this CPU runs for a layout of `block` channels (AVX-512 needs 16), at most
 // `cap`.
-WinogradIsa BestWinogradIsa(int block, WinogradIsa cap = WinogradIsa::kAvx512);
-bool CpuRuns(WinogradIsa isa);
-const char* WinogradIsaName(WinogradIsa isa);
+VectorIsa BestVectorIsa(int block, VectorIsa cap = VectorIsa::kAvx512);
+bool CpuRuns(VectorIsa isa);
+const char* VectorIsaName(VectorIsa isa);
+
+// Whether WinogradConv runs these channel counts in a layout of `block` channels: the output's
+// and every input's multiples of 16 and of `block` (8 or 16).
+bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_of, int block);
 
 class WinogradConv {
  public:
   // `weight` OIHW (out_channels, in_channels, 3, 3), `bias` (out_channels); the activations are
-  // `height` x `width` in a layout of `block` channels (8 or 16). Channel counts must be
-  // multiples of 16 and of `block`; `isa` must run on this CPU (std::invalid_argument
-  // otherwise).
+  // `height` x `width` in a layout of `block` channels (8 or 16). The channels must be ones
+  // WinogradRuns accepts and `isa` must run on this CPU (std::invalid_argument otherwise).
   WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
-               int64_t in_channels, int64_t height, int64_t width, int block, WinogradIsa isa,
+               int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa,
                std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
 
   // out = relu?(conv(concat(inputs)) + bias [+ residual]); inputs[i] has in_channels_of[i]
@@ -48,13 +51,13 @@ class WinogradConv {
   void Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
            const float* residual, float* out, bool relu);
 
-  WinogradIsa isa() const { return isa_; }
+  VectorIsa isa() const { return isa_; }
   size_t weight_bytes() const { return weights_.size() * sizeof(float); }
 
  private:
   int64_t out_channels_, in_channels_, height_, width_;
   int block_;
-  WinogradIsa isa_;
+  VectorIsa isa_;
   std::vector<float> weights_;  // [36][out/16][in][16]
   std::vector<float> bias_;
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products
