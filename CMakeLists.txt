@@ -67,10 +67,10 @@ file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include)
 file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/include/monolss SYMBOLIC)
 set(MONOLSS_PUBLIC_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>)
 # The headers a user of the libraries includes (installed, and each compiled on its own by the
-# tests): everything in core/, geometry/ and nn/ but internal/ folders (and training's LibTorch
-# half without MONOLSS_WITH_TORCH).
+# tests): everything in core/, geometry/, nn/ and apps/pipeline/ but internal/ folders (and
+# training's LibTorch half without MONOLSS_WITH_TORCH).
 file(GLOB_RECURSE MONOLSS_PUBLIC_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
-     core/*.h geometry/*.h nn/*.h)
+     core/*.h geometry/*.h nn/*.h apps/pipeline/*.h)
 list(FILTER MONOLSS_PUBLIC_HEADERS EXCLUDE REGEX "/internal/")
 if(NOT MONOLSS_WITH_TORCH)
   list(FILTER MONOLSS_PUBLIC_HEADERS EXCLUDE REGEX "^nn/train/[^/]+\\.h$")

@@ -15,7 +15,7 @@ endif()
 
 add_executable(monolss_refine_bench refine_bench.cc)
 target_include_directories(monolss_refine_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_refine_bench PRIVATE monolss_apps_lib)
+target_link_libraries(monolss_refine_bench PRIVATE monolss_pipeline)
 
 if(MONOLSS_WITH_TORCH)
   add_executable(monolss_train_bench train_bench.cc)

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/refine_inputs.h"
+#include "monolss/apps/pipeline/refinement.h"
 #include "bench/bench_timing.h"
 
 namespace {
@@ -31,13 +31,13 @@ int main(int argc, char** argv) {
     if (arg == "--shared") shared = argv[i + 1];
     else if (arg == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
   }
-  monolss::apps::RefineArgs args;
-  args.kitti_root = shared + "/kitti";
-  args.split = "val_dev";
-  args.det_dir = shared + "/kitti/predictions/monodle_val_dev/data";
-  args.threads = 1;
-  const std::vector<RefineInput> inputs = monolss::apps::LoadRefineInputs(args);
-  const monolss::geometry::Refiner refiner(monolss::apps::MakeRefineOptions(args));
+  monolss::pipeline::RefineFiles files;
+  files.kitti_root = shared + "/kitti";
+  files.split = "val_dev";
+  files.det_dir = shared + "/kitti/predictions/monodle_val_dev/data";
+  const monolss::pipeline::RefineSettings settings;  // one thread
+  const std::vector<RefineInput> inputs = monolss::pipeline::LoadRefineInputs(files, settings.threads);
+  const monolss::geometry::Refiner refiner(settings.RefinerOptions());
   size_t objects = 0;
   for (const RefineInput& in : inputs) objects += in.detections.size();
 

@@ -6,6 +6,7 @@
 #   core       monolss::core monolss::eval monolss::synth      Eigen3, OpenCV (core, imgproc), Threads
 #   geometry   monolss::geometry                               core
 #   detect     monolss::detect monolss::torchio                core
+#   pipeline   monolss::pipeline monolss::video_io             core, geometry, detect
 #   train      monolss::train monolss::train_data              detect, Torch (only with MONOLSS_WITH_TORCH)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -14,11 +15,12 @@ set(MONOLSS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/monolss)
 set(MONOLSS_COMPONENT_core monolss_core monolss_eval monolss_synth)
 set(MONOLSS_COMPONENT_geometry monolss_geometry)
 set(MONOLSS_COMPONENT_detect monolss_torchio monolss_detect)
+set(MONOLSS_COMPONENT_pipeline monolss_pipeline monolss_video_io)
 set(MONOLSS_COMPONENT_train monolss_train_data)
 if(MONOLSS_WITH_TORCH)
   list(APPEND MONOLSS_COMPONENT_train monolss_train)
 endif()
-set(MONOLSS_COMPONENTS core geometry detect train)
+set(MONOLSS_COMPONENTS core geometry detect pipeline train)
 
 foreach(component IN LISTS MONOLSS_COMPONENTS)
   foreach(target IN LISTS MONOLSS_COMPONENT_${component})

@@ -14,6 +14,7 @@ add_library(monolss_core
   detection_viz.cc
   error.cc
   image_io.cc
+  image_sizes.cc
   interrupt_cleanup.cc
   iou.cc
   kitti_label.cc

@@ -1,5 +1,6 @@
 #include "monolss/core/calibration.h"
 
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -146,6 +147,20 @@ Calibration ParseCalibration(std::string_view text, const std::string& source) {
 
 Calibration ReadCalibrationFile(const std::string& path) {
   return ParseCalibration(ReadTextFile(path), path);
+}
+
+Calibration CalibrationFromP2(const ProjectionMatrix& P2, const std::string& source) {
+  const TextLocation where{source, 0};
+  for (int i = 0; i < 12; ++i) {
+    if (!std::isfinite(P2(i / 4, i % 4))) {
+      ThrowLineError(where, "P2: value " + std::to_string(i + 1) + " is not finite");
+    }
+  }
+  CheckCameraMatrix(P2, where, "P2");
+  Calibration calib;
+  calib.P[2] = P2;
+  calib.has_P[2] = true;
+  return calib;
 }
 
 std::string FormatCalibration(const Calibration& calib) {

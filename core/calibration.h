@@ -38,6 +38,9 @@ struct Calibration {
 // Parses calibration text; P2 is required, the other entries are optional.
 Calibration ParseCalibration(std::string_view text, const std::string& source);
 Calibration ReadCalibrationFile(const std::string& path);
+// P2 alone (a matrix from memory) with a file's checks: finite, a plausible camera in KITTI's
+// form. `source` names it in errors.
+Calibration CalibrationFromP2(const ProjectionMatrix& P2, const std::string& source);
 
 // The KITTI layout: every entry as 12 (or 9 for R0_rect) values in %.12e.
 std::string FormatCalibration(const Calibration& calib);

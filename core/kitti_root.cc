@@ -27,6 +27,7 @@ std::string KittiRoot::LabelPath(const std::string& id, KittiPart part) const {
 std::string KittiRoot::CalibPath(const std::string& id, KittiPart part) const {
   return CalibDir(part) + "/" + id + ".txt";
 }
+std::string KittiRoot::ImageSizesPath(KittiPart part) const { return PartDir(part) + "/" + kImageSizesFile; }
 std::string KittiRoot::ImagePath(const std::string& id, KittiPart part) const {
   return ImageDir(part) + "/" + id + ".png";
 }
@@ -47,29 +48,6 @@ std::string ResolveSplitPath(const std::string& name_or_path, const std::string&
     throw Error("split '" + name_or_path + "': neither a file nor " + named);
   }
   throw Error("split '" + name_or_path + "': no such file");
-}
-
-std::map<std::string, std::pair<int, int>> ReadImageSizes(const std::string& path) {
-  std::map<std::string, std::pair<int, int>> sizes;
-  const std::string text = ReadTextFile(path);
-  const std::vector<std::string_view> lines = SplitLines(text);
-  for (size_t n = 0; n < lines.size(); ++n) {
-    if (IsBlank(lines[n])) continue;
-    const TextLocation where{path, static_cast<int>(n + 1)};
-    const std::vector<std::string_view> f = SplitFields(lines[n]);
-    if (f.size() != 3) ThrowLineError(where, "expected 'id width height'");
-    const int width = ParseIntegral(f[1], where, "width"), height = ParseIntegral(f[2], where, "height");
-    if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
-      ThrowLineError(where, "image size must be 1..100000 pixels each way");
-    }
-    const auto [it, inserted] = sizes.insert({std::string(f[0]), {width, height}});
-    if (!inserted && it->second != std::make_pair(width, height)) {
-      ThrowFieldError(where, "id", f[0],
-                      "appears twice with different sizes (" + std::to_string(it->second.first) + "x" +
-                          std::to_string(it->second.second) + " earlier)");
-    }
-  }
-  return sizes;
 }
 
 std::vector<std::string> ListLabelIds(const std::string& dir) {

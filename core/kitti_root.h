@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "monolss/core/image_sizes.h"  // ReadImageSizes, FrameSize
+
 namespace monolss {
 
 enum class KittiPart { kTraining, kTesting };
@@ -23,6 +25,8 @@ class KittiRoot {
   std::string LabelPath(const std::string& id, KittiPart part = KittiPart::kTraining) const;
   std::string CalibPath(const std::string& id, KittiPart part = KittiPart::kTraining) const;
   std::string ImagePath(const std::string& id, KittiPart part = KittiPart::kTraining) const;
+  // PART/image_sizes.txt: the sizes of the frames whose images are absent (image_sizes.h).
+  std::string ImageSizesPath(KittiPart part = KittiPart::kTraining) const;
 
   // A split given by name ("val" -> ROOT/ImageSets/val.txt) or by path to a split file.
   std::string SplitPath(const std::string& name_or_path) const;
@@ -34,10 +38,6 @@ class KittiRoot {
 
 // A split given as a path to a file, or (with a root) as a name in ROOT/ImageSets.
 std::string ResolveSplitPath(const std::string& name_or_path, const std::string& kitti_root = "");
-
-// `id width height` lines (ROOT/training/image_sizes.txt: image sizes when the images are
-// absent); throws Error naming file, line and field.
-std::map<std::string, std::pair<int, int>> ReadImageSizes(const std::string& path);
 
 // The ids of the "*.txt" files in a directory, sorted; throws Error when it is not a directory.
 std::vector<std::string> ListLabelIds(const std::string& dir);

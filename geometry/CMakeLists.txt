@@ -5,4 +5,4 @@ add_library(monolss_geometry
   refine_options.cc
   refiner.cc
 )
-target_link_libraries(monolss_geometry PUBLIC monolss_core monolss_eval PRIVATE Ceres::ceres fmt::fmt)
+target_link_libraries(monolss_geometry PUBLIC monolss_core PRIVATE Ceres::ceres fmt::fmt)

@@ -5,7 +5,7 @@
 #include <array>
 #include <string>
 
-#include "monolss/core/eval/depth_error_model.h"
+#include "monolss/core/depth_error_model.h"
 
 namespace monolss::geometry {
 
@@ -45,7 +45,7 @@ struct RefineOptions {
   double box_sigma_relative = 0.05;
   double border_margin_px = 3;  // a box side this close to the image border is not used
   bool use_depth_samples = true;  // the sidecar's 49-sample mixture when present
-  eval::DepthErrorModel depth_model;    // sigma(z) when a detection has no sigma of its own
+  DepthErrorModel depth_model;  // sigma(z) when a detection has no sigma of its own
   // Multiplies depth_model's sigma. The model describes a monocular detector; boxes from a
   // LiDAR-accurate detector want ~0.1 (docs/refinement.md has the measurements).
   double depth_sigma_scale = 1.0;

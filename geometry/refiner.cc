@@ -6,6 +6,7 @@
 #include <memory>
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
 
 #include "monolss/core/error.h"
 #include "monolss/core/iou.h"
@@ -241,6 +242,13 @@ int RefineSummary::Count(ObjectOutcome outcome) const {
   int n = 0;
   for (const ObjectSummary& o : objects) n += o.outcome == outcome;
   return n;
+}
+
+std::string RefineSummary::BriefReport() const {
+  return fmt::format("{} objects: {} refined, kept as given: {} not refinable, {} cost rose, {} not converged, {} not finite",
+                     objects.size(), Count(ObjectOutcome::kRefined), Count(ObjectOutcome::kNotRefinable),
+                     Count(ObjectOutcome::kKeptCostRose), Count(ObjectOutcome::kKeptNoConvergence),
+                     Count(ObjectOutcome::kKeptNotFinite));
 }
 
 Refiner::Refiner(RefineOptions options, ObjectPriors priors)

@@ -49,6 +49,8 @@ struct RefineSummary {
   GroundPlane ground;  // the estimated plane (the prior when the ground term is off)
   std::vector<ObjectSummary> objects;  // per detection, in input order (per frame, in order)
   int Count(ObjectOutcome outcome) const;
+  // One line, as Ceres' Solver::Summary::BriefReport: "N objects: R refined, kept as given: ...".
+  std::string BriefReport() const;
 };
 
 class Refiner {

@@ -38,7 +38,7 @@ if(MONOLSS_WITH_TORCH)
   target_link_libraries(monolss_cli_tests PRIVATE monolss_torchio)
 endif()
 target_include_directories(monolss_cli_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_cli_tests PRIVATE monolss_apps_lib GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(monolss_cli_tests PRIVATE monolss_core GTest::gtest_main nlohmann_json::nlohmann_json
                       opencv_videoio opencv_imgcodecs)  # the tests make and read videos themselves
 target_compile_definitions(monolss_cli_tests PRIVATE
   MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}"

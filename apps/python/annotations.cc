@@ -1,6 +1,7 @@
 #include "annotations.h"
 
 #include <cmath>
+#include <optional>
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -148,7 +149,7 @@ std::vector<Detection> DetectionsFromAnnotation(const py::handle& handle, const 
   const py::dict annotation = AsDict(handle, what);
   const long n = static_cast<long>(objects.size());
   std::vector<Detection> detections(n);
-  Array sigma;
+  std::optional<Array> sigma;  // optional: without it the refiner uses its depth model
   if (annotation.contains("depth_sigma")) sigma = Field(annotation, "depth_sigma", what, n, 0);
   const bool has_samples = annotation.contains("samples_depth");
   Array samples[3];
@@ -159,7 +160,12 @@ std::vector<Detection> DetectionsFromAnnotation(const py::handle& handle, const 
   for (long i = 0; i < n; ++i) {
     detections[i].object = objects[i];
     detections[i].depth = objects[i].box3d.z;
-    if (sigma) detections[i].depth_sigma = sigma.at(i);
+    if (sigma) {
+      detections[i].depth_sigma = sigma->at(i);
+      if (!(detections[i].depth_sigma > 0) && detections[i].depth_sigma != -1) {  // as in sidecars
+        throw Error(what + "['depth_sigma']: value " + std::to_string(i) + " must be positive (or -1: unknown)");
+      }
+    }
     if (has_samples) {
       DepthSamples s;
       for (int k = 0; k < kNumDepthSamples; ++k) {

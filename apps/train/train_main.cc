@@ -10,8 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <torch/torch.h>
 
-#include "apps/option_checks.h"
-#include "apps/run_command.h"
+#include "apps/cli/option_checks.h"
+#include "apps/cli/run_command.h"
 #include "monolss/core/error.h"
 #include "monolss/core/kitti_root.h"
 #include "monolss/core/run_paths.h"

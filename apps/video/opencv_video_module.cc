@@ -2,7 +2,7 @@
 // first use (apps/video_io.cc). Its two entry points have C linkage so that dlsym finds them.
 #include <opencv2/videoio.hpp>
 
-#include "apps/video_io.h"
+#include "apps/video/video_io.h"
 
 namespace monolss::apps {
 namespace {

@@ -8,19 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "monolss/core/depth_error_model.h"
 #include "monolss/core/eval/evaluation.h"
 
 namespace monolss::eval {
 
-struct DepthErrorModel {
-  // Defaults: the fit to the MonoDLE-based predictions on val_dev (1885 frames) in the shared
-  // KITTI data, `monolss synth fit-errors` (see docs/synthetic.md).
-  double sigma_linear = 0.042570;     // a
-  double sigma_quadratic = 0.0001438;  // b
-  double bias_quadratic = -0.0005959;  // c
-  double Sigma(double z) const { return sigma_linear * z + sigma_quadratic * z * z; }
-  double Bias(double z) const { return bias_quadratic * z * z; }
-};
+using monolss::DepthErrorModel;  // the model, in core: what the refiner needs of it
 
 struct DepthErrorBin {
   double z_lo = 0, z_hi = 0;

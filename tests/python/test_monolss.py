@@ -122,6 +122,53 @@ def test_refine_dir_writes_what_the_command_writes(tmp_path):
     assert np.allclose(again[0]["location"], refined[frame]["location"], atol=1e-9)
 
 
+def same_files(a, b, names):
+    """Every named file is byte-identical in the folders a and b (and there are some)."""
+    assert names
+    for name in names:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+@needs_shared
+def test_refine_dir_on_ones_own_frames_equals_the_command(tmp_path):
+    """detect's output for one's own video, refined per 30-frame window by both doors: the pipeline
+    decides the window, so Python cannot differ from the command (it refined whole recordings)."""
+    det = tmp_path / "det"
+    det.mkdir()
+    ids = split_ids("val_dev")[:45]
+    source = os.path.join(KITTI, "predictions", "monodle_val_dev", "data")
+    for frame_id in ids:
+        (det / (frame_id + ".txt")).write_bytes(open(os.path.join(source, frame_id + ".txt"), "rb").read())
+    (det / "camera.txt").write_bytes(open(os.path.join(KITTI, "training", "calib", ids[0] + ".txt"), "rb").read())
+    with open(os.path.join(KITTI, "training", "image_sizes.txt")) as f:
+        sizes = {i: (w, h) for i, w, h in (line.split() for line in f if line.strip())}
+    (det / "image_sizes.txt").write_text("".join(f"{i} {sizes[i][0]} {sizes[i][1]}\n" for i in ids))
+    run("refine", "--quiet", "--det-dir", str(det), "--sequence", "--out", str(tmp_path / "cli"))
+    refined, summary = monolss.Refiner(sequence=True).refine_dir(det_dir=str(det), out_dir=str(tmp_path / "py"))
+    same_files(tmp_path / "cli", tmp_path / "py", [i + ext for i in ids for ext in (".txt", ".json")])
+    assert summary["problem"].max() == 1  # two windows: 30 + 15 frames
+    whole, _ = monolss.Refiner(sequence=True, window=0).refine_dir(det_dir=str(det))
+    assert any(not np.array_equal(whole[i]["location"], refined[i]["location"]) for i in ids)
+
+
+@needs_shared
+def test_detect_files_writes_what_the_command_writes(tmp_path):
+    weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
+    images = tmp_path / "images.txt"
+    images.write_text("".join(os.path.join(KITTI, "training", "image_2", i + ".png") + "\n" for i in ("000001", "000004")))
+    run("detect", "--weights", weights, "--images", str(images), "--intrinsics", "721.5377,721.5377,609.5593,172.854",
+        "--threads", "2", "--out", str(tmp_path / "cli"))
+    summary = monolss.detect_files(weights, str(tmp_path / "py"), images=str(images),
+                                   intrinsics="721.5377,721.5377,609.5593,172.854", threads=2)
+    assert summary["frames"] == 2
+    same_files(tmp_path / "cli", tmp_path / "py",
+               ["000001.txt", "000001.json", "000004.txt", "000004.json", "camera.txt", "image_sizes.txt"])
+    with pytest.raises(monolss.Error, match="unknown option 'colour'"):
+        monolss.detect_files(weights, str(tmp_path / "x"), images=str(images), colour=True)
+    with pytest.raises(monolss.Error, match="--batch: expected 1..64"):
+        monolss.detect_files(weights, str(tmp_path / "x"), images=str(images), intrinsics="700,700,600,180", batch=0)
+
+
 @needs_shared
 def test_detect_gives_what_the_command_writes(tmp_path):
     weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
@@ -221,6 +268,12 @@ def test_bad_input_raises_monolss_error_with_the_field():
         monolss.Detector("/nonexistent.pth")
     with pytest.raises(monolss.Error, match="unknown option 'gravity'"):
         monolss.Refiner(gravity=1)
+    with pytest.raises(monolss.Error, match="threads: expected 0"):
+        monolss.Refiner(threads=-5)
+    with pytest.raises(monolss.Error, match="window goes with --sequence"):
+        monolss.Refiner(window=10)
+    with pytest.raises(monolss.Error, match="threads: expected 0"):
+        monolss.evaluate_frames([one_frame()], [one_frame()], threads=-1)
     with pytest.raises(monolss.Error, match="focal lengths"):
         monolss.Refiner().refine([{"P2": np.zeros((3, 4)) + [[0, 0, 1, 0], [0, 0, 1, 0], [0, 0, 1, 0]],
                                    "width": 10, "height": 10, "detections": one_frame()}])

@@ -1,0 +1,10 @@
+// The programs' allocator policy, next to main()'s mallopt settings: see command.h.
+#include <malloc.h>
+
+#include "apps/cli/command.h"
+
+namespace monolss::apps {
+
+void ReleaseLoadingMemory() { malloc_trim(0); }
+
+}  // namespace monolss::apps

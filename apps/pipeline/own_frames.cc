@@ -1,0 +1,28 @@
+#include "monolss/apps/pipeline/own_frames.h"
+
+#include <filesystem>
+
+#include "monolss/core/atomic_file.h"
+#include "monolss/core/error.h"
+
+namespace monolss::pipeline {
+
+void WriteOwnFrames(const std::string& dir, const Camera& camera,
+                    const std::vector<std::pair<std::string, ImageSize>>& frames) {
+  Camera pinhole = camera;
+  pinhole.distortion.clear();
+  WriteCalibrationFile(dir + "/" + kOwnCameraFile, CalibrationFromCamera(pinhole));
+  WriteFileAtomically(dir + "/" + kImageSizesFile, FormatImageSizes(frames));
+}
+
+std::string OwnFramesFile(const std::string& dir, const char* name) {
+  const std::string path = dir + "/" + name;
+  if (!std::filesystem::exists(path)) {
+    throw Error("--det-dir " + dir + " has no " + name + ": without --kitti-root, --det-dir must be what "
+                "`monolss detect` wrote for --image, --images or --video (with " + kOwnCameraFile + " and " +
+                kImageSizesFile + ")");
+  }
+  return path;
+}
+
+}  // namespace monolss::pipeline

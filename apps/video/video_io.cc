@@ -1,0 +1,122 @@
+#include "apps/video/video_io.h"
+
+#include "apps/video/file_kinds.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <mutex>
+
+#include <opencv2/imgproc.hpp>
+
+#include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
+
+namespace monolss::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+using OpenReaderFn = VideoReader* (*)(const char*);
+using OpenWriterFn = VideoWriter* (*)(const char*, const char*, double, int, int);
+
+struct VideoModule {
+  OpenReaderFn open_reader = nullptr;
+  OpenWriterFn open_writer = nullptr;
+};
+
+// The folder of the library holding this loader (the program itself in a static build).
+fs::path LoaderDir() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&LoaderDir), &info) == 0 || info.dli_fname == nullptr) return {};
+  return fs::path(info.dli_fname).parent_path();
+}
+
+// Beside the program or this loader's library (the build tree), or in the installed library
+// folder (PREFIX/lib/monolss), so that the Python module finds it as the program does.
+const VideoModule& Module() {
+  static VideoModule module;
+  static std::once_flag once;
+  static std::string problem;
+  std::call_once(once, [] {
+    std::error_code ec;
+    const fs::path exe_dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+    std::string tried;
+    const fs::path loader_dir = LoaderDir();
+    for (const fs::path& candidate : {exe_dir / "monolss_video.so", exe_dir / MONOLSS_VIDEO_MODULE_FROM_BIN,
+                                      loader_dir / "monolss_video.so", loader_dir / "monolss" / "monolss_video.so"}) {
+      void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) {
+        tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+        continue;
+      }
+      module.open_reader = reinterpret_cast<OpenReaderFn>(dlsym(handle, "monolss_open_video_reader"));
+      module.open_writer = reinterpret_cast<OpenWriterFn>(dlsym(handle, "monolss_open_video_writer"));
+      if (module.open_reader && module.open_writer) return;
+      tried += "; " + candidate.string() + ": not monolss's video module";
+    }
+    problem = "video support is not available (monolss_video.so: " + tried + ")";
+  });
+  if (!module.open_reader) throw Error(problem);
+  return module;
+}
+
+}  // namespace
+
+std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error(path + ": no such video file");
+  VideoReader* reader = Module().open_reader(path.c_str());
+  if (!reader) throw Error(path + ": cannot be read as a video (FFmpeg could not open it: damaged, or not a video)");
+  return std::unique_ptr<VideoReader>(reader);
+}
+
+std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std::string& container_path,
+                                             double fps, int width, int height) {
+  if (!IsVideoFileName(container_path)) throw Error(container_path + ": expected a .avi, .mp4 or .mkv video name");
+  const std::string ext = LowercaseExtension(container_path);
+  const char* fourcc = ext == ".mp4" ? "mp4v" : "MJPG";
+  VideoWriter* writer = Module().open_writer(path.c_str(), fourcc, fps, width, height);
+  if (!writer) throw Error(container_path + ": cannot write a " + ext + " video here (FFmpeg refused to open it)");
+  return std::unique_ptr<VideoWriter>(writer);
+}
+
+VideoFileOutput::VideoFileOutput(std::string target, double fps) : target_(std::move(target)), fps_(fps) {
+  const fs::path path(target_);
+  temporary_ = (path.parent_path() / (path.stem().string() + ".tmp." + std::to_string(getpid()) +
+                                      path.extension().string())).string();
+  RegisterTemporaryPath(temporary_);
+}
+
+VideoFileOutput::~VideoFileOutput() {
+  if (temporary_.empty()) return;
+  writer_.reset();
+  std::error_code ec;
+  fs::remove(temporary_, ec);
+  UnregisterTemporaryPath(temporary_);
+}
+
+void VideoFileOutput::Add(const cv::Mat& frame) {
+  if (!writer_) {
+    size_ = frame.size();
+    writer_ = OpenVideoWriter(temporary_, target_, fps_, size_.width, size_.height);
+  }
+  if (frame.size() == size_) {
+    writer_->Write(frame);
+  } else {
+    cv::Mat resized;
+    cv::resize(frame, resized, size_, 0, 0, cv::INTER_AREA);
+    writer_->Write(resized);
+  }
+}
+
+void VideoFileOutput::Commit() {
+  if (!writer_) return;
+  writer_->Close();
+  writer_.reset();
+  fs::rename(temporary_, target_);
+  UnregisterTemporaryPath(temporary_);
+  temporary_.clear();
+}
+
+}  // namespace monolss::apps
