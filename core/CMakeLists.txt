@@ -29,6 +29,7 @@ add_library(monolss_core
   split.cc
   submission.cc
   text_fields.cc
+  yaml_keys.cc
   zip_writer.cc
 )
 target_include_directories(monolss_core PUBLIC ${MONOLSS_PUBLIC_INCLUDES})

@@ -146,7 +146,7 @@ Calibration ParseCalibration(std::string_view text, const std::string& source) {
 }
 
 Calibration ReadCalibrationFile(const std::string& path) {
-  return ParseCalibration(ReadTextFile(path), path);
+  return ParseCalibration(ReadTextFile(path, size_t{1} << 20), path);  // a calibration is ~1 kB
 }
 
 Calibration CalibrationFromP2(const ProjectionMatrix& P2, const std::string& source) {

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "monolss/core/error.h"
+#include "monolss/core/yaml_keys.h"
 #include "monolss/core/text_fields.h"
 
 namespace monolss {
@@ -166,10 +167,15 @@ Camera ParseIntrinsics(const std::string& text, const std::string& option) {
   return camera;
 }
 
+namespace {
+constexpr size_t kMaxCameraFileBytes = 1 << 20;  // a camera YAML or calibration is ~1 kB
+}  // namespace
+
 Camera ParseCameraYaml(const std::string& text, const std::string& source) {
   // OpenCV writes a "%YAML:1.0" directive, which is not YAML 1.2; the rest is plain YAML.
   std::string yaml = text;
   if (yaml.rfind("%YAML:", 0) == 0) yaml.replace(0, yaml.find('\n'), "");
+  CheckYamlKeysUnique(yaml, source);
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
@@ -220,7 +226,7 @@ Camera ParseCameraYaml(const std::string& text, const std::string& source) {
 }
 
 Camera ReadCameraFile(const std::string& path) {
-  const std::string text = ReadTextFile(path);
+  const std::string text = ReadTextFile(path, kMaxCameraFileBytes);
   // A KITTI calibration: a line that starts with "P2:".
   const std::vector<std::string_view> lines = SplitLines(text);
   for (std::string_view line : lines) {

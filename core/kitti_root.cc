@@ -47,6 +47,7 @@ std::string ResolveSplitPath(const std::string& name_or_path, const std::string&
     if (fs::is_regular_file(named)) return named;
     throw Error("split '" + name_or_path + "': neither a file nor " + named);
   }
+  if (fs::exists(name_or_path)) throw Error("split '" + name_or_path + "': not a regular file");
   throw Error("split '" + name_or_path + "': no such file");
 }
 

@@ -99,13 +99,16 @@ std::vector<SubmissionProblem> CheckSubmissionText(const std::string& text, cons
       problems.push_back({file, line, fmt::format("{} fields, expected 16", fields)});
       continue;
     }
+    const std::string source = file + ":" + std::to_string(line);
     try {
-      const std::vector<KittiObject> o =
-          ParseLabels(lines[n], file + ":" + std::to_string(line), {LabelFormat::kResult, false});
+      const std::vector<KittiObject> o = ParseLabels(lines[n], source, {LabelFormat::kResult, false});
       const std::string problem = ValidateSubmissionObject(o.at(0));
       if (!problem.empty()) problems.push_back({file, line, problem});
     } catch (const Error& e) {
-      problems.push_back({file, line, e.what()});
+      // The parser names its one line "FILE:LINE:1: "; the problem names the file and line itself.
+      std::string message = e.what();
+      if (message.rfind(source + ":1: ", 0) == 0) message.erase(0, source.size() + 4);
+      problems.push_back({file, line, message});
     }
   }
   return problems;

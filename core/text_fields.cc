@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <system_error>
 
@@ -73,16 +74,25 @@ int ParseIntegral(std::string_view text, const TextLocation& where, std::string_
   return static_cast<int>(value);
 }
 
-std::string ReadTextFile(const std::string& path) {
+std::string ReadTextFile(const std::string& path, size_t max_bytes) {
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  if (std::filesystem::is_directory(status)) throw Error(path + ": a directory, not a file");
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw Error(path + ": not a regular file (a FIFO, device or socket)");
+  }
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) throw Error(path + ": cannot open file for reading");
   std::string text;
   char buffer[1 << 14];
   size_t got = 0;
-  while ((got = std::fread(buffer, 1, sizeof(buffer), file)) > 0) text.append(buffer, got);
-  const bool failed = std::ferror(file) != 0;  // e.g. the path is a directory
+  while (text.size() <= max_bytes && (got = std::fread(buffer, 1, sizeof(buffer), file)) > 0) text.append(buffer, got);
+  const bool failed = std::ferror(file) != 0;
   std::fclose(file);
-  if (failed) throw Error(path + ": read error (is it a directory?)");
+  if (failed) throw Error(path + ": read error");
+  if (text.size() > max_bytes) {
+    throw Error(path + ": larger than " + std::to_string(max_bytes >> 10) + " kB, more than a file of its kind can be");
+  }
   return text;
 }
 

@@ -29,7 +29,13 @@ double ParseFiniteDouble(std::string_view text, const TextLocation& where, std::
 // Parses an integer-valued number ("0", "2", "1.0"); throws a field error otherwise.
 int ParseIntegral(std::string_view text, const TextLocation& where, std::string_view field);
 
-// Reads a whole file; throws Error naming the file when it cannot be read.
-std::string ReadTextFile(const std::string& path);
+// The default bound of ReadTextFile: far above any real text input (the largest, a sidecar of a
+// crowded frame or the image sizes of all of KITTI, are under 1 MB).
+inline constexpr size_t kMaxTextFileBytes = size_t{64} << 20;
+
+// Reads a whole regular file of at most max_bytes. Throws Error naming the file when it cannot
+// be read, is a directory, a FIFO, a device or a socket (which could block or never end), or is
+// larger.
+std::string ReadTextFile(const std::string& path, size_t max_bytes = kMaxTextFileBytes);
 
 }  // namespace monolss

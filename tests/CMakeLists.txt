@@ -7,6 +7,7 @@ get_filename_component(MONOLSS_DEFAULT_SHARED "${CMAKE_SOURCE_DIR}/../shared" AB
 set(MONOLSS_SHARED_DIR "${MONOLSS_DEFAULT_SHARED}" CACHE PATH "The shared data directory")
 
 add_executable(monolss_core_tests
+  core/bounded_files_test.cc
   core/box3d_test.cc
   core/calibration_test.cc
   core/camera_test.cc
@@ -117,6 +118,13 @@ target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT
 target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry monolss_synth Ceres::ceres GTest::gtest_main)
 target_compile_definitions(monolss_geometry_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
 gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# The pipelines under the command and Python, on their own.
+add_executable(monolss_pipeline_tests apps/pipeline_test.cc core/test_support.cc)
+target_include_directories(monolss_pipeline_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_pipeline_tests PRIVATE monolss_pipeline opencv_imgcodecs GTest::gtest_main)
+target_compile_definitions(monolss_pipeline_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+gtest_discover_tests(monolss_pipeline_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # Every public header compiles on its own, included the way a user of the installed package
 # includes it ("monolss/core/...", nothing before it): a header that forgets an include breaks

@@ -123,7 +123,7 @@ CommandRunner SetupDemoCommand(CLI::App* command) {
   auto args = std::make_shared<DemoArgs>();
   command->add_option("--out", args->out_dir,
                       "Where to write the scenes, predictions and evaluation (default: a new /tmp "
-                      "directory)");
+                      "directory)")->check(NotEmpty());
   command->add_option("--frames", args->frames, "Number of frames")
       ->capture_default_str()
       ->check(InRange(4, 100000));

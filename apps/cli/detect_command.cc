@@ -7,6 +7,7 @@
 
 #include "apps/cli/command.h"
 #include "apps/cli/option_checks.h"
+#include "apps/cli/process.h"
 #include "monolss/apps/pipeline/detection.h"
 
 namespace monolss::apps {
@@ -53,7 +54,7 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
   command->add_option("--split", args->detection.split, "Split name in ROOT/ImageSets or a file of ids");
   command->add_option("--part", args->detection.part,
                       "training or testing (default: testing for the split 'test')");
-  command->add_option("--out", args->detection.out, "Output directory")->required();
+  command->add_option("--out", args->detection.out, "Output directory")->required()->check(NotEmpty());
   command->add_option("--threshold", args->detection.threshold, "Heatmap score threshold")->capture_default_str()->check(InRange(0, 1));
   command->add_option("--threads", args->detection.threads, "Threads (0: one per core)")->check(AtLeast(0));
   command->add_option("--batch", args->detection.batch, "Images per network call")->capture_default_str()->check(InRange(1, 64));
@@ -82,7 +83,7 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->default_str("721.5377")  // KITTI's P2; CLI11 would print 6 digits
       ->check(InRange(10, 1e5));
   command->add_option("--viz", args->detection.viz,
-                      "Pictures: 3D boxes, bird's-eye view, LSS maps; a folder (a PNG per frame) or a video "
+                      "Pictures: 3D boxes, bird's-eye view, LSS maps->check(NotEmpty()); a folder (a PNG per frame) or a video "
                       "file (.avi, .mp4, .mkv)");
   command->add_flag("--overwrite", args->detection.overwrite,
                     "Write into --out/--viz even when they hold files monolss detect did not write "

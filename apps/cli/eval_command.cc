@@ -64,11 +64,11 @@ CommandRunner SetupEvalCommand(CLI::App* command) {
       ->capture_default_str();
   command->add_option("--threads", args->evaluation.threads, "Worker threads (0: one per core)")
       ->check(AtLeast(0));
-  command->add_option("--json", args->evaluation.json_path, "Write every number (curves included) as JSON");
+  command->add_option("--json", args->evaluation.json_path, "Write every number (curves included) as JSON")->check(NotEmpty());
   command->add_option("--stats-dir", args->evaluation.stats_dir,
-                      "Write the devkit's stats_<class>_*.txt files into this directory");
+                      "Write the devkit's stats_<class>_*.txt files into this directory")->check(NotEmpty());
   command->add_option("--plots", args->evaluation.plots_dir,
-                      "Write precision/recall curves as PNG into this directory");
+                      "Write precision/recall curves as PNG into this directory")->check(NotEmpty());
   command->add_flag("--missing-as-empty", args->evaluation.missing_as_empty,
                     "Treat a missing result file as a frame without detections");
   command->add_flag("--lenient", args->evaluation.lenient, "Skip malformed lines (and report how many)");

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <thread>
 
-#include "apps/cli/command.h"
+#include "apps/cli/process.h"
 #include "monolss/core/interrupt_cleanup.h"
 
 namespace monolss::apps {

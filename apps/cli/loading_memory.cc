@@ -1,7 +1,7 @@
 // The programs' allocator policy, next to main()'s mallopt settings: see command.h.
 #include <malloc.h>
 
-#include "apps/cli/command.h"
+#include "apps/cli/process.h"
 
 namespace monolss::apps {
 

@@ -11,6 +11,7 @@
 #include <glog/logging.h>
 
 #include "apps/cli/command.h"
+#include "apps/cli/process.h"
 #include "apps/cli/run_command.h"
 #include "monolss/core/error.h"
 

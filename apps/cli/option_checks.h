@@ -25,6 +25,12 @@ inline CLI::Validator InRange(double lowest, double highest, bool strict_lowest 
                       : std::string(strict_lowest ? "> " : ">= ") + show(lowest));
 }
 
+// A path given as "" would mean "not given" (or the current directory) by accident.
+inline CLI::Validator NotEmpty() {
+  return CLI::Validator([](std::string& text) { return text.empty() ? std::string("must not be empty") : std::string(); },
+                        "");
+}
+
 inline CLI::Validator AtLeast(double lowest) { return InRange(lowest, 1e308); }
 inline CLI::Validator Positive() { return InRange(0, 1e308, true); }
 

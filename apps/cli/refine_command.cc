@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/cli/command.h"
+#include "apps/cli/option_checks.h"
 #include "apps/cli/refine_options.h"
 
 namespace monolss::apps {
@@ -31,7 +32,7 @@ CommandRunner SetupRefineCommand(CLI::App* command) {
       "appear together when the run completes (a rerun replaces the earlier set). "
       "See docs/refinement.md.");
   AddRefineOptions(command, &args->refine);
-  command->add_option("--out", args->refine.refinement.out_dir, "Output directory")->required();
+  command->add_option("--out", args->refine.refinement.out_dir, "Output directory")->required()->check(NotEmpty());
   command->add_flag("--quiet", args->quiet, "Do not print the summary");
   return [args] { return RunRefine(*args); };
 }

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "apps/cli/command.h"
+#include "apps/cli/option_checks.h"
 #include "apps/cli/eval_options_parsing.h"
 #include "apps/cli/refine_options.h"
 #include "monolss/apps/pipeline/refine_evaluation.h"
@@ -42,10 +43,10 @@ CommandRunner SetupRefineEvalCommand(CLI::App* command) {
       ->capture_default_str();
   command->add_option("--overlaps", args->overlaps, "Minimum overlaps, as for eval")
       ->capture_default_str();
-  command->add_option("--out", args->refine.refinement.out_dir, "Also write the refined files here");
-  command->add_option("--json", args->evaluation.json_path, "Write both evaluations and the ablation as JSON");
+  command->add_option("--out", args->refine.refinement.out_dir, "Also write the refined files here")->check(NotEmpty());
+  command->add_option("--json", args->evaluation.json_path, "Write both evaluations and the ablation as JSON")->check(NotEmpty());
   command->add_option("--plots", args->evaluation.plots_dir,
-                      "Write precision/recall curves into DIR/before and DIR/refined");
+                      "Write precision/recall curves into DIR/before and DIR/refined")->check(NotEmpty());
   command->add_flag("--ablation", args->evaluation.ablation, "Also run with each term switched off in turn");
   command->add_flag("--quiet", args->quiet, "Do not print the tables");
   return [args] { return RunRefineEval(*args); };

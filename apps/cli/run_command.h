@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <functional>
+#include <new>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -36,6 +37,10 @@ inline int RunReportingErrors(const std::function<int()>& run) {
     std::string paths = e.path1().string();
     if (!e.path2().empty()) paths += " -> " + e.path2().string();
     std::fprintf(stderr, "monolss: error: %s: %s\n", paths.c_str(), e.code().message().c_str());
+    return kInputErrorExitCode;
+  } catch (const std::bad_alloc&) {  // an input too large for this machine: the user's to fix
+    std::fprintf(stderr, "monolss: error: out of memory: the run needs more memory than it can get (check the "
+                         "inputs' sizes: images, --input-size, --batch)\n");
     return kInputErrorExitCode;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "monolss: internal error: %s\n", e.what());

@@ -8,6 +8,7 @@
 
 #include "apps/cli/command.h"
 #include "apps/cli/option_checks.h"
+#include "apps/cli/process.h"
 #include "monolss/apps/pipeline/submission.h"
 #include "monolss/core/error.h"
 
@@ -91,8 +92,8 @@ CommandRunner SetupSubmitCommand(CLI::App* command) {
   command->add_option("--weights", args->submission.weights, "An official MonoLSS checkpoint");
   command->add_option("--kitti-root", args->submission.kitti_root, "KITTI root with testing/image_2, testing/calib");
   command->add_option("--split", args->submission.split, "Split name in ROOT/ImageSets or a file of ids")->capture_default_str();
-  command->add_option("--out", args->submission.out, "The submission zip");
-  command->add_option("--work-dir", args->submission.work_dir, "Where each id's result file goes (default OUT.work)");
+  command->add_option("--out", args->submission.out, "The submission zip")->check(NotEmpty());
+  command->add_option("--work-dir", args->submission.work_dir, "Where each id's result file goes (default OUT.work)")->check(NotEmpty());
   command->add_flag("--refine", args->submission.refine, "Refine the boxes with the Ceres refiner first");
   command->add_flag("--resume", args->submission.resume, "Continue a run: ids with a file in the work directory are done");
   command->add_option("--shard", args->shard, "This run's part I/N (0-based I): every N-th id from the I-th");
@@ -104,7 +105,7 @@ CommandRunner SetupSubmitCommand(CLI::App* command) {
 
   CLI::App* merge = command->add_subcommand("merge", "Join the work directories of shards into one archive");
   merge->add_option("--parts", args->merge.parts, "The shards' work directories")->required()->expected(1, -1);
-  merge->add_option("--out", args->merge.out, "The submission zip")->required();
+  merge->add_option("--out", args->merge.out, "The submission zip")->required()->check(NotEmpty());
   merge->add_option("--kitti-root", args->merge.kitti_root, "KITTI root (for the split by name)");
   merge->add_option("--split", args->merge.split, "Split name (with --kitti-root) or a file of ids")->capture_default_str();
   command->require_subcommand(0, 1);

@@ -116,7 +116,7 @@ int RunPredictions(const PredictionArgs& args) {
       .Input("the labels of --kitti-root", root.LabelDir())
       .Input("the images of --kitti-root", root.ImageDir())
       .Input("the calibrations of --kitti-root", root.CalibDir())
-      .Input("the image sizes of --kitti-root", root.PartDir(KittiPart::kTraining) + "/image_sizes.txt")
+      .Input("the image sizes of --kitti-root", root.ImageSizesPath())
       .Input("--split", root.SplitPath(args.split))
       .OutputDir("--out", args.out)
       .Check();
@@ -186,7 +186,7 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
       "Writes OUT/training/{image_2,label_2,calib}/<id>, OUT/training/image_sizes.txt and "
       "OUT/ImageSets/{train,val,trainval}.txt as one set: it appears when complete, and a rerun "
       "replaces the earlier set. A directory holding other files is refused unless --overwrite.");
-  scenes->add_option("--out", scenes_args->out, "Output KITTI root")->required();
+  scenes->add_option("--out", scenes_args->out, "Output KITTI root")->required()->check(NotEmpty());
   scenes->add_option("--frames", scenes_args->frames, "Number of frames")->capture_default_str()->check(InRange(1, 1000000));
   scenes->add_option("--seed", scenes_args->seed, "Random seed (same seed, same bytes)")
       ->capture_default_str();
@@ -219,7 +219,7 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
       "as one set: it appears when complete, and a rerun replaces the earlier set.");
   predictions->add_option("--kitti-root", prediction_args->kitti_root, "KITTI root")->required();
   predictions->add_option("--split", prediction_args->split, "Split name or file")->required();
-  predictions->add_option("--out", prediction_args->out, "Output directory")->required();
+  predictions->add_option("--out", prediction_args->out, "Output directory")->required()->check(NotEmpty());
   predictions->add_option("--seed", prediction_args->seed, "Random seed")->capture_default_str();
   predictions->add_option("--false-positives", prediction_args->false_positives,
                           "Mean false positives per frame")

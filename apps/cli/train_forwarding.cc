@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/cli/command.h"
+#include "apps/cli/process.h"
 #include "monolss/core/error.h"
 
 namespace monolss::apps {

@@ -32,6 +32,17 @@ namespace {
 
 using apps::IsVideoFileName;
 
+// A picture or video name that --viz cannot write: taken as a folder, it would surprise.
+bool IsOtherMediaName(const std::string& path) {
+  static const char* const kOthers[] = {".gif", ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".webm",
+                                        ".mov", ".mpg", ".mpeg", ".m4v", ".wmv", ".flv", ".ts", ".h264"};
+  const std::string extension = apps::LowercaseExtension(path);
+  for (const char* other : kOthers) {
+    if (extension == other) return true;
+  }
+  return false;
+}
+
 const char kSourceChoice[] = "give one of --image, --images, --video (with a camera), or --kitti-root with --split";
 
 // The camera of --image/--images/--video: exactly one of --calib, --intrinsics, --camera.
@@ -84,8 +95,10 @@ std::unique_ptr<FrameSource> OpenSource(const DetectionOptions& o, RunPaths* pat
   if (!o.kitti_root.empty()) return ImageFrames(KittiFrames(o));
   const Camera camera = UserCamera(o);
   if (!o.video.empty()) return VideoFrames(o.video, camera, o.every, o.max_frames);
-  if (!o.image.empty()) return ImageFrames({{std::filesystem::path(o.image).stem().string(), o.image, camera}});
-  return ImageFrames(ListedImages(o, camera, paths));
+  std::vector<FrameFile> files = o.image.empty() ? ListedImages(o, camera, paths)
+                                                : std::vector<FrameFile>{{std::filesystem::path(o.image).stem().string(), o.image, camera}};
+  for (const FrameFile& f : files) CheckOwnFrameId(f.id, f.image_path);
+  return ImageFrames(std::move(files));
 }
 
 void DeclarePaths(const DetectionOptions& o, RunPaths* paths) {
@@ -211,6 +224,10 @@ void DetectionOptions::Validate() const {
     }
   } else if (!split.empty() || !part.empty()) {
     throw Error("--split and --part go with --kitti-root");
+  }
+  if (IsOtherMediaName(viz)) {
+    throw Error("--viz " + viz + ": pictures go into a folder (a name without an extension) or a video file "
+                "(.avi, .mp4 or .mkv)");
   }
   if (!(threshold >= 0 && threshold <= 1)) throw Error("--threshold: expected 0..1, got " + std::to_string(threshold));
   if (threads < 0) throw Error("--threads: expected 0 (one per core) or more, got " + std::to_string(threads));

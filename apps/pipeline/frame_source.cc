@@ -51,6 +51,7 @@ class VideoSource : public FrameSource {
   VideoSource(const std::string& path, const Camera& camera, int every, int max_frames)
       : path_(path), camera_(camera), every_(every), max_frames_(max_frames), reader_(OpenVideoReader(path)) {
     camera_.CheckFor(reader_->width(), reader_->height(), path + ": the camera");
+    if (reader_->declared_frames() == 0) throw Error(path + ": the video has no frames");
   }
   int expected_frames() const override {
     const int64_t declared = reader_->declared_frames();
@@ -82,6 +83,8 @@ class VideoSource : public FrameSource {
  private:
   std::optional<SourceFrame> End() {
     ended_ = true;
+    // Before anything is written: a run on a video without a single frame has no result.
+    if (delivered_ == 0) throw Error(path_ + ": the video has no frames that can be read");
     // Containers that estimate their length may be off by a frame or so; a damaged file is
     // missing many.
     const int64_t declared = reader_->declared_frames();

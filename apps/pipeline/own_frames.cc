@@ -15,6 +15,15 @@ void WriteOwnFrames(const std::string& dir, const Camera& camera,
   WriteFileAtomically(dir + "/" + kImageSizesFile, FormatImageSizes(frames));
 }
 
+void CheckOwnFrameId(const std::string& id, const std::string& image_path) {
+  for (const std::string& taken : {std::string(kOwnCameraFile), std::string(kImageSizesFile)}) {
+    if (id + ".txt" == taken) {
+      throw Error(image_path + ": its results (" + id + ".txt) would replace the " + taken +
+                  " that detect writes beside them for one's own frames; rename the image");
+    }
+  }
+}
+
 std::string OwnFramesFile(const std::string& dir, const char* name) {
   const std::string path = dir + "/" + name;
   if (!std::filesystem::exists(path)) {

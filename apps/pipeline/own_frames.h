@@ -19,6 +19,10 @@ inline constexpr char kOwnCameraFile[] = "camera.txt";
 void WriteOwnFrames(const std::string& dir, const Camera& camera,
                     const std::vector<std::pair<std::string, ImageSize>>& frames);
 
+// Throws Error when a frame id would write its results over these files (an image named
+// camera.png or image_sizes.jpg): refused before anything runs, never overwritten.
+void CheckOwnFrameId(const std::string& id, const std::string& image_path);
+
 // DIR/camera.txt, or DIR/image_sizes.txt: throws Error saying what DIR must be when it is missing.
 std::string OwnFramesFile(const std::string& dir, const char* name);
 

@@ -27,7 +27,13 @@ void BindSynthetic(py::module_& m) {
               synth::SynthDatasetOptions options;
               options.num_frames = frames, options.seed = seed, options.first_id = first_id, options.num_threads = threads;
               options.scene.classes = classes;
-              if (size) options.scene.width = size->first, options.scene.height = size->second;
+              if (size) {
+                if (size->first <= 0 || size->second <= 0) {  // as the command refuses 0x0
+                  throw Error("size: expected (width, height) in pixels, got (" + std::to_string(size->first) + ", " +
+                              std::to_string(size->second) + ")");
+                }
+                options.scene.width = size->first, options.scene.height = size->second;
+              }
               if (const std::string problem = options.Validate(); !problem.empty()) throw Error(problem);
               RunPaths().OutputDir("out", out).Check();
               OutputSet set("out", out, "synth scenes", overwrite);

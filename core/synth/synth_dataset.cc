@@ -9,6 +9,7 @@
 
 
 #include "monolss/core/atomic_file.h"
+#include "monolss/core/image_sizes.h"
 #include "monolss/core/error.h"
 #include "monolss/core/label_drawing.h"
 #include "monolss/core/parallel.h"
@@ -65,19 +66,20 @@ SynthDatasetSummary WriteSynthDataset(const std::string& root, const SynthDatase
     }
   });
 
-  std::string train, val, trainval, sizes;
+  std::string train, val, trainval;
+  std::vector<std::pair<std::string, ImageSize>> sizes;
   for (int i = 0; i < n; ++i) {
     const int frame = options.first_id + i;
     const std::string id = FormatFrameId(frame);
     const int unit = options.sequence_length > 0 ? frame / options.sequence_length : frame;
     (unit % 4 == 3 ? val : train) += id + "\n";
     trainval += id + "\n";
-    sizes += id + " " + std::to_string(widths[i]) + " " + std::to_string(heights[i]) + "\n";
+    sizes.push_back({id, {widths[i], heights[i]}});
   }
   WriteFileAtomically(root + "/ImageSets/train.txt", train);
   WriteFileAtomically(root + "/ImageSets/val.txt", val);
   WriteFileAtomically(root + "/ImageSets/trainval.txt", trainval);
-  WriteFileAtomically(training + "/image_sizes.txt", sizes);
+  WriteFileAtomically(training + "/" + kImageSizesFile, FormatImageSizes(sizes));
   if (preview_count > 0) WriteImage(options.preview_path, ContactSheet(previews), 88);  // PNG or JPEG
 
   SynthDatasetSummary summary;

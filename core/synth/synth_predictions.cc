@@ -171,22 +171,13 @@ SynthPredictionSummary WriteSynthPredictions(const std::string& kitti_root,
                                              const SynthPredictionOptions& options) {
   const KittiRoot root(kitti_root);
   const std::vector<std::string> ids = root.ReadSplit(split);
-  const std::string sizes_path = root.PartDir(KittiPart::kTraining) + "/image_sizes.txt";
-  const auto sizes = std::filesystem::exists(sizes_path) ? ReadImageSizes(sizes_path)
-                                                         : std::map<std::string, std::pair<int, int>>{};
+  const std::string sizes_path = root.ImageSizesPath();
+  const ImageSizes sizes = std::filesystem::exists(sizes_path) ? ReadImageSizes(sizes_path) : ImageSizes{};
   EnsureDirectory(out_dir);
   std::atomic<int> detections{0};
   ParallelFor(static_cast<int>(ids.size()), options.num_threads, [&](int i) {
     const std::string& id = ids[i];
-    int width = 0, height = 0;
-    if (const auto it = sizes.find(id); it != sizes.end()) {
-      std::tie(width, height) = it->second;
-    } else {
-      if (!std::filesystem::exists(root.ImagePath(id))) {
-        throw Error(root.ImagePath(id) + ": no image and no entry in training/image_sizes.txt");
-      }
-      std::tie(width, height) = ReadImageSize(root.ImagePath(id));
-    }
+    const auto [width, height] = FrameSize(&root, id, sizes, sizes_path);
     const std::vector<Detection> frame = SynthesizeDetections(
         ReadLabelFile(root.LabelPath(id)), ReadCalibrationFile(root.CalibPath(id)), width, height,
         id, options);

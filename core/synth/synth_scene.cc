@@ -11,6 +11,14 @@
 namespace monolss::synth {
 namespace {
 
+// KITTI's object classes the generator can place, with their dimension statistics (mean and
+// standard deviation of h, w, l over all 7481 training labels).
+struct SynthClassPrior {
+  const char* name;
+  double frequency;  // relative frequency among the placeable classes
+  double h, w, l, h_sd, w_sd, l_sd;
+};
+
 // Dimension statistics computed from the 7481 KITTI training label files (label_2): count,
 // mean and standard deviation of h, w, l per class. Frequencies are the label counts.
 const std::vector<SynthClassPrior> kPriors = {
@@ -233,8 +241,6 @@ void Label(SynthScene* scene, const SynthSceneOptions& options) {
 }
 
 }  // namespace
-
-const std::vector<SynthClassPrior>& SynthClassPriors() { return kPriors; }
 
 std::string SynthSceneOptions::Validate() const {
   if (classes.empty()) return "no classes to place";

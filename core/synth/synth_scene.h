@@ -19,15 +19,6 @@
 
 namespace monolss::synth {
 
-// KITTI's object classes the generator can place, with their dimension statistics (mean and
-// standard deviation of h, w, l over all 7481 training labels).
-struct SynthClassPrior {
-  const char* name;
-  double frequency;  // relative frequency among the placeable classes
-  double h, w, l, h_sd, w_sd, l_sd;
-};
-const std::vector<SynthClassPrior>& SynthClassPriors();
-
 struct SynthSceneOptions {
   std::vector<std::string> classes = {"Car", "Van", "Truck", "Pedestrian", "Cyclist"};
   int width = 0, height = 0;  // 0: the camera's own KITTI image size

@@ -218,178 +218,241 @@ std::unique_ptr<Progress> MaybeProgress(bool show, const std::string& label, int
 
 }  // namespace
 
-TrainSummary Train(const train::TrainConfig& c, const TrainRun& run) {
-  if (const std::string problem = c.Validate(); !problem.empty()) throw Error("train config: " + problem);
-  const KittiRoot root(run.kitti_root);
-  const std::vector<std::string> train_ids = root.ReadSplit(run.train_split);
-  if (train_ids.empty()) throw Error(root.SplitPath(run.train_split) + ": the split is empty");
-  const std::vector<std::string> val_ids = run.val_split.empty() ? std::vector<std::string>{} : root.ReadSplit(run.val_split);
-  for (const std::string& name : c.eval_classes) eval::MakeEvalClass(name);  // unknown names fail now, not after an epoch
-  const std::unique_ptr<train::Distributed> dist = train::Distributed::FromEnvironment();
-  const bool main = dist->is_main(), show = main && !run.quiet;
+namespace {
 
+// The frames of a split, checked before anything is trained.
+std::vector<std::string> SplitIds(const KittiRoot& root, const std::string& split) {
+  const std::vector<std::string> ids = root.ReadSplit(split);
+  if (ids.empty()) throw Error(root.SplitPath(split) + ": the split is empty");
+  return ids;
+}
+
+train::FrameGeometry GeometryOf(const train::TrainConfig& c) {
   train::FrameGeometry geometry;
   geometry.input_width = c.input_width;
   geometry.input_height = c.input_height;
   geometry.targets.out_width = c.input_width / 4;
   geometry.targets.out_height = c.input_height / 4;
   geometry.targets.class_merging = c.class_merging;
+  return geometry;
+}
 
-  TrainSummary summary;
-  train::BatchLoader loader(root, train_ids, geometry, c, dist->rank(), dist->world());
-  if (!run.dump_batch_dir.empty()) {
-    if (!main) return summary;
-    fs::create_directories(run.dump_batch_dir);
-    loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL, true, 0);
-    const std::vector<train::TrainFrame> frames = loader.Next();
-    for (size_t i = 0; i < frames.size(); ++i) {
-      const std::string path = fmt::format("{}/{:02d}_{}.png", run.dump_batch_dir, i, frames[i].id);
-      WriteImage(path, train::DrawTrainFrame(frames[i]));
+// Train's dump mode: the first batch of epoch 1 as augmented, with its targets drawn.
+void DumpFirstBatch(train::BatchLoader& loader, const train::TrainConfig& c, const std::string& dir) {
+  fs::create_directories(dir);
+  loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL, true, 0);
+  const std::vector<train::TrainFrame> frames = loader.Next();
+  for (size_t i = 0; i < frames.size(); ++i) {
+    WriteImage(fmt::format("{}/{:02d}_{}.png", dir, i, frames[i].id), train::DrawTrainFrame(frames[i]));
+  }
+}
+
+// One training run: the network, its optimizer and state, the logs; each step a method.
+class Training {
+ public:
+  Training(const train::TrainConfig& c, const TrainRun& run, const KittiRoot& root, std::vector<std::string> train_ids,
+           std::vector<std::string> val_ids, train::Distributed* dist, train::BatchLoader* loader)
+      : c_(c), run_(run), root_(root), train_ids_(std::move(train_ids)), val_ids_(std::move(val_ids)), dist_(dist),
+        loader_(loader), main_(dist->is_main()), show_(main_ && !run.quiet) {
+    torch::manual_seed(c.seed);  // before the network is built: its construction draws from it too
+    net_ = train::MonoLssNet();
+    train::InitializeLikeOfficial(*net_);
+    if (!run.init_weights.empty()) train::LoadStateDict(*net_, torchio::ReadTorchFile(run.init_weights), run.init_weights);
+    optimizer_ = train::MakeOfficialAdam(*net_, c.lr.lr, c.weight_decay, c.adam_eps);
+    state_.htl = train::HierarchicalTaskLearning(c.htl_stat_epochs, c.htl_total_epochs);
+    if (!run.resume.empty()) train::LoadTrainCheckpoint(run.resume, *net_, optimizer_.get(), &state_);
+    state_.config_yaml = c.ToYaml();
+    dist->BroadcastFromMain(*net_);
+    SetTrainMode(*net_, c.freeze_bn);
+    if (main_) {
+      fs::create_directories(run.out_dir + "/checkpoints");
+      WriteFileAtomically(run.out_dir + "/config.yaml", c.ToYaml());
+      logs_ = std::make_unique<RunLogs>(run.out_dir);
     }
-    return summary;
+    loss_options_.lss_options.variant = c.lss_variant == "paper" ? train::LssVariant::kPaper : train::LssVariant::kOfficial;
+    loss_options_.lss_options.tau = c.lss_tau;
+    loss_options_.lss_options.ratio_threshold = c.lss_ratio_threshold;
   }
-  if (run.out_dir.empty()) throw Error("train: no output directory");
 
-  torch::manual_seed(c.seed);
-  train::MonoLssNet net;
-  train::InitializeLikeOfficial(*net);
-  if (!run.init_weights.empty()) train::LoadStateDict(*net, torchio::ReadTorchFile(run.init_weights), run.init_weights);
-  std::unique_ptr<torch::optim::Adam> optimizer = train::MakeOfficialAdam(*net, c.lr.lr, c.weight_decay, c.adam_eps);
-  train::TrainerState state;
-  state.htl = train::HierarchicalTaskLearning(c.htl_stat_epochs, c.htl_total_epochs);
-  if (!run.resume.empty()) train::LoadTrainCheckpoint(run.resume, *net, optimizer.get(), &state);
-  state.config_yaml = c.ToYaml();
-  dist->BroadcastFromMain(*net);
-  SetTrainMode(*net, c.freeze_bn);
-
-  std::unique_ptr<RunLogs> logs;
-  if (main) {
-    fs::create_directories(run.out_dir + "/checkpoints");
-    WriteFileAtomically(run.out_dir + "/config.yaml", c.ToYaml());
-    logs = std::make_unique<RunLogs>(run.out_dir);
+  TrainSummary Run() {
+    if (run_.resume.empty() && c_.htl && c_.e0_pass) LossStatisticsPass();
+    for (int epoch = static_cast<int>(state_.epoch); epoch < c_.max_epoch; ++epoch) {
+      if (!RunEpoch(epoch)) return Finish();  // stopped mid-epoch: checkpointed
+      AfterEpoch(epoch);
+      if (dist_->Any(Stopping()) && epoch + 1 != c_.max_epoch) {
+        Save(run_.out_dir + "/checkpoints/interrupted.pth");
+        summary_.interrupted = true;
+        break;
+      }
+    }
+    return Finish();
   }
-  std::vector<std::pair<int, TermValues>> loss_history;
-  std::vector<EvalRow> eval_history;
-  const auto save = [&](const std::string& path) {
-    state.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
-    if (main) train::SaveTrainCheckpoint(path, *net, *optimizer, state);
-    summary.last_checkpoint = path;
-  };
 
-  train::LossOptions loss_options;
-  loss_options.lss_options.variant = c.lss_variant == "paper" ? train::LssVariant::kPaper : train::LssVariant::kOfficial;
-  loss_options.lss_options.tau = c.lss_tau;
-  loss_options.lss_options.ratio_threshold = c.lss_ratio_threshold;
+ private:
+  bool Stopping() const { return run_.stop && run_.stop->load(); }
+
+  void Save(const std::string& path) {
+    state_.rng_state = torch::globalContext().defaultGenerator(torch::kCPU).get_state();
+    if (main_) train::SaveTrainCheckpoint(path, *net_, *optimizer_, state_);
+    summary_.last_checkpoint = path;
+  }
+
+  TrainSummary Finish() {
+    summary_.images_per_second = step_images_ / std::max(step_seconds_, 1e-9);
+    return summary_;
+  }
 
   // The official pre-training pass: epoch-0 loss statistics for HTL (no gradients, train mode,
   // so BatchNorm statistics move as in the official code).
-  if (run.resume.empty() && c.htl && c.e0_pass) {
+  void LossStatisticsPass() {
     torch::NoGradGuard no_grad;
-    loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL + 1000003ULL, true, 0);
-    std::unique_ptr<Progress> progress = MaybeProgress(show, "loss statistics", loader.NumBatches());
+    loader_->StartEpoch(static_cast<uint64_t>(c_.seed) * 7919ULL + 1000003ULL, true, 0);
+    std::unique_ptr<Progress> progress = MaybeProgress(show_, "loss statistics", loader_->NumBatches());
     TermValues sums{};
-    for (int b = 0; b < loader.NumBatches(); ++b) {
-      const std::vector<train::TrainFrame> frames = loader.Next();
+    for (int b = 0; b < loader_->NumBatches(); ++b) {
+      const std::vector<train::TrainFrame> frames = loader_->Next();
       if (!frames.empty()) {
         const train::TrainBatch batch = train::Collate(frames);
-        const TermValues v = ToValues(train::ComputeLosses(train::ForwardTrain(*net, batch), batch, loss_options));
+        const TermValues v = ToValues(train::ComputeLosses(train::ForwardTrain(*net_, batch), batch, loss_options_));
         for (int k = 0; k < train::kNumLossTerms; ++k) sums[k] += v[k];
       }
       if (progress) progress->Advance();
     }
     if (progress) progress->Finish();
     const torch::Tensor t = ToTensor(sums);
-    dist->AverageInPlace({t});
-    state.last_epoch_loss = FromTensor(t / loader.NumBatches());
+    dist_->AverageInPlace({t});
+    state_.last_epoch_loss = FromTensor(t / loader_->NumBatches());
   }
 
-  double step_seconds = 0;
-  int64_t step_images = 0;
-  for (int epoch = static_cast<int>(state.epoch); epoch < c.max_epoch; ++epoch) {
-    const bool mid_epoch = state.batch_in_epoch > 0;
-    if (!mid_epoch) {
-      state.weights = c.htl ? state.htl.ComputeWeights(state.last_epoch_loss, epoch) : TermValues{1, 1, 1, 1, 1, 1, 1};
-      state.partial_sums = {};
+  // The epoch's loss weights, learning rate, LSS switch and random streams (or, resuming
+  // mid-epoch, the stream where the checkpoint left it).
+  void StartEpoch(int epoch) {
+    if (state_.batch_in_epoch == 0) {
+      state_.weights = c_.htl ? state_.htl.ComputeWeights(state_.last_epoch_loss, epoch) : TermValues{1, 1, 1, 1, 1, 1, 1};
+      state_.partial_sums = {};
       // The LSS Gumbel noise: a stream per epoch and rank.
-      torch::manual_seed(static_cast<uint64_t>(c.seed) * 1000003ULL + epoch + 7777ULL * dist->rank());
-    } else if (state.rng_state.defined()) {
+      torch::manual_seed(static_cast<uint64_t>(c_.seed) * 1000003ULL + epoch + 7777ULL * dist_->rank());
+    } else if (state_.rng_state.defined()) {
       at::Generator generator = torch::globalContext().defaultGenerator(torch::kCPU);
-      generator.set_state(state.rng_state);
+      generator.set_state(state_.rng_state);
     }
-    const double lr = c.lr.At(epoch);
-    for (auto& group : optimizer->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    loss_options.lss = c.lss && epoch >= c.LssStartEpoch();
+    lr_ = c_.lr.At(epoch);
+    for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr_);
+    loss_options_.lss = c_.lss && epoch >= c_.LssStartEpoch();
+    loader_->StartEpoch(static_cast<uint64_t>(c_.seed) * 7919ULL + epoch, true, static_cast<int>(state_.batch_in_epoch));
+  }
 
-    loader.StartEpoch(static_cast<uint64_t>(c.seed) * 7919ULL + epoch, true, static_cast<int>(state.batch_in_epoch));
-    const int batches = loader.NumBatches();
-    std::unique_ptr<Progress> progress = MaybeProgress(show, fmt::format("epoch {}/{}", epoch + 1, c.max_epoch), batches);
-    if (progress && mid_epoch) progress->Advance(static_cast<int>(state.batch_in_epoch));
+  // One batch: forward, losses, backward; a step every `accumulate` batches.
+  void TrainBatch(int epoch, int b, int batches, TermValues* sums) {
+    const std::vector<train::TrainFrame> frames = loader_->Next();
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!frames.empty()) {  // the last global batch may leave a rank without frames
+      const train::TrainBatch batch = train::Collate(frames);
+      const train::LossTerms terms = train::ComputeLosses(train::ForwardTrain(*net_, batch), batch, loss_options_);
+      const torch::Tensor total = terms.Weighted(state_.weights);
+      ThrowIfNotFinite(terms, total, epoch + 1, b + 1);
+      (total / c_.accumulate).backward();
+      const TermValues v = ToValues(terms);
+      for (int k = 0; k < train::kNumLossTerms; ++k) (*sums)[k] += v[k];
+    }
+    if ((b + 1) % c_.accumulate == 0 || b + 1 == batches) {
+      dist_->AverageGradients(*net_);
+      optimizer_->step();
+      optimizer_->zero_grad();
+    }
+    step_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    step_images_ += static_cast<int64_t>(frames.size());
+  }
+
+  // False when stopped mid-epoch (the partial sums checkpointed for an exact resume).
+  bool RunEpoch(int epoch) {
+    const bool mid_epoch = state_.batch_in_epoch > 0;
+    StartEpoch(epoch);
+    const int batches = loader_->NumBatches();
+    std::unique_ptr<Progress> progress = MaybeProgress(show_, fmt::format("epoch {}/{}", epoch + 1, c_.max_epoch), batches);
+    if (progress && mid_epoch) progress->Advance(static_cast<int>(state_.batch_in_epoch));
     const auto epoch_start = std::chrono::steady_clock::now();
-    optimizer->zero_grad();
-    TermValues sums = state.partial_sums;
-    for (int b = static_cast<int>(state.batch_in_epoch); b < batches; ++b) {
-      const std::vector<train::TrainFrame> frames = loader.Next();
-      const auto t0 = std::chrono::steady_clock::now();
-      if (!frames.empty()) {  // the last global batch may leave a rank without frames
-        const train::TrainBatch batch = train::Collate(frames);
-        const train::LossTerms terms = train::ComputeLosses(train::ForwardTrain(*net, batch), batch, loss_options);
-        const torch::Tensor total = terms.Weighted(state.weights);
-        ThrowIfNotFinite(terms, total, epoch + 1, b + 1);
-        (total / c.accumulate).backward();
-        const TermValues v = ToValues(terms);
-        for (int k = 0; k < train::kNumLossTerms; ++k) sums[k] += v[k];
-      }
-      if ((b + 1) % c.accumulate == 0 || b + 1 == batches) {
-        dist->AverageGradients(*net);
-        optimizer->step();
-        optimizer->zero_grad();
-      }
-      step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      step_images += static_cast<int64_t>(frames.size());
-      state.batch_in_epoch = b + 1;
+    optimizer_->zero_grad();
+    TermValues sums = state_.partial_sums;
+    for (int b = static_cast<int>(state_.batch_in_epoch); b < batches; ++b) {
+      TrainBatch(epoch, b, batches, &sums);
+      state_.batch_in_epoch = b + 1;
       if (progress) progress->Advance();
-      if (dist->Any(run.stop && run.stop->load()) && b + 1 < batches) {
+      if (dist_->Any(Stopping()) && b + 1 < batches) {
         const torch::Tensor t = ToTensor(sums);
-        dist->AverageInPlace({t});
-        state.partial_sums = FromTensor(t);
-        save(run.out_dir + "/checkpoints/interrupted.pth");
-        summary.interrupted = true;
-        summary.images_per_second = step_images / std::max(step_seconds, 1e-9);
-        return summary;
+        dist_->AverageInPlace({t});
+        state_.partial_sums = FromTensor(t);
+        Save(run_.out_dir + "/checkpoints/interrupted.pth");
+        summary_.interrupted = true;
+        return false;
       }
     }
     if (progress) progress->Finish();
     const torch::Tensor t = ToTensor(sums);
-    dist->AverageInPlace({t});
+    dist_->AverageInPlace({t});
     const TermValues mean = FromTensor(t / batches);
-    state.last_epoch_loss = mean;
-    state.epoch = epoch + 1;
-    state.batch_in_epoch = 0;
-    state.partial_sums = {};
+    state_.last_epoch_loss = mean;
+    state_.epoch = epoch + 1;
+    state_.batch_in_epoch = 0;
+    state_.partial_sums = {};
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count();
-    if (logs) logs->Epoch(epoch + 1, lr, seconds, train_ids.size() / seconds, loss_options.lss, mean, state.weights);
-    loss_history.emplace_back(epoch, mean);
-    summary.epoch_losses.push_back(std::vector<double>(mean.begin(), mean.end()));
-    ++summary.epochs_done;
-
-    const bool last = epoch + 1 == c.max_epoch;
-    if (main && !val_ids.empty() && state.epoch >= c.eval_start && (state.epoch % c.eval_frequency == 0 || last)) {
-      eval_history.push_back(EvaluateOnSplit(*net, c, root, val_ids, epoch + 1, run.quiet));
-      SetTrainMode(*net, c.freeze_bn);
-      logs->Eval(eval_history.back(), c.eval_classes);
-    }
-    if (state.epoch % c.save_frequency == 0 || last) {
-      save(fmt::format("{}/checkpoints/checkpoint_epoch_{}.pth", run.out_dir, state.epoch));
-    }
-    if (main) WriteCurves(run.out_dir, loss_history, eval_history, c);
-    if (dist->Any(run.stop && run.stop->load()) && !last) {
-      save(run.out_dir + "/checkpoints/interrupted.pth");
-      summary.interrupted = true;
-      break;
-    }
+    if (logs_) logs_->Epoch(epoch + 1, lr_, seconds, train_ids_.size() / seconds, loss_options_.lss, mean, state_.weights);
+    loss_history_.emplace_back(epoch, mean);
+    summary_.epoch_losses.push_back(std::vector<double>(mean.begin(), mean.end()));
+    ++summary_.epochs_done;
+    return true;
   }
-  summary.images_per_second = step_images / std::max(step_seconds, 1e-9);
-  return summary;
+
+  // Evaluation, checkpoint and curves as the config asks.
+  void AfterEpoch(int epoch) {
+    const bool last = epoch + 1 == c_.max_epoch;
+    if (main_ && !val_ids_.empty() && state_.epoch >= c_.eval_start && (state_.epoch % c_.eval_frequency == 0 || last)) {
+      eval_history_.push_back(EvaluateOnSplit(*net_, c_, root_, val_ids_, epoch + 1, run_.quiet));
+      SetTrainMode(*net_, c_.freeze_bn);
+      logs_->Eval(eval_history_.back(), c_.eval_classes);
+    }
+    if (state_.epoch % c_.save_frequency == 0 || last) {
+      Save(fmt::format("{}/checkpoints/checkpoint_epoch_{}.pth", run_.out_dir, state_.epoch));
+    }
+    if (main_) WriteCurves(run_.out_dir, loss_history_, eval_history_, c_);
+  }
+
+  const train::TrainConfig& c_;
+  const TrainRun& run_;
+  const KittiRoot& root_;
+  const std::vector<std::string> train_ids_, val_ids_;
+  train::Distributed* dist_;
+  train::BatchLoader* loader_;
+  const bool main_, show_;
+  train::MonoLssNet net_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  train::TrainerState state_;
+  std::unique_ptr<RunLogs> logs_;
+  train::LossOptions loss_options_;
+  double lr_ = 0;
+  std::vector<std::pair<int, TermValues>> loss_history_;
+  std::vector<EvalRow> eval_history_;
+  double step_seconds_ = 0;
+  int64_t step_images_ = 0;
+  TrainSummary summary_;
+};
+
+}  // namespace
+
+TrainSummary Train(const train::TrainConfig& c, const TrainRun& run) {
+  if (const std::string problem = c.Validate(); !problem.empty()) throw Error("train config: " + problem);
+  const KittiRoot root(run.kitti_root);
+  std::vector<std::string> train_ids = SplitIds(root, run.train_split);
+  std::vector<std::string> val_ids = run.val_split.empty() ? std::vector<std::string>{} : root.ReadSplit(run.val_split);
+  for (const std::string& name : c.eval_classes) eval::MakeEvalClass(name);  // unknown names fail now, not after an epoch
+  const std::unique_ptr<train::Distributed> dist = train::Distributed::FromEnvironment();
+  train::BatchLoader loader(root, train_ids, GeometryOf(c), c, dist->rank(), dist->world());
+  if (!run.dump_batch_dir.empty()) {
+    if (dist->is_main()) DumpFirstBatch(loader, c, run.dump_batch_dir);
+    return {};
+  }
+  if (run.out_dir.empty()) throw Error("train: no output directory");
+  return Training(c, run, root, std::move(train_ids), std::move(val_ids), dist.get(), &loader).Run();
 }
 
 }  // namespace monolss::train

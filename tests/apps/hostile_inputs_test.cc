@@ -4,6 +4,8 @@
 // no earlier output replaced, nothing half-written or left over. Rows that succeed name the one
 // new path they may write.
 // check-submission answers 1 for an archive the server would refuse, 2 when it cannot check.
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -559,6 +561,44 @@ const std::vector<Hostile>& Cases() {
                 " --plot " + c.Path("p"); }, 2, "is a directory"},
       {"FitErrorsMissingDetDir", H::kNothing, [](const HostileCase& c) {
          return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.Path("none"); }, 2, "none"},
+
+      // ---- files that are not what they claim: read bounded, refused by kind, keys given twice
+      {"CameraIsDevZero", H::kNothing, [](const HostileCase& c) { return OwnImage(c, "--camera /dev/zero"); }, 2,
+       "/dev/zero: not a regular file (a FIFO, device or socket)"},
+      {"CameraIsAFifo", H::kNothing, [](const HostileCase& c) {
+         ::mkfifo(c.Path("fifo").c_str(), 0600);  // reading it would block until a writer comes
+         return OwnImage(c, "--camera " + c.Path("fifo")); }, 2, "fifo: not a regular file"},
+      {"CameraYamlTooLarge", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("big.yaml", CameraYaml("[400, 0, 200, 0, 400, 80, 0, 0, 1]") +
+                                                                  std::string(2 << 20, '#'))); }, 2, "larger than 1024 kB"},
+      {"CameraYamlKeyTwice", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("c.yaml", CameraYaml("[400, 0, 200, 0, 400, 80, 0, 0, 1]") +
+                                                               "image_width: 640\n")); }, 2, "'image_width' is given twice"},
+      {"CalibIsADirectory", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("calib"));
+         return OwnImage(c, "--calib " + c.Path("calib")); }, 2, "a directory, not a file"},
+      {"EvalSplitIsDevZero", H::kNothing, [](const HostileCase& c) {
+         return "eval --kitti-root " + c.world().root + " --split /dev/zero --det-dir " + c.world().pred; }, 2,
+       "split '/dev/zero': not a regular file"},
+      {"RefineOutIsEmpty", H::kNothing, [](const HostileCase& c) {
+         return "refine --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --out ''"; }, 2,
+       "must not be empty"},
+      {"EvalJsonIsEmpty", H::kNothing, [](const HostileCase& c) { return Eval(c.world().root, c.world().pred) + " --json ''"; },
+       2, "must not be empty"},
+      {"DetectImageNamedLikeTheCameraFile", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("images"));
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("images/camera.png"));
+         return "detect --weights w --images " + c.Path("images") + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
+       2, "camera.png: its results (camera.txt) would replace the camera.txt"},
+      {"DetectVizIsAGif", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Path("v.gif")); }, 2, "v.gif: pictures go into a folder"},
+      {"TrainConfigIsADirectory", H::kTraining, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("config"));
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --config " +
+                c.Path("config"); }, 2, "a directory, not a file"},
+      {"TrainConfigKeyTwice", H::kTraining, [](const HostileCase& c) {
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --config " +
+                c.Write("c.yaml", "trainer:\n  max_epoch: 1\n  max_epoch: 2\n"); }, 2, "'max_epoch' is given twice"},
 
       // ---- demo
       {"DemoOutHoldsOtherFiles", H::kNothing, [](const HostileCase& c) {

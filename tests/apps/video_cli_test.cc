@@ -127,5 +127,18 @@ TEST(VideoCli, TruncatedVideoIsAClearErrorAndKeepsTheFramesBeforeIt) {
             std::string::npos) << r.output;
 }
 
+TEST(VideoCli, AVideoWithoutFramesIsRefusedAndWritesNothing) {
+  MONOLSS_REQUIRE_SHARED();
+  testing::ScratchDir dir;
+  const std::string empty = dir.path() + "/empty.avi";
+  cv::VideoWriter writer(empty, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(640, 240));
+  ASSERT_TRUE(writer.isOpened());
+  writer.release();
+  const testing::RunResult r = RunMonolss(Detect(empty, dir.path() + "/out"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("empty.avi: the video has no frames"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() + "/out")) << "an empty set was committed";
+}
+
 }  // namespace
 }  // namespace monolss

@@ -168,7 +168,9 @@ TEST_F(SubmissionArchive, BadArchivesAreRejectedWithTheRightMessage) {
   EXPECT_NE(Messages(CheckSubmissionZip(z, ids)).find("notes.md: not the result file of an expected id"),
             std::string::npos);
   WriteZip(z, {{"000000.txt", line}, {"000001.txt", "Car -1 -1 0 0 1 2 3 1 1 1 1 1 nan 0 0.5\n"}, {"000002.txt", line}});
-  EXPECT_NE(Messages(CheckSubmissionZip(z, ids)).find("000001.txt:1:"), std::string::npos);
+  EXPECT_NE(Messages(CheckSubmissionZip(z, ids)).find("000001.txt:1: field"), std::string::npos);
+  // One location prefix, not the parser's again after it.
+  EXPECT_EQ(Messages(CheckSubmissionZip(z, ids)).find("000001.txt:1: 000001.txt"), std::string::npos);
   WriteZip(z, {{"000000.txt", line}, {"000001.txt", "Car -1 -1 0 0 1 2 3 1 1 1 1 1 5 0\n"}, {"000002.txt", line}});
   EXPECT_NE(Messages(CheckSubmissionZip(z, ids)).find("000001.txt:1: 15 fields, expected 16"), std::string::npos);
   dir.Write("not.zip", "this is text");

@@ -21,15 +21,14 @@ int main(int argc, char** argv) {
   }
   try {
     const monolss::KittiRoot root(argv[1]);
-    const std::map<std::string, std::pair<int, int>> sizes =
-        monolss::ReadImageSizes(root.PartDir(monolss::KittiPart::kTraining) + "/image_sizes.txt");
+    const monolss::ImageSizes sizes = monolss::ReadImageSizes(root.ImageSizesPath());
     std::vector<monolss::geometry::RefineInput> inputs;
     for (const std::string& id : monolss::ReadSplitFile(argv[2])) {
       monolss::geometry::RefineInput in;
       in.id = id;
       in.detections = monolss::ReadDetections(std::string(argv[3]) + "/" + id + ".txt");
       in.P2 = monolss::ReadCalibrationFile(root.CalibPath(id)).P2();
-      std::tie(in.width, in.height) = sizes.at(id);
+      std::tie(in.width, in.height) = monolss::FrameSize(&root, id, sizes, root.ImageSizesPath());
       inputs.push_back(std::move(in));
     }
     monolss::geometry::RefineOptions options;

@@ -10,6 +10,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
+#include "monolss/core/yaml_keys.h"
 
 namespace monolss::train {
 namespace {
@@ -162,6 +164,7 @@ std::string TrainConfig::ToYaml() const {
 }
 
 TrainConfig ParseTrainConfig(const std::string& text, const std::string& source) {
+  CheckYamlKeysUnique(text, source);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -184,11 +187,7 @@ TrainConfig ParseTrainConfig(const std::string& text, const std::string& source)
 }
 
 TrainConfig LoadTrainConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read the config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseTrainConfig(ss.str(), path);
+  return ParseTrainConfig(ReadTextFile(path, size_t{1} << 20), path);  // a config is ~2 kB
 }
 
 void ApplyOverride(const std::string& assignment, TrainConfig* c) {
