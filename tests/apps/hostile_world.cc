@@ -64,6 +64,8 @@ std::map<std::string, std::string> Snapshot(const std::string& dir) {
       entries[name] = "link " + fs::read_symlink(entry.path()).string();
     } else if (entry.is_directory()) {
       entries[name] = "directory";
+    } else if (!entry.is_regular_file()) {
+      entries[name] = "special file";  // a FIFO a case made: opening it would block
     } else {
       const std::string bytes = ReadFile(entry.path().string());
       entries[name] = std::to_string(bytes.size()) + " bytes, crc " + std::to_string(Crc32(bytes));
