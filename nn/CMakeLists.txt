@@ -82,5 +82,9 @@ if(MONOLSS_WITH_TORCH)
   target_include_directories(monolss_train PUBLIC ${MONOLSS_PUBLIC_INCLUDES})
   target_link_libraries(monolss_train PUBLIC monolss_train_data monolss_detect monolss_torchio monolss_eval torch)
   # c10d's Gloo process group (compiled into Debian's LibTorch) needs its flag and Gloo's headers.
-  set_source_files_properties(train/distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+  set_source_files_properties(train/distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO
+                              SKIP_UNITY_BUILD_INCLUSION ON)
+  # torch/torch.h is most of each file's ~30 s compile: the files compiled in groups of five parse
+  # it three times instead of fifteen (a cold build, as CI's, is ~4 min shorter on 2 cores).
+  set_target_properties(monolss_train PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
 endif()
