@@ -21,6 +21,7 @@ add_library(monolss_core
   kitti_root.cc
   label_drawing.cc
   line_plot.cc
+  output_file.cc
   output_set.cc
   parallel.cc
   png_encoder.cc

@@ -75,7 +75,8 @@ CommandRunner SetupEvalCommand(CLI::App* command) {
   command->add_flag("--quiet", args->quiet, "Do not print the table");
   command->add_flag("--overwrite", args->evaluation.overwrite,
                     "Write into --stats-dir/--plots even when they hold files this command did not "
-                    "write (those are kept; files of the same name are replaced)");
+                    "write (those are kept; files of the same name are replaced), and replace a --json file "
+                    "that is not an earlier `monolss eval --json`");
   return [args] { return RunEval(*args); };
 }
 

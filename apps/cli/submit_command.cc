@@ -101,12 +101,15 @@ CommandRunner SetupSubmitCommand(CLI::App* command) {
   command->add_flag("--skip-missing", args->submission.skip_missing,
                     "An id without calibration or readable image gets an empty file (listed) instead of stopping");
   command->add_option("--threshold", args->submission.threshold, "Heatmap score threshold")->capture_default_str()->check(InRange(0, 1));
+  command->add_flag("--overwrite", args->submission.overwrite,
+                    "Replace a file at --out that is not an earlier submission archive");
   command->add_option("--threads", args->submission.threads, "Threads (0: one per core)")->check(AtLeast(0));
 
   CLI::App* merge = command->add_subcommand("merge", "Join the work directories of shards into one archive");
   merge->add_option("--parts", args->merge.parts, "The shards' work directories")->required()->expected(1, -1);
   merge->add_option("--out", args->merge.out, "The submission zip")->required()->check(NotEmpty());
   merge->add_option("--kitti-root", args->merge.kitti_root, "KITTI root (for the split by name)");
+  merge->add_flag("--overwrite", args->merge.overwrite, "Replace a file at --out that is not an earlier archive");
   merge->add_option("--split", args->merge.split, "Split name (with --kitti-root) or a file of ids")->capture_default_str();
   command->require_subcommand(0, 1);
   return [args, merge] { return merge->parsed() ? RunMerge(*args) : RunSubmit(*args); };

@@ -8,6 +8,7 @@
 #include "monolss/core/eval/eval_report.h"
 #include "monolss/core/eval/pr_plot.h"
 #include "monolss/core/kitti_root.h"
+#include "monolss/core/output_file.h"
 #include "monolss/core/output_set.h"
 #include "monolss/core/run_paths.h"
 #include "monolss/core/split.h"
@@ -85,6 +86,8 @@ Evaluation RunEvaluation(const EvaluationOptions& o) {
       .OutputDir("--stats-dir", o.stats_dir)
       .OutputDir("--plots", o.plots_dir)
       .Check();
+  CheckReplaceable("--json", o.json_path, [](const std::string& b) { return IsJsonOfSchema(b, "monolss.eval/1"); },
+                   o.overwrite);
   std::optional<OutputSet> stats, plots;
   if (!o.stats_dir.empty()) stats.emplace("--stats-dir", o.stats_dir, "eval --stats-dir", o.overwrite);
   if (!o.plots_dir.empty()) plots.emplace("--plots", o.plots_dir, "eval --plots", o.overwrite);

@@ -13,6 +13,7 @@
 #include "monolss/core/eval/eval_report.h"
 #include "monolss/core/eval/pr_plot.h"
 #include "monolss/core/kitti_root.h"
+#include "monolss/core/output_file.h"
 #include "monolss/core/output_set.h"
 #include "monolss/core/parallel.h"
 
@@ -116,6 +117,8 @@ RefineEvaluation RunRefineEvaluation(const RefineEvaluationOptions& o) {
   RunPaths paths;
   refinement.files.Declare(&paths);
   paths.OutputDir("--out", refinement.out_dir).OutputFile("--json", o.json_path).OutputDir("--plots", o.plots_dir).Check();
+  CheckReplaceable("--json", o.json_path,
+                   [](const std::string& b) { return IsJsonOfSchema(b, "monolss.refine_eval/1"); }, refinement.overwrite);
   const geometry::Refiner refiner(refinement.settings.RefinerOptions());
   std::optional<OutputSet> out, plots;
   if (!refinement.out_dir.empty()) out.emplace("--out", refinement.out_dir, "refine", refinement.overwrite);

@@ -13,6 +13,7 @@
 #include "monolss/core/error.h"
 #include "monolss/core/image_io.h"
 #include "monolss/core/kitti_root.h"
+#include "monolss/core/output_file.h"
 #include "monolss/core/progress.h"
 #include "monolss/core/run_paths.h"
 #include "monolss/core/split.h"
@@ -192,6 +193,7 @@ SubmissionSummary RunSubmission(const SubmissionOptions& o, const std::function<
       .OutputFile("--out", o.out)
       .OutputDir("--work-dir", o.WorkDir())
       .Check();
+  CheckReplaceable("--out", o.out, IsZipArchive, o.overwrite);
   const Work w = PlanWork(o, root);
   const std::map<std::string, Calibration> cameras = ReadCameras(o, root, w);
   EnsureDirectory(w.dir);
@@ -215,6 +217,7 @@ MergeSummary RunMerge(const MergeOptions& o) {
   RunPaths paths;
   for (const std::string& part : o.parts) paths.Input("--parts", part);
   paths.OutputFile("--out", o.out).Check();
+  CheckReplaceable("--out", o.out, IsZipArchive, o.overwrite);
   MergeSummary summary;
   summary.recorded = CheckSubmitPartsAgree(o.parts);
   std::vector<std::string> files, missing, doubled;

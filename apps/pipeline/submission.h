@@ -23,6 +23,7 @@ struct SubmissionOptions {
   bool refine = false;     // refine the boxes with the Ceres refiner first
   bool resume = false;     // ids with a file in the work directory are done
   bool skip_missing = false;  // an id without calibration or readable image gets an empty file
+  bool overwrite = false;     // replace a file at `out` that is not an earlier archive
 
   // Throws Error for options that do not go together or are out of range.
   void Validate() const;
@@ -47,6 +48,7 @@ struct MergeOptions {
   std::string out;                 // the zip
   std::string kitti_root;          // for the split by name
   std::string split = "test";      // a name (with kitti_root) or a file of ids
+  bool overwrite = false;          // replace a file at `out` that is not an earlier archive
 };
 
 struct MergeSummary {

@@ -90,6 +90,23 @@ TEST(Cli, EvalWritesTableJsonStatsAndPlots) {
   }
 }
 
+TEST(Cli, AJsonFileIsReplacedOnlyWhenItIsAnEarlierOneOrWithOverwrite) {
+  TinySet set;
+  const std::string eval = "eval --quiet --gt-dir " + set.gt + " --det-dir " + set.det + " --classes Car --json ";
+  const std::string json = set.dir.path() + "/r.json";
+  ASSERT_EQ(RunMonolss(eval + json).exit_code, 0);
+  const RunResult again = RunMonolss(eval + json);  // an earlier eval --json: replaced
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  const std::string notes = set.dir.Write("notes.json", "{\"mine\": true}\n");
+  const RunResult refused = RunMonolss(eval + notes);
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("the file there is not an earlier output of this kind"), std::string::npos) << refused.output;
+  EXPECT_EQ(testing::ReadFile(notes), "{\"mine\": true}\n");
+  const RunResult forced = RunMonolss(eval + notes + " --overwrite");
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_NE(testing::ReadFile(notes).find("monolss.eval/1"), std::string::npos);
+}
+
 TEST(Cli, EvalSplitOverlapsAndClasses) {
   TinySet set;
   const std::string split = set.dir.Write("two.txt", "000000\n000002");

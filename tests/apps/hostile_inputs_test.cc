@@ -590,6 +590,12 @@ const std::vector<Hostile>& Cases() {
          std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("images/camera.png"));
          return "detect --weights w --images " + c.Path("images") + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
        2, "camera.png: its results (camera.txt) would replace the camera.txt"},
+      {"EvalJsonIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --json " + c.Write("notes.json", "{\"mine\": 1}\n"); }, 2,
+       "notes.json: the file there is not an earlier output of this kind"},
+      {"SubmitMergeOutIsNotAZip", H::kNothing, [](const HostileCase& c) {
+         return "submit merge --parts " + c.world().pred + " --split " + c.Write("s.txt", "000003\n000007\n") + " --out " +
+                c.Write("s.zip", "my notes\n"); }, 2, "s.zip: the file there is not an earlier output of this kind"},
       {"DetectVizIsAGif", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Path("v.gif")); }, 2, "v.gif: pictures go into a folder"},
       {"TrainConfigIsADirectory", H::kTraining, [](const HostileCase& c) {
