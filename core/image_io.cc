@@ -168,8 +168,15 @@ cv::Mat Decode(const std::string& path, bool header_only, std::pair<int, int>* s
 
 }  // namespace
 
-cv::Mat ReadImage(const std::string& path) {
+cv::Mat ReadImage(const std::string& path, int64_t max_pixels) {
   std::pair<int, int> size;
+  Decode(path, true, &size);
+  const int64_t pixels = int64_t{size.first} * size.second;
+  if (pixels > max_pixels) {
+    throw Error(path + ": the image is " + std::to_string(size.first) + " x " + std::to_string(size.second) + " = " +
+                std::to_string(pixels) + " pixels, more than the " + std::to_string(max_pixels) +
+                " allowed (--max-image-pixels raises the budget)");
+  }
   return Decode(path, false, &size);
 }
 

@@ -3,6 +3,7 @@
 // ~90 ms and ~35 MB at the start of every program that links it.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -13,7 +14,10 @@ namespace monolss {
 // An 8-bit BGR image, as cv::imread(path, IMREAD_COLOR) gives it: PNG of any colour type and
 // bit depth (grey expanded, palette resolved, alpha dropped, 16 bits reduced to 8) or JPEG
 // (grey or colour). Throws monolss::Error naming the file when it cannot be read.
-cv::Mat ReadImage(const std::string& path);
+// The default pixel budget of ReadImage: 100 megapixels (a 10000 x 10000 image, 300 MB decoded),
+// far above any camera's frame; a file declaring more is refused from its header, before decoding.
+inline constexpr int64_t kMaxImagePixels = 100'000'000;
+cv::Mat ReadImage(const std::string& path, int64_t max_pixels = kMaxImagePixels);
 
 // (width, height) from the file's header alone (PNG or JPEG).
 std::pair<int, int> ReadImageSize(const std::string& path);

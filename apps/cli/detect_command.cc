@@ -69,6 +69,10 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
                       "direct ones only")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "fastest", "winograd", "direct"}));
+  command->add_option("--max-image-pixels", args->detection.max_image_pixels,
+                      "Refuse images larger than this many pixels, from their header (memory: 3 bytes each)")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   command->add_option("--every", args->detection.every, "Every N-th frame of the video, folder or split")
       ->capture_default_str()
       ->check(AtLeast(1));

@@ -92,13 +92,13 @@ std::vector<FrameFile> ListedImages(const DetectionOptions& o, const Camera& cam
 
 // Also declares the folders of a list file's images as inputs.
 std::unique_ptr<FrameSource> OpenSource(const DetectionOptions& o, RunPaths* paths) {
-  if (!o.kitti_root.empty()) return ImageFrames(KittiFrames(o));
+  if (!o.kitti_root.empty()) return ImageFrames(KittiFrames(o), o.max_image_pixels);
   const Camera camera = UserCamera(o);
   if (!o.video.empty()) return VideoFrames(o.video, camera, o.every, o.max_frames);
   std::vector<FrameFile> files = o.image.empty() ? ListedImages(o, camera, paths)
                                                 : std::vector<FrameFile>{{std::filesystem::path(o.image).stem().string(), o.image, camera}};
   for (const FrameFile& f : files) CheckOwnFrameId(f.id, f.image_path);
-  return ImageFrames(std::move(files));
+  return ImageFrames(std::move(files), o.max_image_pixels);
 }
 
 void DeclarePaths(const DetectionOptions& o, RunPaths* paths) {
@@ -229,6 +229,7 @@ void DetectionOptions::Validate() const {
     throw Error("--viz " + viz + ": pictures go into a folder (a name without an extension) or a video file "
                 "(.avi, .mp4 or .mkv)");
   }
+  if (max_image_pixels < 1) throw Error("--max-image-pixels: expected 1 or more, got " + std::to_string(max_image_pixels));
   if (!(threshold >= 0 && threshold <= 1)) throw Error("--threshold: expected 0..1, got " + std::to_string(threshold));
   if (threads < 0) throw Error("--threads: expected 0 (one per core) or more, got " + std::to_string(threads));
   if (batch < 1 || batch > 64) throw Error("--batch: expected 1..64, got " + std::to_string(batch));

@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "monolss/core/image_io.h"
 #include "monolss/nn/detect/detector.h"
 
 namespace monolss::pipeline {
@@ -21,6 +22,7 @@ struct DetectionOptions {
   // The camera of image, images or video: exactly one of a KITTI calibration file, intrinsics
   // "fx,fy,cx,cy", or an OpenCV/ROS camera YAML (or KITTI calibration).
   std::string calib, intrinsics, camera;
+  int64_t max_image_pixels = kMaxImagePixels;  // an image declaring more is refused from its header
   int every = 1;       // every N-th frame
   int max_frames = 0;  // at most this many (0: all)
 

@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 class ImageFileSource : public FrameSource {
  public:
-  explicit ImageFileSource(std::vector<FrameFile> files) : files_(std::move(files)) {
+  ImageFileSource(std::vector<FrameFile> files, int64_t max_pixels) : files_(std::move(files)), max_pixels_(max_pixels) {
     std::set<std::string> ids;
     for (const FrameFile& f : files_) {
       if (!ids.insert(f.id).second) {
@@ -30,6 +30,10 @@ class ImageFileSource : public FrameSource {
       }
       if (!fs::exists(f.image_path)) throw Error(f.image_path + ": missing image of frame " + f.id);
       const auto [width, height] = ReadImageSize(f.image_path);
+      if (int64_t{width} * height > max_pixels) {  // before the weights load, not when the run reaches it
+        throw Error(f.image_path + ": the image is " + std::to_string(width) + " x " + std::to_string(height) +
+                    ", more than the " + std::to_string(max_pixels) + " pixels allowed (--max-image-pixels)");
+      }
       f.camera.CheckFor(width, height, f.image_path + ": the camera");
     }
   }
@@ -38,11 +42,12 @@ class ImageFileSource : public FrameSource {
   std::optional<SourceFrame> Next() override {
     if (next_ >= files_.size()) return std::nullopt;
     const FrameFile& f = files_[next_++];
-    return SourceFrame{f.id, ReadImage(f.image_path), f.camera};
+    return SourceFrame{f.id, ReadImage(f.image_path, max_pixels_), f.camera};
   }
 
  private:
   std::vector<FrameFile> files_;
+  int64_t max_pixels_;
   size_t next_ = 0;
 };
 
@@ -107,8 +112,8 @@ class VideoSource : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> ImageFrames(std::vector<FrameFile> files) {
-  return std::make_unique<ImageFileSource>(std::move(files));
+std::unique_ptr<FrameSource> ImageFrames(std::vector<FrameFile> files, int64_t max_pixels) {
+  return std::make_unique<ImageFileSource>(std::move(files), max_pixels);
 }
 
 std::unique_ptr<FrameSource> VideoFrames(const std::string& path, const Camera& camera, int every, int max_frames) {

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "monolss/core/camera.h"
+#include "monolss/core/image_io.h"
 
 namespace monolss::pipeline {
 
@@ -37,8 +38,9 @@ class FrameSource {
   virtual std::string EndProblem() const { return ""; }
 };
 
-// Image files in order: each checked (exists, PNG or JPEG, camera valid for its size).
-std::unique_ptr<FrameSource> ImageFrames(std::vector<FrameFile> files);
+// Image files in order: each checked (exists, PNG or JPEG, at most max_pixels, camera valid for
+// its size) from its header.
+std::unique_ptr<FrameSource> ImageFrames(std::vector<FrameFile> files, int64_t max_pixels = kMaxImagePixels);
 
 // The frames of a video: ids are the frame index (6 digits); every `every`-th frame from the
 // first, at most `max_frames` (0: all).

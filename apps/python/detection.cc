@@ -74,6 +74,7 @@ pipeline::DetectionOptions DetectionOptionsFrom(const std::string& weights, cons
     if (const auto s = strings.find(k); s != strings.end()) *s->second = py::str(value);
     else if (const auto i = ints.find(k); i != ints.end()) *i->second = value.cast<int>();
     else if (k == "threshold") o.threshold = value.cast<double>();
+    else if (k == "max_image_pixels") o.max_image_pixels = value.cast<int64_t>();
     else if (k == "virtual_focal") o.virtual_focal = value.cast<double>();
     else if (k == "overwrite") o.overwrite = value.cast<bool>();
     else if (k == "input_size") std::tie(o.input_width, o.input_height) = value.cast<std::pair<int, int>>();
@@ -82,7 +83,7 @@ pipeline::DetectionOptions DetectionOptionsFrom(const std::string& weights, cons
       for (const auto& entry : strings) known += entry.first + ", ";
       for (const auto& entry : ints) known += entry.first + ", ";
       throw Error("detect_files: unknown option '" + k + "' (" + known +
-                  "threshold, virtual_focal, overwrite, input_size)");
+                  "threshold, max_image_pixels, virtual_focal, overwrite, input_size)");
     }
   }
   return o;

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "monolss/core/crc32.h"
 #include "tests/apps/cli_support.h"
 #include "tests/apps/hostile_world.h"
 
@@ -56,6 +57,16 @@ std::string CameraYaml(const std::string& data, const std::string& width = "400"
 }
 const char* const kBadCameraP2 = "P2: 0 0 200 45 0 0 80 0.2 0 0 1 0.003\n";
 const char* const kGoodLine = "Car -1 -1 0.5 10 20 110 80 1.5 1.6 3.9 2 1.7 33.5 0.4 0.7\n";
+
+// A PNG of a valid signature and header chunk that declares width x height, with no pixel data.
+std::string PngDeclaring(uint32_t width, uint32_t height) {
+  const auto be32 = [](uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16 & 255), char(v >> 8 & 255), char(v & 255)};
+  };
+  const std::string ihdr = "IHDR" + be32(width) + be32(height) + std::string("\x08\x02\x00\x00\x00", 5);
+  return std::string("\x89PNG\r\n\x1a\n", 8) + be32(13) + ihdr + be32(Crc32(ihdr)) + be32(0) + "IDAT" +
+         be32(Crc32("IDAT")) + be32(0) + "IEND" + be32(Crc32("IEND"));
+}
 
 const std::vector<Hostile>& Cases() {
   using H = Hostile;
@@ -596,6 +607,9 @@ const std::vector<Hostile>& Cases() {
       {"SubmitMergeOutIsNotAZip", H::kNothing, [](const HostileCase& c) {
          return "submit merge --parts " + c.world().pred + " --split " + c.Write("s.txt", "000003\n000007\n") + " --out " +
                 c.Write("s.zip", "my notes\n"); }, 2, "s.zip: the file there is not an earlier output of this kind"},
+      {"DetectImageDeclaresTenGigapixels", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --image " + c.Write("big.png", PngDeclaring(100000, 100000)) +
+                " --intrinsics 400,400,200,80 --out " + c.Path("o"); }, 2, "more than the 100000000 pixels allowed"},
       {"DetectVizIsAGif", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Path("v.gif")); }, 2, "v.gif: pictures go into a folder"},
       {"TrainConfigIsADirectory", H::kTraining, [](const HostileCase& c) {

@@ -48,6 +48,15 @@ TEST(ReadTextFile, RefusesWhatIsNotARegularFileAndWhatIsTooLarge) {
   EXPECT_NE(MessageOf([&] { ReadCameraFile(huge_yaml); }).find("larger than 1024 kB"), std::string::npos);
 }
 
+TEST(ReadImage, AnImageOverThePixelBudgetIsRefusedFromItsHeader) {
+  testing::ScratchDir dir;
+  const std::string path = dir.path() + "/a.png";
+  WriteImage(path, cv::Mat(40, 50, CV_8UC3, cv::Scalar(1, 2, 3)));
+  EXPECT_EQ(ReadImage(path, 2000).cols, 50);
+  EXPECT_NE(MessageOf([&] { ReadImage(path, 1999); }).find("a.png: the image is 50 x 40 = 2000 pixels, more than the 1999"),
+            std::string::npos);
+}
+
 TEST(ImageSizes, WrittenAsReadAndLookedUpInOneOrder) {
   testing::ScratchDir dir;
   const std::string text = FormatImageSizes({{"000007", {1242, 375}}, {"000002", {1224, 370}}});
