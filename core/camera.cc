@@ -7,8 +7,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "monolss/core/error.h"
-#include "monolss/core/yaml_keys.h"
 #include "monolss/core/text_fields.h"
+#include "monolss/core/yaml_keys.h"
 
 namespace monolss {
 namespace {
@@ -115,8 +115,14 @@ void Camera::CheckFor(int image_width, int image_height, const std::string& sour
   }
 }
 
-Camera CameraFromCalibration(const Calibration& calib) {
+Camera CameraFromCalibration(const Calibration& calib, const std::string& source) {
   const ProjectionMatrix& P = calib.P2();
+  if (std::abs(P(0, 1)) > 1e-9 * std::abs(P(0, 0))) {
+    char skew[32];
+    std::snprintf(skew, sizeof(skew), "%.6g", P(0, 1));
+    throw Error(source + ": P2 has a skew of " + skew +
+                " px, which the detector cannot honour (it assumes perpendicular pixel axes, skew 0)");
+  }
   Camera camera;
   camera.fx = P(0, 0);
   camera.fy = P(1, 1);
@@ -230,7 +236,7 @@ Camera ReadCameraFile(const std::string& path) {
   // A KITTI calibration: a line that starts with "P2:".
   const std::vector<std::string_view> lines = SplitLines(text);
   for (std::string_view line : lines) {
-    if (line.rfind("P2:", 0) == 0) return CameraFromCalibration(ParseCalibration(text, path));
+    if (line.rfind("P2:", 0) == 0) return CameraFromCalibration(ParseCalibration(text, path), path);
   }
   return ParseCameraYaml(text, path);
 }

@@ -40,7 +40,9 @@ struct Camera {
 };
 
 // The camera of a KITTI calibration's P2 (no distortion, size unknown).
-Camera CameraFromCalibration(const Calibration& calib);
+// P2's pinhole and offset. Throws Error (naming `source`) for a skewed P2: the detector and its
+// camera model assume perpendicular pixel axes, so a skew would be silently dropped.
+Camera CameraFromCalibration(const Calibration& calib, const std::string& source = "P2");
 // A calibration whose P2 is the camera's (P0..P3 all the same; for result files and sidecars).
 Calibration CalibrationFromCamera(const Camera& camera);
 

@@ -53,7 +53,7 @@ Camera UserCamera(const DetectionOptions& o) {
                 "give one of --calib (a KITTI calibration), --intrinsics fx,fy,cx,cy or --camera (an OpenCV or "
                 "ROS camera YAML, or a KITTI calibration)");
   }
-  if (!o.calib.empty()) return CameraFromCalibration(ReadCalibrationFile(o.calib));
+  if (!o.calib.empty()) return CameraFromCalibration(ReadCalibrationFile(o.calib), o.calib);
   if (!o.intrinsics.empty()) return ParseIntrinsics(o.intrinsics);
   return ReadCameraFile(o.camera);
 }
@@ -71,7 +71,10 @@ std::vector<FrameFile> KittiFrames(const DetectionOptions& o) {
   for (const std::string& id : root.ReadSplit(o.split)) frames.push_back({id, root.ImagePath(id, part), {}});
   frames = Subsample(std::move(frames), o.every, o.max_frames);
   // Every frame's calibration before the network loads, not when the run reaches the frame.
-  for (FrameFile& frame : frames) frame.camera = CameraFromCalibration(ReadCalibrationFile(root.CalibPath(frame.id, part)));
+  for (FrameFile& frame : frames) {
+    const std::string calib = root.CalibPath(frame.id, part);
+    frame.camera = CameraFromCalibration(ReadCalibrationFile(calib), calib);
+  }
   return frames;
 }
 

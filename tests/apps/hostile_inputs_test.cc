@@ -610,6 +610,9 @@ const std::vector<Hostile>& Cases() {
       {"DetectImageDeclaresTenGigapixels", H::kNothing, [](const HostileCase& c) {
          return "detect --weights w --image " + c.Write("big.png", PngDeclaring(100000, 100000)) +
                 " --intrinsics 400,400,200,80 --out " + c.Path("o"); }, 2, "more than the 100000000 pixels allowed"},
+      {"DetectCalibWithASkew", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--calib " + c.Write("skew.txt", "P2: 400 50 200 0 0 400 80 0 0 0 1 0\n")); }, 2,
+       "skew.txt: P2 has a skew of 50 px, which the detector cannot honour"},
       {"DetectVizIsAGif", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Path("v.gif")); }, 2, "v.gif: pictures go into a folder"},
       {"TrainConfigIsADirectory", H::kTraining, [](const HostileCase& c) {

@@ -266,6 +266,16 @@ def test_bad_input_raises_monolss_error_with_the_field():
         monolss.evaluate_frames([one_frame()], [])
     with pytest.raises(monolss.Error, match="cannot open"):
         monolss.Detector("/nonexistent.pth")
+    # In memory, depth_sigma is optional (the depth model's sigma then), and when given it is checked.
+    frame = {"P2": np.array([[721.5, 0, 609.6, 44.9], [0, 721.5, 172.9, 0.2], [0, 0, 1, 0.003]]), "width": 1242,
+             "height": 375, "detections": one_frame()}
+    refined, summary = monolss.Refiner().refine([frame])
+    assert len(refined[0]["name"]) == len(one_frame()["name"]) and summary["text"].startswith("1 images, ")
+    frame["detections"] = dict(one_frame(), depth_sigma=-np.ones(len(one_frame()["name"])) * 2)
+    with pytest.raises(monolss.Error, match=r"\['depth_sigma'\]: value 0 must be positive"):
+        monolss.Refiner().refine([frame])
+    with pytest.raises(monolss.Error, match="size: expected"):
+        monolss.synth.scenes("/nonexistent/synth", frames=2, size=(0, 0))
     with pytest.raises(monolss.Error, match="unknown option 'gravity'"):
         monolss.Refiner(gravity=1)
     with pytest.raises(monolss.Error, match="threads: expected 0"):
