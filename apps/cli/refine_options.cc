@@ -79,8 +79,8 @@ void AddRefineOptions(CLI::App* command, RefineCommandOptions* options) {
                     "Ignore the sidecars' 49 depth samples (one Gaussian per object)");
   command->add_flag("--overwrite", options->refinement.overwrite,
                     "Write into output directories even when they hold files this command did not "
-                    "write (those are kept; files of the same name are replaced), and replace a --json "
-                    "file that is not an earlier output of refine-eval");
+                    "write (those are kept; files of the same name are replaced); for refine-eval, also "
+                    "replace a --json file that is not an earlier output of it");
 }
 
 }  // namespace monolss::apps

@@ -6,7 +6,7 @@ set(MONOLSS_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "Where the Python package installs, relative to the prefix (Debian's python3 reads /usr/lib/python3/dist-packages)")
 
 set(python_dir ${CMAKE_BINARY_DIR}/python)
-pybind11_add_module(_monolss module.cc annotations.cc detection.cc evaluation.cc refinement.cc synthetic.cc)
+pybind11_add_module(_monolss module.cc annotations.cc detection.cc evaluation.cc refinement.cc submission.cc synthetic.cc)
 target_include_directories(_monolss PRIVATE ${MONOLSS_INCLUDE_ROOT} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_monolss PRIVATE monolss_pipeline monolss_core monolss_eval monolss_synth monolss_geometry
                       monolss_detect opencv_imgproc)

@@ -1,5 +1,6 @@
 // The bindings of the Python module, one file per part of the library (as pycolmap has them):
-// evaluation.cc, refinement.cc, detection.cc, synthetic.cc; module.cc puts them together.
+// evaluation.cc, refinement.cc, detection.cc, submission.cc, synthetic.cc; module.cc puts them
+// together.
 #pragma once
 
 #include <string>
@@ -13,6 +14,7 @@ namespace monolss::python {
 void BindEvaluation(pybind11::module_& m);
 void BindRefinement(pybind11::module_& m);
 void BindDetection(pybind11::module_& m);
+void BindSubmission(pybind11::module_& m);
 void BindSynthetic(pybind11::module_& m);
 
 // A camera given as a KITTI calibration file or a (3, 4) P2, with the file's checks (finite, a

@@ -42,6 +42,7 @@ PYBIND11_MODULE(_monolss, m) {
   BindEvaluation(m);
   BindRefinement(m);
   BindDetection(m);
+  BindSubmission(m);
   BindSynthetic(m);
 }
 

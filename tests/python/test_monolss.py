@@ -274,7 +274,7 @@ def test_bad_input_raises_monolss_error_with_the_field():
     frame["detections"] = dict(one_frame(), depth_sigma=-np.ones(len(one_frame()["name"])) * 2)
     with pytest.raises(monolss.Error, match=r"\['depth_sigma'\]: value 0 must be positive"):
         monolss.Refiner().refine([frame])
-    with pytest.raises(monolss.Error, match="size: expected"):
+    with pytest.raises(monolss.Error, match="width and height must be 64..8192 pixels"):
         monolss.synth.scenes("/nonexistent/synth", frames=2, size=(0, 0))
     with pytest.raises(monolss.Error, match="unknown option 'gravity'"):
         monolss.Refiner(gravity=1)
@@ -306,3 +306,40 @@ def test_help_explains_every_argument():
     for argument in ("gt_dir", "det_dir", "split", "classes", "overlaps", "threads", "missing_as_empty"):
         assert argument in monolss.evaluate.__doc__
     assert "dimensions" in monolss.evaluate_frames.__doc__
+
+
+@needs_shared
+def test_submit_writes_the_commands_archive(tmp_path):
+    """The submission pipeline through both doors: the same zip, byte for byte (the zip is
+    deterministic), and two shards merged by Python give it again."""
+    weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
+    root = tmp_path / "root"
+    ids = ["000000", "000001", "000002", "000003", "000004", "000005"]
+    for part in ("testing/image_2", "testing/calib", "ImageSets"):
+        (root / part).mkdir(parents=True)
+    for frame_id in ids:
+        for folder, ext in (("image_2", ".png"), ("calib", ".txt")):
+            (root / "testing" / folder / (frame_id + ext)).write_bytes(
+                open(os.path.join(KITTI, "training", folder, frame_id + ext), "rb").read())
+    (root / "ImageSets" / "test.txt").write_text("\n".join(ids) + "\n")
+    run("submit", "--weights", weights, "--kitti-root", str(root), "--threads", "2", "--out", str(tmp_path / "cli.zip"))
+    summary = monolss.submit(weights, str(root), str(tmp_path / "py.zip"), threads=2)
+    assert summary["ids"] == 6 and summary["written"] == 6
+    assert (tmp_path / "py.zip").read_bytes() == (tmp_path / "cli.zip").read_bytes()
+    for shard in (0, 1):
+        monolss.submit(weights, str(root), work_dir=str(tmp_path / f"part{shard}"), shard_index=shard, shard_count=2,
+                       threads=2)
+    merged = monolss.submit_merge([str(tmp_path / "part0"), str(tmp_path / "part1")], str(tmp_path / "merged.zip"),
+                                  kitti_root=str(root))
+    assert merged["recorded"] and (tmp_path / "merged.zip").read_bytes() == (tmp_path / "cli.zip").read_bytes()
+    (tmp_path / "notes.zip").write_text("not an archive\n")
+    with pytest.raises(monolss.Error, match="not an earlier output of this kind"):
+        monolss.submit(weights, str(root), str(tmp_path / "notes.zip"))
+
+
+def test_synthetic_scenes_equal_the_command(tmp_path):
+    run("synth", "scenes", "--out", str(tmp_path / "cli"), "--frames", "3", "--seed", "4", "--size", "320x128")
+    monolss.synth.scenes(str(tmp_path / "py"), frames=3, seed=4, size=(320, 128))
+    names = sorted(str(p.relative_to(tmp_path / "cli")) for p in (tmp_path / "cli").rglob("*") if p.is_file())
+    assert len(names) > 10
+    same_files(tmp_path / "cli", tmp_path / "py", [n for n in names if n != ".monolss-set"])

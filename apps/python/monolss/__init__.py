@@ -6,13 +6,15 @@ Refiner(**options)                  the Ceres refiner: .refine(frames), .refine_
                                     pipeline of `monolss refine`, its defaults included)
 Detector(weights, ...)              MonoLSS on one image: .detect(image, P2); read_image(path)
 detect_files(weights, out, ...)     `monolss detect` on files: a split, images or a video
+submit(weights, kitti_root, out, ...)   `monolss submit`: a checked test-server archive; submit_merge(parts, out)
 synth.scenes(...), synth.predictions(...)   synthetic KITTI roots and predictions
 compat.kitti_object_eval_python     get_official_eval_result(), a drop-in with the devkit's numbers
 Error                               bad input (a ValueError), with file, line and field
 """
 import json as _json
 
-from ._monolss import Detector, Error, EvalResult, Refiner, detect_files, evaluate, evaluate_frames, read_image, synth
+from ._monolss import (Detector, Error, EvalResult, Refiner, detect_files, evaluate, evaluate_frames, read_image,
+                       submit, submit_merge, synth)
 
 __version__ = "0.2.0"
 
@@ -24,6 +26,7 @@ def _as_dict(self):
 
 EvalResult.as_dict = _as_dict
 
-__all__ = ["Detector", "Error", "EvalResult", "Refiner", "detect_files", "evaluate", "evaluate_frames", "read_image", "synth", "compat"]
+__all__ = ["Detector", "Error", "EvalResult", "Refiner", "detect_files", "evaluate", "evaluate_frames", "read_image", "submit",
+           "submit_merge", "synth", "compat"]
 
 from . import compat  # noqa: E402  (after the names it uses)
