@@ -168,15 +168,19 @@ cv::Mat Decode(const std::string& path, bool header_only, std::pair<int, int>* s
 
 }  // namespace
 
+void CheckImagePixels(const std::string& path, int width, int height, int64_t max_pixels) {
+  const int64_t pixels = int64_t{width} * height;
+  if (pixels > max_pixels) {
+    throw Error(path + ": the image is " + std::to_string(width) + " x " + std::to_string(height) + " = " +
+                std::to_string(pixels) + " pixels, more than the " + std::to_string(max_pixels) +
+                " pixels allowed (--max-image-pixels raises the budget)");
+  }
+}
+
 cv::Mat ReadImage(const std::string& path, int64_t max_pixels) {
   std::pair<int, int> size;
   Decode(path, true, &size);
-  const int64_t pixels = int64_t{size.first} * size.second;
-  if (pixels > max_pixels) {
-    throw Error(path + ": the image is " + std::to_string(size.first) + " x " + std::to_string(size.second) + " = " +
-                std::to_string(pixels) + " pixels, more than the " + std::to_string(max_pixels) +
-                " allowed (--max-image-pixels raises the budget)");
-  }
+  CheckImagePixels(path, size.first, size.second, max_pixels);
   return Decode(path, false, &size);
 }
 

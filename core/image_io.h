@@ -18,6 +18,9 @@ namespace monolss {
 // far above any camera's frame; a file declaring more is refused from its header, before decoding.
 inline constexpr int64_t kMaxImagePixels = 100'000'000;
 cv::Mat ReadImage(const std::string& path, int64_t max_pixels = kMaxImagePixels);
+// Throws Error naming `path` when width x height is over max_pixels (ReadImage's check, for
+// callers that read the header first).
+void CheckImagePixels(const std::string& path, int width, int height, int64_t max_pixels);
 
 // (width, height) from the file's header alone (PNG or JPEG).
 std::pair<int, int> ReadImageSize(const std::string& path);

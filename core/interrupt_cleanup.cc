@@ -1,5 +1,8 @@
 #include "monolss/core/interrupt_cleanup.h"
 
+#include <signal.h>
+
+#include <cerrno>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -52,6 +55,13 @@ void RemoveTemporaryPaths() {
     }
   }
   Registry().clear();
+}
+
+bool ProcessIsGone(const std::string& pid_text) {
+  if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) {
+    return false;
+  }
+  return ::kill(std::stoi(pid_text), 0) != 0 && errno == ESRCH;
 }
 
 }  // namespace monolss

@@ -21,4 +21,8 @@ void UnregisterTemporaryPath(const std::string& path);
 // creating block, so that no other thread can make a new temporary path before the exit.
 void RemoveTemporaryPaths();
 
+// Whether `pid_text` (the digits a run put into a temporary name) names a process that no longer
+// exists: a run killed before it could clean up.
+bool ProcessIsGone(const std::string& pid_text);
+
 }  // namespace monolss

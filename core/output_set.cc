@@ -1,6 +1,5 @@
 #include "monolss/core/output_set.h"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include "monolss/core/error.h"
 #include "monolss/core/interrupt_cleanup.h"
 #include "monolss/core/run_paths.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss {
 namespace {
@@ -45,9 +45,79 @@ std::vector<std::string> ForeignFiles(const fs::path& target, const std::string&
   return foreign;
 }
 
-bool ProcessIsGone(const std::string& pid_text) {
-  if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) return false;
-  return ::kill(std::stoi(pid_text), 0) != 0 && errno == ESRCH;
+// Inside a staging directory while its set is merged into a target holding foreign files: the
+// target's files that the merge replaced, kept until the merge is complete.
+constexpr const char* kReplacedDir = ".monolss-replaced";
+
+// Why target/file cannot be written: an entry of the wrong kind, or a link, on its way there.
+std::string MoveConflict(const fs::path& target, const std::string& file) {
+  fs::path at = target;
+  const fs::path relative(file);
+  for (auto part = relative.begin(); part != relative.end(); ++part) {
+    at /= *part;
+    const bool last = std::next(part) == relative.end();
+    std::error_code error;
+    const fs::file_status status = fs::symlink_status(at, error);
+    if (!fs::exists(status)) return "";
+    if (last) return fs::is_directory(status) ? at.string() + " is a directory" : "";
+    if (fs::is_symlink(status)) return at.string() + " is a symlink (the file would be written where it points)";
+    if (!fs::is_directory(status)) return at.string() + " is a file, not a directory";
+  }
+  return "";
+}
+
+// Undoes a merge that stopped part way: the set's files that had reached the target go back into
+// staging, and the target's files that they replaced go back where they were.
+void RollBackMerge(const fs::path& staging, const fs::path& target, const std::vector<std::string>& files) {
+  std::error_code error;
+  for (const std::string& file : files) {
+    if (!fs::exists(fs::symlink_status(staging / file, error))) fs::rename(target / file, staging / file, error);
+  }
+  const fs::path replaced = staging / kReplacedDir;
+  if (fs::is_directory(replaced, error)) {
+    for (const std::string& file : FilesBelow(replaced)) fs::rename(replaced / file, target / file, error);
+  }
+  fs::remove_all(replaced, error);
+}
+
+// Moves each file of the set into a target holding foreign files, the manifest last; all or
+// nothing: on failure everything is rolled back and the error rethrown. The caller has checked
+// each move with MoveConflict.
+void MergeInto(const fs::path& staging, const fs::path& target) {
+  std::vector<std::string> files = FilesBelow(staging);
+  files.erase(std::remove(files.begin(), files.end(), kOutputSetManifest), files.end());
+  files.push_back(kOutputSetManifest);
+  const fs::path replaced = staging / kReplacedDir;
+  try {
+    for (const std::string& file : files) {
+      const fs::path to = target / file;
+      if (fs::exists(fs::symlink_status(to))) {
+        fs::create_directories((replaced / file).parent_path());
+        fs::rename(to, replaced / file);
+      }
+      fs::create_directories(to.parent_path());
+      fs::rename(staging / file, to);
+    }
+  } catch (const fs::filesystem_error&) {
+    RollBackMerge(staging, target, files);
+    throw;
+  }
+  fs::remove_all(staging);
+}
+
+// A killed run's staging directory: a merge it had begun is rolled back first (its manifest,
+// moved last, is still there), then the directory goes.
+void RemoveDeadStaging(const fs::path& staging, const fs::path& target) {
+  std::error_code error;
+  if (fs::is_directory(staging / kReplacedDir, error) && fs::exists(staging / kOutputSetManifest, error)) {
+    std::vector<std::string> files;
+    std::ifstream manifest(staging / kOutputSetManifest);
+    std::string line;
+    std::getline(manifest, line);  // "monolss COMMAND"
+    while (std::getline(manifest, line)) files.push_back(line);
+    RollBackMerge(staging, target, files);
+  }
+  fs::remove_all(staging, error);
 }
 
 // Staging directories of runs that were killed; an earlier set a killed run had moved aside
@@ -61,7 +131,9 @@ void CleanUpAfterDeadRuns(const fs::path& target) {
     for (const std::string marker : {".incomplete.", ".replaced."}) {
       const std::string prefix = name + marker;
       if (entry_name.rfind(prefix, 0) != 0 || !ProcessIsGone(entry_name.substr(prefix.size()))) continue;
-      if (marker == ".replaced." && !fs::exists(target)) {
+      if (marker == std::string(".incomplete.")) {
+        RemoveDeadStaging(entry.path(), target);
+      } else if (!fs::exists(target)) {
         fs::rename(entry.path(), target, error);
       } else {
         fs::remove_all(entry.path(), error);
@@ -74,6 +146,7 @@ void WriteManifest(const fs::path& dir, const std::string& command) {
   std::ostringstream text;
   text << "monolss " << command << "\n";
   for (const std::string& file : FilesBelow(dir)) {
+    if (HasControlCharacter(file)) throw Error(dir.string() + ": cannot list the output " + EscapedName(file) + " (a control character in its name)");
     if (file != kOutputSetManifest) text << file << "\n";
   }
   std::ofstream out(dir / kOutputSetManifest, std::ios::trunc);
@@ -116,8 +189,27 @@ OutputSet::~OutputSet() {
   UnregisterTemporaryPath(staging_);
 }
 
+void OutputSet::CheckNames(const std::vector<std::string>& files) const {
+  const fs::path target = ResolvedPath(target_);
+  if (!fs::is_directory(target) || ForeignFiles(target, command_).empty()) return;  // replaced whole
+  for (const std::string& file : files) {
+    if (const std::string conflict = MoveConflict(target, file); !conflict.empty()) {
+      throw Error(what_ + " " + target_ + ": cannot write " + file + " there: " + conflict +
+                  "; nothing was written (remove it, or choose another directory)");
+    }
+  }
+}
+
 void OutputSet::Commit() {
   const fs::path target = ResolvedPath(target_);
+  // On failure the run's work is kept where it is (a target that is a mount point cannot be swapped).
+  const auto keep_staged = [&](const std::string& reason) {
+    committed_ = true;
+    UnregisterTemporaryPath(staging_);
+    return Error(what_ + " " + target_ + ": cannot move the finished outputs into place (" + reason + "); " +
+                 target_ + " is as it was, and the new outputs are complete in " + staging_ +
+                 " (move them away before the next run into " + target_ + ")");
+  };
   try {
     WriteManifest(staging_, command_);
     if (!fs::exists(target)) {
@@ -126,25 +218,24 @@ void OutputSet::Commit() {
       // Only an earlier set of ours: swap the whole directory.
       const std::string replaced = target.string() + ".replaced." + std::to_string(::getpid());
       fs::rename(target, replaced);
-      fs::rename(staging_, target);
+      try {
+        fs::rename(staging_, target);
+      } catch (const fs::filesystem_error&) {
+        std::error_code ignored;
+        fs::rename(replaced, target, ignored);
+        throw;
+      }
       fs::remove_all(replaced);
     } else if (overwrite_) {
       for (const std::string& file : FilesBelow(staging_)) {
-        if (file == kOutputSetManifest) continue;
-        fs::create_directories((target / file).parent_path());
-        fs::rename(fs::path(staging_) / file, target / file);
+        if (const std::string conflict = MoveConflict(target, file); !conflict.empty()) throw keep_staged(conflict);
       }
-      fs::rename(fs::path(staging_) / kOutputSetManifest, target / kOutputSetManifest);
-      fs::remove_all(staging_);
+      MergeInto(staging_, target);
     } else {
-      throw Error(what_ + " " + target_ + " received files from another program during the run; nothing was moved");
+      throw keep_staged("files from another program appeared there during the run");
     }
   } catch (const fs::filesystem_error& e) {
-    // The run's work is kept where it is (e.g. a target that is a mount point cannot be swapped).
-    committed_ = true;
-    UnregisterTemporaryPath(staging_);
-    throw Error(what_ + " " + target_ + ": cannot move the finished outputs into place (" + e.code().message() +
-                "); they are complete in " + staging_ + " (move them away before the next run into " + target_ + ")");
+    throw keep_staged(e.code().message());
   }
   committed_ = true;
   UnregisterTemporaryPath(staging_);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace monolss {
 
@@ -28,8 +29,15 @@ class OutputSet {
   // Where the run writes its set.
   const std::string& path() const { return staging_; }
 
-  // Moves the set into the target. When that fails (a target that is a mount point, say) it
-  // throws Error, leaving the complete set in the staging directory and saying so.
+  // Throws Error, before any work, when one of these files (paths relative to the set) could not
+  // be moved into the target when it holds foreign files: a directory or a file in the way.
+  void CheckNames(const std::vector<std::string>& files) const;
+
+  // Moves the set into the target: a new target or an earlier set of ours is swapped whole; a
+  // target with foreign files (--overwrite) receives the files one by one, all or nothing, a
+  // killed merge rolled back by the next run. When that fails (a target that is a mount point, a
+  // directory in a file's place) it throws Error, leaving the target as it was and the complete
+  // set in the staging directory, and saying so.
   void Commit();
 
  private:

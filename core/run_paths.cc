@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss {
 namespace {
@@ -25,6 +26,13 @@ void CheckWritable(const std::string& what, const std::string& path, bool is_dir
   std::error_code error;
   const fs::path p = fs::absolute(path).lexically_normal();
   const bool exists = fs::exists(p, error);
+  if (!exists && fs::is_symlink(p, error)) {
+    throw Error(what + " " + path + " is a symlink to " + fs::read_symlink(p, error).string() +
+                ", which does not exist; remove the link or give another path");
+  }
+  if (const std::string name = p.filename().string(); HasControlCharacter(name)) {
+    throw Error(what + ": the name " + EscapedName(name) + " holds a control character; give another");
+  }
   if (exists && is_dir && !fs::is_directory(p, error)) {
     throw Error(what + " " + path + " is a file; give a directory");
   }

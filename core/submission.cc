@@ -1,7 +1,4 @@
-#include "monolss/core/interrupt_cleanup.h"
 #include "monolss/core/submission.h"
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +9,10 @@
 #include <fmt/format.h>
 #include <zip.h>
 
+#include "monolss/core/atomic_file.h"
 #include "monolss/core/crc32.h"
 #include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
 #include "monolss/core/text_fields.h"
 #include "monolss/core/zip_writer.h"
 
@@ -136,7 +135,7 @@ void WriteSubmissionZip(const std::string& zip_path, const std::vector<std::stri
   for (size_t i = 0; i < ids.size(); ++i) entries.push_back({ids[i] + ".txt", contents[i], true});
   // Written and checked under another name first: a failed run leaves the archive that was
   // there before (and no invalid file) in place.
-  const std::string staging = zip_path + ".unchecked." + std::to_string(::getpid());
+  const std::string staging = TemporarySibling(zip_path);
   RegisterTemporaryPath(staging);
   WriteZipAtomically(staging, entries);
   const std::vector<SubmissionProblem> problems = CheckSubmissionZip(staging, ids);

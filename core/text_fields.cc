@@ -74,13 +74,39 @@ int ParseIntegral(std::string_view text, const TextLocation& where, std::string_
   return static_cast<int>(value);
 }
 
-std::string ReadTextFile(const std::string& path, size_t max_bytes) {
+bool HasControlCharacter(std::string_view text) {
+  for (const char c : text) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return true;
+  }
+  return false;
+}
+
+std::string EscapedName(std::string_view text) {
+  std::string escaped = "'";
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      static const char kHex[] = "0123456789abcdef";
+      escaped += {'\\', 'x', kHex[byte >> 4], kHex[byte & 15]};
+    } else {
+      escaped += c;
+    }
+  }
+  return escaped + "'";
+}
+
+std::string SpecialFileProblem(const std::string& path) {
   std::error_code error;
   const std::filesystem::file_status status = std::filesystem::status(path, error);
-  if (std::filesystem::is_directory(status)) throw Error(path + ": a directory, not a file");
+  if (std::filesystem::is_directory(status)) return "a directory, not a file";
   if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw Error(path + ": not a regular file (a FIFO, device or socket)");
+    return "not a regular file (a FIFO, device or socket)";
   }
+  return "";
+}
+
+std::string ReadTextFile(const std::string& path, size_t max_bytes) {
+  if (const std::string problem = SpecialFileProblem(path); !problem.empty()) throw Error(path + ": " + problem);
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) throw Error(path + ": cannot open file for reading");
   std::string text;

@@ -33,6 +33,16 @@ int ParseIntegral(std::string_view text, const TextLocation& where, std::string_
 // crowded frame or the image sizes of all of KITTI, are under 1 MB).
 inline constexpr size_t kMaxTextFileBytes = size_t{64} << 20;
 
+// Whether `text` holds a control character (a byte below 0x20, or 0x7f): a newline in a file name
+// would break a list of names such as .monolss-set.
+bool HasControlCharacter(std::string_view text);
+// `text` in single quotes for a message, each control character written as \xNN.
+std::string EscapedName(std::string_view text);
+
+// Why `path` cannot be read as a file: "a directory, not a file" or "not a regular file (a FIFO,
+// device or socket)"; empty for a regular file, or nothing at all (opening says that).
+std::string SpecialFileProblem(const std::string& path);
+
 // Reads a whole regular file of at most max_bytes. Throws Error naming the file when it cannot
 // be read, is a directory, a FIFO, a device or a socket (which could block or never end), or is
 // larger.

@@ -1,13 +1,14 @@
 #include "monolss/core/zip_writer.h"
 
-#include <unistd.h>
 #include <zip.h>
 
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 
+#include "monolss/core/atomic_file.h"
 #include "monolss/core/error.h"
+#include "monolss/core/interrupt_cleanup.h"
 
 namespace monolss {
 namespace {
@@ -17,13 +18,18 @@ constexpr time_t kEntryTime = 1577836800;  // 2020-01-01 00:00:00 UTC
 }  // namespace
 
 void WriteZipAtomically(const std::string& path, const std::vector<ZipEntry>& entries) {
-  const std::string temporary = path + ".tmp" + std::to_string(::getpid());
+  const std::string temporary = TemporarySibling(path);
+  RegisterTemporaryPath(temporary);  // libzip creates it when it closes the archive
   int error = 0;
   zip_t* archive = zip_open(temporary.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
-  if (!archive) throw Error(path + ": cannot create the archive");
+  if (!archive) {
+    UnregisterTemporaryPath(temporary);
+    throw Error(path + ": cannot create the archive");
+  }
   const auto fail = [&](const std::string& what) {
     zip_discard(archive);
     std::remove(temporary.c_str());
+    UnregisterTemporaryPath(temporary);
     throw Error(path + ": " + what);
   };
   for (const ZipEntry& e : entries) {
@@ -41,8 +47,9 @@ void WriteZipAtomically(const std::string& path, const std::vector<ZipEntry>& en
   if (zip_close(archive) != 0) fail("cannot write the archive");  // the buffers live until here
   std::error_code ec;
   std::filesystem::rename(temporary, path, ec);
+  if (ec) std::remove(temporary.c_str());
+  UnregisterTemporaryPath(temporary);
   if (ec) {
-    std::remove(temporary.c_str());
     throw Error(path + ": cannot rename the finished archive into place (" + ec.message() + ")");
   }
 }

@@ -17,6 +17,7 @@ add_executable(monolss_core_tests
   core/image_io_test.cc
   core/iou_test.cc
   core/kitti_label_test.cc
+  core/output_file_test.cc
   core/output_set_test.cc
   core/run_paths_test.cc
   core/line_plot_test.cc

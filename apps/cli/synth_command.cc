@@ -135,6 +135,7 @@ CommandRunner SetupSynthCommand(CLI::App* command) {
   fit->add_option("--label", fit_args->label, "Legend of the predictions in the plot");
   fit->add_option("--compare-label", fit_args->compare_label, "Legend of the compared ones");
   fit->add_option("--compare-split", fit_args->compare_split, "Their split (default: same)");
+  fit->add_flag("--overwrite", fit_args->overwrite, "Replace a --plot file that is not an earlier picture");
 
   return [=]() -> int {
     if (scenes->parsed()) return RunScenes(*scenes_args);

@@ -22,6 +22,7 @@
 #include "monolss/core/detection_viz.h"
 #include "monolss/core/error.h"
 #include "monolss/core/kitti_root.h"
+#include "monolss/core/output_file.h"
 #include "monolss/core/output_set.h"
 #include "monolss/core/png_encoder.h"
 #include "monolss/core/progress.h"
@@ -34,8 +35,9 @@ using apps::IsVideoFileName;
 
 // A picture or video name that --viz cannot write: taken as a folder, it would surprise.
 bool IsOtherMediaName(const std::string& path) {
-  static const char* const kOthers[] = {".gif", ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".webm",
-                                        ".mov", ".mpg", ".mpeg", ".m4v", ".wmv", ".flv", ".ts", ".h264"};
+  if (apps::IsImageFileName(path)) return true;
+  static const char* const kOthers[] = {".gif", ".bmp", ".tif", ".tiff", ".webp", ".webm", ".mov",
+                                        ".mpg", ".mpeg", ".m4v", ".wmv", ".flv", ".ts", ".h264"};
   const std::string extension = apps::LowercaseExtension(path);
   for (const char* other : kOthers) {
     if (extension == other) return true;
@@ -146,6 +148,7 @@ class VizWriter {
  public:
   VizWriter(const std::string& target, bool overwrite, double fps) {
     if (IsVideoFileName(target)) {
+      CheckReplaceable("--viz", target, IsVideoFile, overwrite);
       video_.emplace(target, fps);
     } else {
       folder_.emplace("--viz", target, "detect --viz", overwrite);
@@ -161,6 +164,14 @@ class VizWriter {
   std::optional<OutputSet> folder_;
   std::optional<apps::VideoFileOutput> video_;
 };
+
+// What the run will write into --out for these frames.
+std::vector<std::string> ResultNames(const std::vector<std::string>& ids, bool own_frames) {
+  std::vector<std::string> names;
+  for (const std::string& id : ids) names.insert(names.end(), {id + ".txt", id + ".json"});
+  if (own_frames) names.insert(names.end(), {kOwnCameraFile, kImageSizesFile});
+  return names;
+}
 
 // The picture of a frame: drawn on the undistorted image; through a virtual camera, the part of
 // the image the network saw is outlined.
@@ -253,9 +264,10 @@ DetectionSummary RunDetection(const DetectionOptions& o, const std::function<voi
   const std::unique_ptr<FrameSource> source = OpenSource(o, &paths);
   paths.Check();  // again, with the folders of a list file's images
   const bool own_frames = o.kitti_root.empty();
-  OutputSet out("--out", o.out, "detect", o.overwrite);
-  std::optional<VizWriter> viz;
+  std::optional<VizWriter> viz;  // its single-file check comes first: it throws before --out is staged
   if (!o.viz.empty()) viz.emplace(o.viz, o.overwrite, source->frames_per_second());
+  OutputSet out("--out", o.out, "detect", o.overwrite);
+  out.CheckNames(ResultNames(source->KnownIds(), own_frames));  // a directory in a result's place, before any work
   const detect::DetectorOptions options = DetectorOptionsFrom(o);
   const detect::Detector detector(options);
   if (after_load) after_load();

@@ -30,15 +30,17 @@ class ImageFileSource : public FrameSource {
       }
       if (!fs::exists(f.image_path)) throw Error(f.image_path + ": missing image of frame " + f.id);
       const auto [width, height] = ReadImageSize(f.image_path);
-      if (int64_t{width} * height > max_pixels) {  // before the weights load, not when the run reaches it
-        throw Error(f.image_path + ": the image is " + std::to_string(width) + " x " + std::to_string(height) +
-                    ", more than the " + std::to_string(max_pixels) + " pixels allowed (--max-image-pixels)");
-      }
+      CheckImagePixels(f.image_path, width, height, max_pixels);  // before the weights load
       f.camera.CheckFor(width, height, f.image_path + ": the camera");
     }
   }
   int expected_frames() const override { return static_cast<int>(files_.size()); }
   double frames_per_second() const override { return 10; }  // KITTI's rate, for a video of pictures
+  std::vector<std::string> KnownIds() const override {
+    std::vector<std::string> ids;
+    for (const FrameFile& f : files_) ids.push_back(f.id);
+    return ids;
+  }
   std::optional<SourceFrame> Next() override {
     if (next_ >= files_.size()) return std::nullopt;
     const FrameFile& f = files_[next_++];

@@ -34,6 +34,8 @@ class FrameSource {
   virtual double frames_per_second() const = 0;
   // The next frame; nothing at the end. Throws monolss::Error for an unreadable frame.
   virtual std::optional<SourceFrame> Next() = 0;
+  // The ids of the frames to come, where they are known before reading them (image files).
+  virtual std::vector<std::string> KnownIds() const { return {}; }
   // After the end: why the source ended before its declared length (a truncated video), or empty.
   virtual std::string EndProblem() const { return ""; }
 };

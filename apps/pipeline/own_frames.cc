@@ -4,6 +4,7 @@
 
 #include "monolss/core/atomic_file.h"
 #include "monolss/core/error.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss::pipeline {
 
@@ -16,6 +17,10 @@ void WriteOwnFrames(const std::string& dir, const Camera& camera,
 }
 
 void CheckOwnFrameId(const std::string& id, const std::string& image_path) {
+  if (HasControlCharacter(id)) {
+    throw Error(EscapedName(image_path) + ": the image's name holds a control character, which no result file "
+                "may carry; rename the image");
+  }
   for (const std::string& taken : {std::string(kOwnCameraFile), std::string(kImageSizesFile)}) {
     if (id + ".txt" == taken) {
       throw Error(image_path + ": its results (" + id + ".txt) would replace the " + taken +

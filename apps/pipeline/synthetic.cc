@@ -10,6 +10,7 @@
 #include "monolss/core/eval/eval_input.h"
 #include "monolss/core/image_io.h"
 #include "monolss/core/kitti_root.h"
+#include "monolss/core/output_file.h"
 #include "monolss/core/output_set.h"
 #include "monolss/core/run_paths.h"
 #include "monolss/core/split.h"
@@ -54,6 +55,8 @@ synth::SynthDatasetOptions SceneSetOptions::DatasetOptions() const {
 synth::SynthDatasetSummary RunSceneSet(const SceneSetOptions& o) {
   const synth::SynthDatasetOptions options = o.DatasetOptions();
   RunPaths().OutputDir("--out", o.out).OutputFile("--preview", o.preview).OutputFile("--video", o.video).Check();
+  CheckReplaceable("--preview", o.preview, IsPicture, o.overwrite);
+  CheckReplaceable("--video", o.video, IsVideoFile, o.overwrite);
   OutputSet out("--out", o.out, "synth scenes", o.overwrite);
   const synth::SynthDatasetSummary summary = synth::WriteSynthDataset(out.path(), options);
   if (o.video.empty()) {
@@ -117,6 +120,7 @@ ErrorFits RunErrorFit(const ErrorFitOptions& o) {
       .Input("--compare-det-dir", o.compare_det_dir)
       .OutputFile("--plot", o.plot)
       .Check();
+  CheckReplaceable("--plot", o.plot, IsPicture, o.overwrite);
   static const char* const kKittiClasses[] = {"Car", "Van", "Truck", "Pedestrian", "Person_sitting",
                                               "Cyclist", "Tram", "Misc"};
   if (std::find(std::begin(kKittiClasses), std::end(kKittiClasses), o.type) == std::end(kKittiClasses)) {

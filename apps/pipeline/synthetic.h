@@ -56,6 +56,7 @@ struct ErrorFitOptions {
   std::string compare_root, compare_split, compare_det_dir;  // optional second predictions (root, split default to the first)
   std::string plot;                        // a PNG of both fits
   std::string label = "predictions", compare_label = "compared predictions";
+  bool overwrite = false;  // replace a --plot file that is not an earlier picture
 };
 
 struct ErrorFits {

@@ -106,7 +106,7 @@ py::dict AnnotationFromDetections(const std::vector<Detection>& detections, Dime
   py::list names;
   Array truncated(n), occluded(n), alpha(n), rotation(n), score(n), depth(n), sigma(n);
   Array bbox({n, py::ssize_t{4}}), dims({n, py::ssize_t{3}}), location({n, py::ssize_t{3}});
-  bool all_samples = n > 0;
+  bool all_samples = true;  // an empty list too: a frame without detections gives (0, 49) arrays
   for (py::ssize_t i = 0; i < n; ++i) {
     const KittiObject& o = detections[i].object;
     names.append(o.type);

@@ -26,7 +26,7 @@ std::vector<KittiObject> ObjectsFromAnnotation(const pybind11::handle& annotatio
                                                bool needs_score, DimensionOrder order);
 
 // Detections (with depth, sigma and the 49 samples when present) as an annotation dict plus
-// depth, depth_sigma and, when every detection has them, samples_depth/sigma/selection (N,49).
+// depth, depth_sigma and, when every detection has them (so also for none), samples_depth/sigma/selection (N,49).
 pybind11::dict AnnotationFromDetections(const std::vector<Detection>& detections, DimensionOrder order);
 
 // Detections from an annotation dict with optional depth_sigma (N,) and samples_* (N,49).

@@ -128,6 +128,11 @@ void BindEvaluation(py::module_& m) {
           "Average precision in percent, as KITTI publishes it.\n\n"
           "cls: 'Car', ...; metric: '2d' (or 'bbox'), 'aos', 'bev', '3d'; difficulty: 'easy', "
           "'moderate', 'hard' (or 0, 1, 2); points: 40 (R40) or 11 (R11).")
+      .def("evaluated", [](const eval::EvalResult& r, const std::string& cls, const std::string& metric) {
+            return FindClass(r, cls).curves[CurveIndex(metric)].evaluated;
+          }, "cls"_a, "metric"_a = "3d",
+          "Whether the devkit evaluated this class and metric: it does not where no detection of the class "
+          "exists, and then ap() raises.")
       .def("curve", [](const eval::EvalResult& r, const std::string& cls, const std::string& metric) {
             return CurveArray(FindClass(r, cls).curves[CurveIndex(metric)]);
           }, "cls"_a, "metric"_a = "3d",

@@ -3,13 +3,13 @@
 #include "apps/video/file_kinds.h"
 
 #include <dlfcn.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <mutex>
 
 #include <opencv2/imgproc.hpp>
 
+#include "monolss/core/atomic_file.h"
 #include "monolss/core/error.h"
 #include "monolss/core/interrupt_cleanup.h"
 
@@ -82,9 +82,8 @@ std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std:
 }
 
 VideoFileOutput::VideoFileOutput(std::string target, double fps) : target_(std::move(target)), fps_(fps) {
-  const fs::path path(target_);
-  temporary_ = (path.parent_path() / (path.stem().string() + ".tmp." + std::to_string(getpid()) +
-                                      path.extension().string())).string();
+  RemoveStaleTemporaries(target_);
+  temporary_ = TemporarySibling(target_);
   RegisterTemporaryPath(temporary_);
 }
 

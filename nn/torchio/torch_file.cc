@@ -248,13 +248,7 @@ TorchFile ParseTorchFile(const std::string& bytes, const std::string& source) {
 
 // A zip file is read entry by entry from the file (a checkpoint is not held twice in memory).
 TorchFile ReadTorchFile(const std::string& path) {
-  std::error_code status_error;
-  const std::filesystem::file_status status = std::filesystem::status(path, status_error);
-  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    Fail(path, std::filesystem::is_directory(status)
-                   ? "a directory, not a file"
-                   : "not a regular file (a FIFO, device or socket)");
-  }
+  if (const std::string problem = SpecialFileProblem(path); !problem.empty()) Fail(path, problem);
   std::error_code size_error;
   const uintmax_t size = std::filesystem::file_size(path, size_error);
   if (!size_error && size > kMaxFileBytes) {

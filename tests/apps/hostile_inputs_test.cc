@@ -615,6 +615,44 @@ const std::vector<Hostile>& Cases() {
        "skew.txt: P2 has a skew of 50 px, which the detector cannot honour"},
       {"DetectVizIsAGif", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Path("v.gif")); }, 2, "v.gif: pictures go into a folder"},
+      {"DetectOverwriteOntoAFolderNamedLikeAResult", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("imgs"));
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.png"));
+         c.Write("o/a.txt/mine", "a folder of the user's, named like a result file\n");
+         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 400,400,200,80 --overwrite --out " +
+                c.Path("o"); }, 2, "cannot write a.txt there: "},
+      {"DetectOutIsADanglingSymlink", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_symlink(c.Path("gone"), c.Path("o"));
+         return OwnImage(c, "--intrinsics 400,400,200,80"); }, 2, "gone, which does not exist"},
+      {"DetectImageNameWithANewline", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("imgs"));
+         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a\nb.png"));
+         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
+       2, "a\\x0ab.png': the image's name holds a control character"},
+      {"DetectVizOntoTheUsersVideo", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Write("talk.mp4", "my notes, named .mp4\n")); }, 2,
+       "talk.mp4: the file there is not an earlier output of this kind"},
+      {"EvalJsonIsADanglingSymlink", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_symlink(c.Path("gone.json"), c.Path("r.json"));
+         return Eval(c.world().root, c.world().pred) + " --json " + c.Path("r.json"); }, 2, "which does not exist"},
+      {"RefineOutIsADanglingSymlink", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_symlink(c.Path("gone"), c.Path("r"));
+         return Refine(c.world().root, c.world().pred, c.Path("r")); }, 2, "which does not exist"},
+      {"SubmitOutIsADanglingSymlink", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_symlink(c.Path("gone.zip"), c.Path("s.zip"));
+         return "submit merge --parts " + c.world().pred + " --split " + c.Write("s.txt", "000003\n000007\n") + " --out " +
+                c.Path("s.zip"); }, 2, "which does not exist"},
+      {"SynthScenesPreviewIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --out " + c.Path("d") + " --preview " + c.Write("p.png", "mine\n"); }, 2,
+       "p.png: the file there is not an earlier output of this kind"},
+      {"SynthScenesVideoIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --out " + c.Path("d") + " --video " + c.Write("v.mkv", "mine\n"); }, 2,
+       "v.mkv: the file there is not an earlier output of this kind"},
+      {"SynthScenesOutWithAControlCharacter", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --out '" + c.Path("d\x01") + "'"; }, 2, "'d\\x01' holds a control character"},
+      {"FitErrorsPlotIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
+         return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --plot " +
+                c.Write("fit.png", "mine\n"); }, 2, "fit.png: the file there is not an earlier output of this kind"},
       {"TrainConfigIsADirectory", H::kTraining, [](const HostileCase& c) {
          std::filesystem::create_directories(c.Path("config"));
          return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --config " +

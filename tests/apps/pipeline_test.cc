@@ -19,14 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorMessageOf;
 
 std::string Kitti() { return testing::SharedDir() + "/kitti"; }
 
@@ -49,7 +42,7 @@ TEST(RefineSettings, RefusesWhatTheCommandRefuses) {
   const auto problem = [](const std::function<void(RefineSettings&)>& change) {
     RefineSettings s;
     change(s);
-    return MessageOf([&] { s.RefinerOptions(); });
+    return ErrorMessageOf([&] { s.RefinerOptions(); });
   };
   EXPECT_NE(problem([](RefineSettings& s) { s.sigmas = {{"ground", 0.3}, {"ground", 0.5}}; })
                 .find("the term 'ground' is given twice"),
@@ -64,13 +57,13 @@ TEST(RefineSettings, RefusesWhatTheCommandRefuses) {
 
 TEST(RefinementOptions, SourcesMustGoTogether) {
   RefinementOptions o;
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--det-dir is required"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--det-dir is required"), std::string::npos);
   o.files.det_dir = "det";
   o.files.kitti_root = "kitti";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--kitti-root needs --split"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--kitti-root needs --split"), std::string::npos);
   o.files.kitti_root.clear();
   o.files.split = "val";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--split goes with --kitti-root"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--split goes with --kitti-root"), std::string::npos);
 }
 
 TEST(Refinement, RunsASplitAndWritesOneSet) {
@@ -93,7 +86,7 @@ TEST(Refinement, RunsASplitAndWritesOneSet) {
   EXPECT_NE(r.run.BriefReport().find(" refined, kept as given: "), std::string::npos) << r.run.BriefReport();
   // The output never meets an input.
   o.out_dir = o.files.det_dir;
-  EXPECT_NE(MessageOf([&] { RunRefinement(o); }).find("--out"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { RunRefinement(o); }).find("--out"), std::string::npos);
 }
 
 TEST(ClassOverlaps, EveryClassAndOverlapIsChecked) {
@@ -107,17 +100,17 @@ TEST(ClassOverlaps, EveryClassAndOverlapIsChecked) {
   c.per_class = {{"car", {0.7, 0.7, 0.7}}};  // names match case-insensitively
   EXPECT_DOUBLE_EQ(c.EvalClasses()[0].min_overlap[1], 0.7);
   c.per_class.push_back({"Car", {0.5, 0.5, 0.5}});
-  EXPECT_NE(MessageOf([&] { c.EvalClasses(); }).find("class 'Car' is given twice"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { c.EvalClasses(); }).find("class 'Car' is given twice"), std::string::npos);
   c.per_class = {{"Van", {0.5, 0.5, 0.5}}};
-  EXPECT_NE(MessageOf([&] { c.EvalClasses(); }).find("class 'Van' is not among --classes"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { c.EvalClasses(); }).find("class 'Van' is not among --classes"), std::string::npos);
   c = ClassOverlaps();
   c.classes = {"Car", "Bus"};
-  EXPECT_NE(MessageOf([&] { c.EvalClasses(); }).find("--classes: unknown evaluation class 'Bus'"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { c.EvalClasses(); }).find("--classes: unknown evaluation class 'Bus'"), std::string::npos);
   c.classes = {"Car", "car"};
-  EXPECT_NE(MessageOf([&] { c.EvalClasses(); }).find("'car' is given twice"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { c.EvalClasses(); }).find("'car' is given twice"), std::string::npos);
   c = ClassOverlaps();
   c.set = "strict";
-  EXPECT_NE(MessageOf([&] { c.EvalClasses(); }).find("'strict'"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { c.EvalClasses(); }).find("'strict'"), std::string::npos);
 }
 
 TEST(Evaluation, GivesTheEvaluatorsResultAndWritesItsOutputs) {
@@ -138,54 +131,54 @@ TEST(Evaluation, GivesTheEvaluatorsResultAndWritesItsOutputs) {
   EXPECT_TRUE(fs::exists(o.json_path));
   EXPECT_TRUE(fs::exists(o.stats_dir + "/stats_car_detection_3d.txt"));
   o.ids = std::vector<std::string>{"000001"};
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("as ids or as a split, not both"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("as ids or as a split, not both"), std::string::npos);
   EvaluationOptions none;
   none.det_dir = "d";
-  EXPECT_NE(MessageOf([&] { none.Validate(); }).find("exactly one of --gt-dir and --kitti-root"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { none.Validate(); }).find("exactly one of --gt-dir and --kitti-root"), std::string::npos);
 }
 
 TEST(DetectionOptions, SourcesCamerasAndRangesAreChecked) {
   DetectionOptions o;
   o.weights = "w.pth";
   o.out = "out";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("give one of --image, --images, --video"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("give one of --image, --images, --video"), std::string::npos);
   o.image = "a.png";
   EXPECT_NO_THROW(o.Validate());
   o.split = "val";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--split and --part go with --kitti-root"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--split and --part go with --kitti-root"), std::string::npos);
   o.split.clear();
   o.viz = "pictures.gif";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--viz pictures.gif: pictures go into a folder"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--viz pictures.gif: pictures go into a folder"), std::string::npos);
   o.viz = "pictures.mp4";
   EXPECT_NO_THROW(o.Validate());
   o.batch = 0;
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--batch: expected 1..64, got 0"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--batch: expected 1..64, got 0"), std::string::npos);
   o.batch = 1;
   o.input_width = 9000;
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--input-size: expected 32..8192"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--input-size: expected 32..8192"), std::string::npos);
   o.input_width = 1280;
   o.convolutions = "fft";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("unknown algorithm 'fft'"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("unknown algorithm 'fft'"), std::string::npos);
   o.convolutions = "auto";
   o.image.clear();
   o.kitti_root = "kitti";
   o.split = "val";
   o.calib = "c.txt";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("--kitti-root brings each frame's calibration"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("--kitti-root brings each frame's calibration"), std::string::npos);
 }
 
 TEST(SubmissionOptions, ShardsWorkDirsAndArchivesGoTogether) {
   SubmissionOptions o;
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("needs --weights and --kitti-root"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("needs --weights and --kitti-root"), std::string::npos);
   o.weights = "w.pth", o.kitti_root = "kitti";
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("give --out submission.zip"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("give --out submission.zip"), std::string::npos);
   o.out = "s.zip";
   EXPECT_NO_THROW(o.Validate());
   EXPECT_EQ(o.WorkDir(), "s.zip.work");
   o.shard_index = 2, o.shard_count = 2;
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("shard 2/2: need 0 <= I < N"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("shard 2/2: need 0 <= I < N"), std::string::npos);
   o.shard_index = 1;
-  EXPECT_NE(MessageOf([&] { o.Validate(); }).find("a shard needs --work-dir"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { o.Validate(); }).find("a shard needs --work-dir"), std::string::npos);
 }
 
 }  // namespace

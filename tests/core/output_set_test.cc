@@ -94,6 +94,75 @@ TEST(OutputSet, LeftoversOfKilledRunsAreCleanedUpAndAMovedAsideSetIsRestored) {
   EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "earlier\n");
 }
 
+// Writes a file into a staging directory.
+void Stage(const OutputSet& set, const std::string& name, const std::string& text) {
+  fs::create_directories(fs::path(set.path() + "/" + name).parent_path());
+  std::FILE* f = std::fopen((set.path() + "/" + name).c_str(), "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+}
+
+TEST(OutputSet, AnOverwriteMergeIsAllOrNothing) {
+  testing::ScratchDir dir;
+  const std::string target = dir.path() + "/out";
+  dir.Write("out/notes.txt", "mine\n");
+  dir.Write("out/000001.txt", "old\n");
+  dir.Write("out/000002.txt/inside", "a foreign directory named like a result\n");
+  OutputSet set("--out", target, "detect", true);
+  // Known names are checked before any work.
+  EXPECT_NO_THROW(set.CheckNames({"000001.txt", "000003.txt"}));
+  const std::string refusal = testing::ErrorMessageOf([&] { set.CheckNames({"000001.txt", "000002.txt"}); });
+  EXPECT_NE(refusal.find("cannot write 000002.txt there: " + target + "/000002.txt is a directory"), std::string::npos)
+      << refusal;
+  // Found only at the commit: nothing in the target moves, and the new set stays whole in staging.
+  Stage(set, "000001.txt", "new\n");
+  Stage(set, "000002.txt", "new\n");
+  const std::string staging = set.path();
+  const std::string failure = testing::ErrorMessageOf([&] { set.Commit(); });
+  EXPECT_NE(failure.find(target + " is as it was, and the new outputs are complete in " + staging), std::string::npos)
+      << failure;
+  EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "old\n");
+  EXPECT_EQ(testing::ReadFile(staging + "/000002.txt"), "new\n");
+  EXPECT_FALSE(fs::exists(target + "/" + kOutputSetManifest));
+  fs::remove_all(staging);
+  // Without the conflict the merge replaces the same names and keeps the rest.
+  fs::remove_all(target + "/000002.txt");
+  {
+    OutputSet again("--out", target, "detect", true);
+    Stage(again, "000001.txt", "new\n");
+    again.Commit();
+  }
+  EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "new\n");
+  EXPECT_EQ(testing::ReadFile(target + "/notes.txt"), "mine\n");
+}
+
+TEST(OutputSet, AMergeKilledHalfWayIsRolledBackByTheNextRun) {
+  testing::ScratchDir dir;
+  const std::string target = dir.path() + "/out";
+  const std::string dead = "999999999";
+  dir.Write("out/notes.txt", "mine\n");
+  // As a killed merge leaves it: 000001.txt moved in over the user's file (kept aside), 000002.txt
+  // not yet moved, the manifest still in staging.
+  dir.Write("out/000001.txt", "new\n");
+  dir.Write("out.incomplete." + dead + "/.monolss-replaced/000001.txt", "theirs\n");
+  dir.Write("out.incomplete." + dead + "/000002.txt", "new\n");
+  dir.Write("out.incomplete." + dead + "/" + kOutputSetManifest, "monolss detect\n000001.txt\n000002.txt\n");
+  { OutputSet set("--out", target, "detect", true); }
+  EXPECT_EQ(testing::ReadFile(target + "/000001.txt"), "theirs\n");
+  EXPECT_FALSE(fs::exists(target + "/000002.txt"));
+  EXPECT_EQ(testing::ReadFile(target + "/notes.txt"), "mine\n");
+  EXPECT_FALSE(fs::exists(target + ".incomplete." + dead));
+}
+
+TEST(OutputSet, AControlCharacterInAnOutputNameIsRefusedNotListed) {
+  testing::ScratchDir dir;
+  OutputSet set("--out", dir.path() + "/out", "detect", false);
+  Stage(set, "a\nb.txt", "x\n");
+  EXPECT_NE(testing::ErrorMessageOf([&] { set.Commit(); }).find("'a\\x0ab.txt' (a control character in its name)"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir.path() + "/out"));
+}
+
 TEST(OutputSet, ATargetThatIsALinkIsReplacedWhereItPointsAndTheLinkKept) {
   testing::ScratchDir dir;
   fs::create_directories(dir.path() + "/disk/out");

@@ -61,6 +61,13 @@ TEST(RunPaths, OutputsThatCannotBeWrittenAreRefusedBeforeAnyWork) {
             std::string::npos);
   EXPECT_NE(Refusal(RunPaths().OutputDir("--out", sub).OutputDir("--viz", sub + "/viz")).find("overlap"),
             std::string::npos);
+  // A link to nothing would be found only when the run's outputs are moved into place.
+  std::filesystem::create_symlink(dir.path() + "/gone", dir.path() + "/dangling");
+  EXPECT_NE(Refusal(RunPaths().OutputDir("--out", dir.path() + "/dangling"))
+                .find("is a symlink to " + dir.path() + "/gone, which does not exist"),
+            std::string::npos);
+  EXPECT_NE(Refusal(RunPaths().OutputFile("--json", dir.path() + "/a\tb.json")).find("'a\\x09b.json' holds a control character"),
+            std::string::npos);
   if (::geteuid() != 0) {  // root writes anywhere
     std::filesystem::permissions(sub, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
     EXPECT_NE(Refusal(RunPaths().OutputDir("--out", sub + "/new")).find("cannot write in"), std::string::npos);

@@ -1,5 +1,7 @@
 #include "tests/core/test_support.h"
 
+#include "monolss/core/error.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +40,15 @@ std::string ReadFile(const std::string& path) {
   std::stringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
+}
+
+std::string ErrorMessageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace monolss::testing

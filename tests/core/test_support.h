@@ -1,6 +1,7 @@
 // Helpers shared by the tests: the ../shared data directory and scratch directories.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -27,6 +28,9 @@ class ScratchDir {
 };
 
 std::string ReadFile(const std::string& path);
+
+// The message of the monolss::Error that f throws, or "(no error)".
+std::string ErrorMessageOf(const std::function<void()>& f);
 
 }  // namespace monolss::testing
 

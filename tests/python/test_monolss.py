@@ -100,6 +100,21 @@ def test_the_kitti_object_eval_python_drop_in_gives_the_devkits_numbers():
 
 
 @needs_shared
+def test_the_drop_in_gives_zero_rows_for_a_class_without_detections():
+    """OpenPCDet evaluates Car, Pedestrian and Cyclist by default; with Car-only predictions the
+    original prints 0.0000 rows for the others, where the devkit evaluates nothing."""
+    ids = split_ids("val")[:300]
+    det = os.path.join(KITTI, "predictions", "lidar_car_val", "data")
+    gt = read_annos(os.path.join(KITTI, "training", "label_2"), ids, False, dimensions="lhw")
+    dt = read_annos(det, ids, True, dimensions="lhw")
+    details = {}
+    result_str, ret_dict = get_official_eval_result(gt, dt, ["Car", "Pedestrian", "Cyclist"], PR_detail_dict=details)
+    assert "Pedestrian AP_R40@0.50, 0.50, 0.50:\nbbox AP:0.0000, 0.0000, 0.0000\n" in result_str
+    assert ret_dict["Cyclist_3d/moderate_R40"] == 0 and ret_dict["Car_3d/moderate_R40"] > 0
+    assert details["3d"].shape == (3, 3, 2, 41) and not details["3d"][1].any()
+
+
+@needs_shared
 def test_refine_dir_writes_what_the_command_writes(tmp_path):
     ids = split_ids("val_dev")[:150]
     split = tmp_path / "split.txt"

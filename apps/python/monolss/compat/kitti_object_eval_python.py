@@ -58,6 +58,9 @@ def get_official_eval_result(gt_annos, dt_annos, current_classes, PR_detail_dict
     ret_dict = {}
 
     def values(r, name, metric, points):
+        # kitti-object-eval-python gives 0 where the devkit evaluates nothing (no detection of the class).
+        if not r.evaluated(name, metric):
+            return [0.0] * 3
         return [r.ap(name, metric, d, points) for d in range(3)]
 
     for name in names:
