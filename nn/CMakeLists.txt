@@ -24,6 +24,7 @@ add_library(monolss_detect
   detect/decode.cc
   detect/dense_graph.cc
   detect/detector.cc
+  detect/memory_estimate.cc
   detect/heads.cc
   detect/network.cc
   detect/network_weights.cc

@@ -27,6 +27,7 @@
 #include "monolss/core/png_encoder.h"
 #include "monolss/core/progress.h"
 #include "monolss/core/run_paths.h"
+#include "monolss/nn/detect/memory_estimate.h"
 
 namespace monolss::pipeline {
 namespace {
@@ -252,6 +253,9 @@ void DetectionOptions::Validate() const {
   if (input_width < 32 || input_width > 8192 || input_height < 32 || input_height > 8192) {
     throw Error("--input-size: expected 32..8192 each way, got " + std::to_string(input_width) + " " +
                 std::to_string(input_height));
+  }
+  if (const std::string problem = detect::InputMemoryProblem(input_width, input_height); !problem.empty()) {
+    throw Error("--input-size " + std::to_string(input_width) + " " + std::to_string(input_height) + ": " + problem);
   }
   DetectorOptionsFrom(*this);
 }

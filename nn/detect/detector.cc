@@ -14,6 +14,7 @@
 #include "monolss/nn/detect/preprocess.h"
 #include "monolss/nn/detect/internal/roi_stage.h"
 #include "monolss/nn/detect/internal/thread_scope.h"
+#include "monolss/nn/detect/memory_estimate.h"
 
 namespace monolss::detect {
 
@@ -50,6 +51,9 @@ struct Detector::Impl {
 Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl>()) {
   if (const std::string problem = options.Validate(); !problem.empty()) {
     throw Error("detector options: " + problem);
+  }
+  if (const std::string problem = InputMemoryProblem(options.input_width, options.input_height); !problem.empty()) {
+    throw Error("detector: " + problem);  // before the weights are read or any buffer allocated
   }
   impl_->options = options;
   const ThreadScope threads(options.num_threads);  // oneDNN fixes its thread count at creation

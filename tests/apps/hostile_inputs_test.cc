@@ -727,6 +727,47 @@ TEST_P(HostileInput, IsRefusedClearlyAndChangesNothing) {
 INSTANTIATE_TEST_SUITE_P(AllCommands, HostileInput, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<Hostile>& info) { return std::string(info.param.name); });
 
+// Under `ulimit -v 4 GB`: inputs that would take unbounded memory end in a clear error (exit 2,
+// never "internal error" or a signal), and a real run still fits. Not in a sanitizer build, whose
+// shadow memory reserves terabytes of address space.
+TEST(MemoryLimit, HostileInputsEndInAClearErrorAndARealRunFits) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "SKIPPED: a sanitizer build cannot run under ulimit -v";
+#endif
+  HostileCase c;
+  const std::string image = c.world().root + "/training/image_2/000003.png";
+  const std::string big_result = c.Write("det/000003.txt", std::string(size_t{65} << 20, 'x'));
+  std::vector<std::pair<std::string, std::string>> cases = {  // arguments, message
+      {"detect --weights w --image " + image + " --intrinsics 400,400,200,80 --input-size 8192 8192 --out " + c.Path("o"),
+       "network input needs about"},
+      {"detect --weights w --image " + image + " --camera /dev/zero --out " + c.Path("o"), "/dev/zero: not a regular file"},
+      {"detect --weights /dev/zero --image " + image + " --intrinsics 400,400,200,80 --out " + c.Path("o"),
+       "not a regular file (a FIFO, device or socket)"},
+      {"detect --weights w --image " + c.Write("big.png", PngDeclaring(100000, 100000)) +
+           " --intrinsics 400,400,200,80 --out " + c.Path("o"),
+       "pixels allowed"},
+      {Eval(c.world().root, c.Path("det")), "larger than 65536 kB"},
+      {"refine --kitti-root " + c.world().root + " --split val --det-dir " + c.Path("det") + " --out " + c.Path("r"),
+       "larger than 65536 kB"},
+  };
+  if (std::filesystem::exists(std::string(MONOLSS_BINARY) + "-train")) {
+    cases.push_back({"train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") +
+                       " --config /dev/zero",
+                   "/dev/zero: not a regular file"});
+  }
+  for (const auto& [args, message] : cases) {
+    const testing::RunResult r = testing::RunCommand("ulimit -v 4194304; " + std::string(MONOLSS_BINARY) + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  }
+  if (c.world().weights.empty()) GTEST_SKIP() << "SKIPPED: the real run needs ../shared";
+  const testing::RunResult real = testing::RunCommand(
+      "ulimit -v 4194304; " + std::string(MONOLSS_BINARY) + " detect --weights " + c.world().weights + " --kitti-root " +
+      c.world().root + " --split val --threads 2 --out " + c.Path("real"));
+  EXPECT_EQ(real.exit_code, 0) << real.output;
+}
+
 TEST(HostileInputTable, HasAtLeastEightyCasesOverEveryCommand) {
   EXPECT_GE(Cases().size(), 80u);
   for (const char* prefix : {"Eval", "Refine", "RefineEval", "Detect", "Submit", "Merge", "CheckSubmission",

@@ -1,7 +1,10 @@
 // monolss::detect::Detector end to end, without LibTorch: from the PNG and calib files to the
 // official detection files, thresholds, batches, bad options and weights, and thread counts.
 #include <omp.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <fstream>
 #include <map>
 #include <thread>
 
@@ -15,6 +18,7 @@
 #include "monolss/core/kitti_label.h"
 #include "monolss/nn/detect/detector.h"
 #include "monolss/nn/detect/internal/thread_scope.h"
+#include "monolss/nn/detect/memory_estimate.h"
 #include "tests/core/test_support.h"
 #include "tests/nn/fixture_tensors.h"
 
@@ -193,6 +197,36 @@ TEST(Detector, RejectsBadOptionsAndWeights) {
 
 // A thread count applies to the calling thread only while the scope lasts: another thread's
 // count is untouched, and the caller's comes back.
+// In a child whose address space may grow by 1 GB more (as under `ulimit -v`; the test process
+// itself keeps no limit): 0 when the estimate passes 1280x384 and refuses 4096x4096, by itself
+// and in the detector before the weights are opened.
+int RefusalUnderALimit() {
+  int64_t size_pages = 0;
+  std::ifstream("/proc/self/statm") >> size_pages;
+  const rlim_t bytes = static_cast<rlim_t>(size_pages * ::sysconf(_SC_PAGESIZE)) + (rlim_t{1} << 30);
+  const rlimit limit{bytes, bytes};
+  if (::setrlimit(RLIMIT_AS, &limit) != 0) return 3;
+  if (!detect::InputMemoryProblem(1280, 384).empty()) return 4;
+  if (detect::InputMemoryProblem(4096, 4096).find("a 4096 x 4096 network input needs about 3.68 GB, more than the ") != 0) {
+    return 5;
+  }
+  detect::DetectorOptions o;
+  o.weights_path = "/nonexistent.pth";
+  o.input_width = o.input_height = 4096;
+  try {
+    detect::Detector detector(o);
+  } catch (const Error& e) {
+    return std::string(e.what()).find("detector: a 4096 x 4096 network input") == 0 ? 0 : 6;
+  }
+  return 7;
+}
+
+TEST(InputMemory, AnInputSizeBeyondWhatTheProcessCanHaveIsRefusedBeforeLoading) {
+  EXPECT_NEAR(static_cast<double>(detect::EstimatedDetectorBytes(1280, 384)), 415e6 * 1.048576, 30e6);
+  EXPECT_GT(detect::EstimatedDetectorBytes(8192, 8192), int64_t{13} << 30);
+  EXPECT_EXIT(std::_Exit(RefusalUnderALimit()), ::testing::ExitedWithCode(0), "");
+}
+
 TEST(ThreadScope, SetsTheCallingThreadsCountOnlyAndRestoresIt) {
   const int before = omp_get_max_threads();
   int inside_a = 0, inside_b = 0, after_b = 0;

@@ -1,0 +1,24 @@
+// What the detector's buffers need for an input size, checked before anything is allocated, so
+// that an input size the machine cannot hold is refused at once and precisely rather than by
+// running out of memory later.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace monolss::detect {
+
+// About how many bytes a detector for a width x height network input holds: its weights and
+// the dense graph's buffers, which grow with the input's pixels. Measured with `/usr/bin/time -v
+// monolss detect --input-size` (peak RSS 415 MB at 1280x384, 733 MB at 2560x768, 1257 MB at
+// 3840x1152: ~216 bytes per input pixel over ~310 MB).
+int64_t EstimatedDetectorBytes(int width, int height);
+
+// How many more bytes this process may have: the machine's physical memory, and under a
+// `ulimit -v` (RLIMIT_AS) what it leaves beyond the process's current size. Read, never changed.
+int64_t AvailableProcessBytes();
+
+// Empty when the estimate fits what is available; otherwise a sentence with both numbers.
+std::string InputMemoryProblem(int width, int height);
+
+}  // namespace monolss::detect
