@@ -5,6 +5,7 @@
 #include "apps/cli/command.h"
 #include "monolss/core/split.h"
 #include "monolss/core/submission.h"
+#include "monolss/core/text_fields.h"
 
 namespace monolss::apps {
 namespace {
@@ -14,6 +15,10 @@ struct CheckArgs {
 };
 
 int RunCheck(const CheckArgs& args) {
+  // A FIFO or a device cannot be checked (reading it could block or never end): exit 2, not 1.
+  if (const std::string problem = SpecialFileProblem(args.archive); !problem.empty()) {
+    throw Error(args.archive + ": " + problem);
+  }
   const std::vector<std::string> ids = args.split.empty() ? StandardTestIds() : ReadSplitFile(args.split);
   const std::vector<SubmissionProblem> problems = CheckSubmissionZip(args.archive, ids);
   for (const SubmissionProblem& p : problems) std::printf("%s\n", FormatProblem(p).c_str());

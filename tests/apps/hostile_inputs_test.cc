@@ -653,6 +653,81 @@ const std::vector<Hostile>& Cases() {
       {"FitErrorsPlotIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
          return "synth fit-errors --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --plot " +
                 c.Write("fit.png", "mine\n"); }, 2, "fit.png: the file there is not an earlier output of this kind"},
+      // ---- special files, limits and duplicates in every reader
+      {"DetectWeightsIsAFifo", H::kNothing, [](const HostileCase& c) {
+         ::mkfifo(c.Path("w.pth").c_str(), 0600);
+         return "detect --weights " + c.Path("w.pth") + " --image " + c.world().root + "/training/image_2/000003.png " +
+                "--intrinsics 400,400,200,80 --out " + c.Path("o"); }, 2, "not a regular file (a FIFO, device or socket)"},
+      {"DetectWeightsIsADirectory", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_directories(c.Path("w.pth"));
+         return "detect --weights " + c.Path("w.pth") + " --image " + c.world().root + "/training/image_2/000003.png " +
+                "--intrinsics 400,400,200,80 --out " + c.Path("o"); }, 2, "a directory, not a file"},
+      {"DetectWeightsLinkToDevZero", H::kNothing, [](const HostileCase& c) {
+         std::filesystem::create_symlink("/dev/zero", c.Path("w.pth"));
+         return "detect --weights " + c.Path("w.pth") + " --image " + c.world().root + "/training/image_2/000003.png " +
+                "--intrinsics 400,400,200,80 --out " + c.Path("o"); }, 2, "not a regular file (a FIFO, device or socket)"},
+      {"DetectCalibIsDevZero", H::kNothing, [](const HostileCase& c) { return OwnImage(c, "--calib /dev/zero"); }, 2,
+       "/dev/zero: not a regular file"},
+      {"DetectImagesListIsDevZero", H::kNothing, [](const HostileCase& c) {
+         return "detect --weights w --images /dev/zero --intrinsics 400,400,200,80 --out " + c.Path("o"); }, 2,
+       "/dev/zero: not a regular file"},
+      {"DetectMaxImagePixelsZero", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 400,400,200,80 --max-image-pixels 0"); }, 2, "--max-image-pixels: must be 1 or more, got 0"},
+      {"DetectImageOverAGivenPixelBudget", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 400,400,200,80 --max-image-pixels 1000"); }, 2,
+       "000003.png: the image is 400 x 160 = 64000 pixels, more than the 1000 pixels allowed"},
+      {"DetectInputSizeNotAMultipleOf32", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--intrinsics 400,400,200,80 --input-size 1000 384"); }, 2, "multiples of 32"},
+      {"EvalResultLinkToDevZero", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::remove(det + "/000003.txt");
+         std::filesystem::create_symlink("/dev/zero", det + "/000003.txt");
+         return Eval(c.world().root, det); }, 2, "000003.txt: not a regular file"},
+      {"EvalResultFileTooLarge", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Write("pred/000003.txt", std::string(size_t{65} << 20, ' '));
+         return Eval(c.world().root, det); }, 2, "000003.txt: larger than 65536 kB"},
+      {"EvalSplitIsAFifo", H::kNothing, [](const HostileCase& c) {
+         ::mkfifo(c.Path("split.txt").c_str(), 0600);
+         return "eval --kitti-root " + c.world().root + " --split " + c.Path("split.txt") + " --det-dir " + c.world().pred; },
+       2, "not a regular file"},
+      {"EvalClassGivenTwice", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --classes Car,car"; }, 2, "'car' is given twice"},
+      {"EvalOverlapsClassGivenTwice", H::kNothing, [](const HostileCase& c) {
+         return Eval(c.world().root, c.world().pred) + " --overlaps 'Car:0.7,0.7,0.7;car:0.5,0.5,0.5'"; }, 2,
+       "class 'car' is given twice"},
+      {"RefineSidecarIsAFifo", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         std::filesystem::remove(det + "/000003.json");
+         ::mkfifo((det + "/000003.json").c_str(), 0600);
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "000003.json: not a regular file"},
+      {"RefineSidecarNegativeSigma", H::kNothing, [](const HostileCase& c) {
+         const std::string det = c.CopyPred();
+         c.Edit(det + "/000003.json", "\"depth_sigma\":", "\"depth_sigma\":-2,\"was\":");
+         return Refine(c.world().root, det, c.Path("out")); }, 2, "depth_sigma must be > 0 (or -1: unknown)"},
+      {"RefineSigmaGivenTwice", H::kNothing, [](const HostileCase& c) {
+         return Refine(c.world().root, c.world().pred, c.Path("out")) + " --sigma ground=0.3 --sigma ground=0.5"; }, 2,
+       "the term 'ground' is given twice"},
+      {"RefineImageSizesIsDevZero", H::kNothing, [](const HostileCase& c) {
+         const std::string root = c.CopyRoot();
+         std::filesystem::remove(root + "/training/image_sizes.txt");
+         std::filesystem::create_symlink("/dev/zero", root + "/training/image_sizes.txt");
+         std::filesystem::remove_all(root + "/training/image_2");
+         return Refine(root, c.world().pred, c.Path("out")); }, 2, "not a regular file"},
+      {"RefineEvalJsonIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
+         return "refine-eval --kitti-root " + c.world().root + " --split val --det-dir " + c.world().pred + " --out " +
+                c.Path("r") + " --json " + c.Write("notes.json", "{}\n"); }, 2,
+       "notes.json: the file there is not an earlier output of this kind"},
+      {"CheckSubmissionIsDevZero", H::kNothing, [](const HostileCase&) { return std::string("check-submission /dev/zero"); },
+       2, "/dev/zero: not a regular file"},
+      {"MergePartIsAFifo", H::kNothing, [](const HostileCase& c) {
+         const std::string part = c.CopyPred();
+         std::filesystem::remove(part + "/000003.txt");
+         ::mkfifo((part + "/000003.txt").c_str(), 0600);
+         return "submit merge --parts " + part + " --split " + c.Write("s.txt", "000003\n000007\n") + " --out " +
+                c.Path("s.zip"); }, 2, "not a regular file"},
+      {"SynthScenesCameraNotFourNumbers", H::kNothing, [](const HostileCase& c) {
+         return "synth scenes --frames 2 --size 400x160 --camera 400,400,200 --out " + c.Path("d"); }, 2, "--camera"},
       {"TrainConfigIsADirectory", H::kTraining, [](const HostileCase& c) {
          std::filesystem::create_directories(c.Path("config"));
          return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --config " +
@@ -684,6 +759,12 @@ const std::vector<Hostile>& Cases() {
          const std::string root = c.CopyRoot();
          return "train --kitti-root " + root + " --train-split train --out " + root + "/training/image_2"; },
        2, "the images of --kitti-root"},
+      {"TrainConfigIsDevZero", H::kTraining, [](const HostileCase& c) {
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --config /dev/zero"; },
+       2, "/dev/zero: not a regular file"},
+      {"TrainConfigTooLarge", H::kTraining, [](const HostileCase& c) {
+         return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --config " +
+                c.Write("c.yaml", "# " + std::string(size_t{2} << 20, 'x') + "\n"); }, 2, "larger than 1024 kB"},
       {"TrainUnknownSetting", H::kTraining, [](const HostileCase& c) {
          return "train --kitti-root " + c.world().root + " --train-split train --out " + c.Path("t") + " --set trainer.nope=1"; },
        2, "trainer.nope"},
