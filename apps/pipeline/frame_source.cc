@@ -10,6 +10,7 @@
 #include "monolss/core/image_io.h"
 #include "monolss/core/split.h"
 #include "monolss/core/text_fields.h"
+#include "monolss/nn/detect/camera_view.h"
 
 namespace monolss::pipeline {
 
@@ -19,6 +20,14 @@ using apps::VideoReader;
 namespace {
 
 namespace fs = std::filesystem;
+
+// What the detector will check for each frame, before the weights load.
+void CheckCamera(const Camera& camera, int width, int height, const std::string& source) {
+  camera.CheckFor(width, height, source);
+  if (const std::string problem = detect::DistortionProblem(camera, width, height); !problem.empty()) {
+    throw Error(source + ": " + problem);
+  }
+}
 
 class ImageFileSource : public FrameSource {
  public:
@@ -31,7 +40,7 @@ class ImageFileSource : public FrameSource {
       if (!fs::exists(f.image_path)) throw Error(f.image_path + ": missing image of frame " + f.id);
       const auto [width, height] = ReadImageSize(f.image_path);
       CheckImagePixels(f.image_path, width, height, max_pixels);  // before the weights load
-      f.camera.CheckFor(width, height, f.image_path + ": the camera");
+      CheckCamera(f.camera, width, height, f.image_path + ": the camera");
     }
   }
   int expected_frames() const override { return static_cast<int>(files_.size()); }
@@ -57,7 +66,7 @@ class VideoSource : public FrameSource {
  public:
   VideoSource(const std::string& path, const Camera& camera, int every, int max_frames)
       : path_(path), camera_(camera), every_(every), max_frames_(max_frames), reader_(OpenVideoReader(path)) {
-    camera_.CheckFor(reader_->width(), reader_->height(), path + ": the camera");
+    CheckCamera(camera_, reader_->width(), reader_->height(), path + ": the camera");
     if (reader_->declared_frames() == 0) throw Error(path + ": the video has no frames");
   }
   int expected_frames() const override {

@@ -1,6 +1,7 @@
 #include "monolss/nn/detect/camera_view.h"
 
 #include <cmath>
+#include <vector>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -45,10 +46,38 @@ Box2D CameraView::BoxToUser(const Box2D& b) const {
   return Box2D{a.x(), a.y(), c.x(), c.y()};
 }
 
+std::string DistortionProblem(const Camera& camera, int image_width, int image_height) {
+  if (!camera.HasDistortion()) return "";
+  constexpr int kGrid = 32;
+  std::vector<cv::Point3d> rays;  // the grid's undistorted pixels as rays of the pinhole camera
+  for (int j = 0; j < kGrid; ++j) {
+    for (int i = 0; i < kGrid; ++i) {
+      const double u = (i + 0.5) * image_width / kGrid, v = (j + 0.5) * image_height / kGrid;
+      rays.emplace_back((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+    }
+  }
+  std::vector<cv::Point2d> seen;  // where each of them lies in the distorted image
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), CameraMatrix(camera), camera.distortion, seen);
+  int inside = 0;
+  for (const cv::Point2d& p : seen) {
+    inside += std::isfinite(p.x) && std::isfinite(p.y) && p.x >= 0 && p.x <= image_width && p.y >= 0 &&
+              p.y <= image_height;
+  }
+  const double coverage = static_cast<double>(inside) / (kGrid * kGrid);
+  if (coverage >= kMinDistortionCoverage) return "";
+  return "the lens distortion leaves only " + std::to_string(static_cast<int>(std::lround(coverage * 100))) +
+         "% of the undistorted image inside the image (at least " +
+         std::to_string(static_cast<int>(kMinDistortionCoverage * 100)) +
+         "% needed): the coefficients look wrong, or belong to another lens model";
+}
+
 CameraView MakeCameraView(const Camera& user, int image_width, int image_height,
                           const VirtualCameraOptions& options) {
   if (const std::string problem = options.Validate(); !problem.empty()) throw Error("virtual camera: " + problem);
   if (const std::string problem = user.Problem(image_width, image_height); !problem.empty()) {
+    throw Error("camera: " + problem);
+  }
+  if (const std::string problem = DistortionProblem(user, image_width, image_height); !problem.empty()) {
     throw Error("camera: " + problem);
   }
   CameraView v;

@@ -53,6 +53,15 @@ struct CameraView {
   Box2D BoxToUser(const Box2D& view_box) const;
 };
 
+// The least share of the undistorted image that must still see the image (the rest would be black):
+// a lens model that keeps less is taken for wrong coefficients, not a lens.
+inline constexpr double kMinDistortionCoverage = 0.5;
+
+// Empty, or why the camera's lens distortion cannot be honoured for an image of this size: its
+// undistorted view (the pixel grid UndistortImage gives) keeps less than kMinDistortionCoverage
+// of its pixels inside the image. Measured on a 32x32 grid of pixels.
+std::string DistortionProblem(const Camera& camera, int image_width, int image_height);
+
 // The view of an image of the given size. Throws monolss::Error when the camera is not valid
 // for the image (Camera::Problem) or the options are invalid.
 CameraView MakeCameraView(const Camera& user, int image_width, int image_height,

@@ -358,6 +358,15 @@ const std::vector<Hostile>& Cases() {
          return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80, 0, 0, 1]") +
                                                               "distortion_model: equidistant\n")); },
        2, "cam.yaml:9: field distortion_model: 'equidistant' is not supported"},
+      {"DetectYamlDistortionBlacksOutTheImage", H::kNothing, [](const HostileCase& c) {
+         return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80, 0, 0, 1]") +
+                                                              "distortion_coefficients: [1e10, 0, 0, 0]\n")); },
+       2, "000003.png: the camera: the lens distortion leaves only"},
+      {"DetectDistortionOptionBlacksOutTheVideo", H::kNothing, [](const HostileCase& c) {
+         c.Succeed("synth scenes --frames 2 --size 400x160 --out " + c.Path("s") + " --video " + c.Path("v.avi"));
+         return "detect --weights w --video " + c.Path("v.avi") + " --camera " +
+                c.Write("cam.yaml", CameraYaml("[400, 0, 200, 0, 400, 80, 0, 0, 1]") + "distortion_coefficients: [0, 0, 5, 5]\n") +
+                " --out " + c.Path("o"); }, 2, "v.avi: the camera: the lens distortion leaves only"},
       {"DetectYamlMatrixTooShort", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--camera " + c.Write("cam.yaml", CameraYaml("[700, 0, 200, 0, 700, 80]"))); },
        2, "cam.yaml:2: camera_matrix: rows x cols = 3 x 3 but data holds 6 values"},

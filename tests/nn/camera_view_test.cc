@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "monolss/core/error.h"
 #include "monolss/core/synth/kitti_cameras.h"
 #include "monolss/nn/detect/decode.h"
 #include "monolss/nn/detect/preprocess.h"
@@ -300,6 +301,24 @@ TEST(CameraViewDistortion, WithoutDistortionTheMapIsTheAffine) {
   const Difference d = Compare(affine, remapped, cv::Mat(384, 1280, CV_8U, cv::Scalar(1)));
   EXPECT_LE(d.max, 1);  // float sample positions
   EXPECT_LT(d.mean, 0.01);
+}
+
+TEST(CameraViewDistortion, ALensThatLeavesTooLittleOfTheImageIsRefused) {
+  Camera camera = ParseIntrinsics("1400,1410,960,540");
+  camera.distortion = {-0.3, 0.1, 1e-3, -5e-4, 0};  // a real wide-angle lens: kept
+  EXPECT_EQ(DistortionProblem(camera, 1920, 1080), "");
+  camera.distortion = {1e10, 0, 0, 0};  // all but the centre maps far outside: a black view
+  const std::string problem = DistortionProblem(camera, 1920, 1080);
+  EXPECT_EQ(problem.rfind("the lens distortion leaves only ", 0), 0u) << problem;
+  EXPECT_NE(problem.find("(at least 50% needed)"), std::string::npos) << problem;
+  try {
+    MakeCameraView(camera, 1920, 1080, {});
+    ADD_FAILURE() << "the view was made";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("camera: the lens distortion leaves only"), std::string::npos) << e.what();
+  }
+  camera.distortion.clear();
+  EXPECT_EQ(DistortionProblem(camera, 1920, 1080), "");
 }
 
 }  // namespace
