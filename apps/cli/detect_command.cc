@@ -23,6 +23,10 @@ int RunDetect(const DetectArgs& args) {
   options.input_width = args.input_size.at(0), options.input_height = args.input_size.at(1);
   const pipeline::DetectionSummary summary = pipeline::RunDetection(options, ReleaseLoadingMemory);
   std::printf("%d detections in %d frames written to %s\n", summary.detections, summary.frames, options.out.c_str());
+  if (summary.damaged_frames > 0) {
+    std::fprintf(stderr, "monolss: warning: %d video frame(s) FFmpeg could not decode cleanly were detected on what it "
+                 "made of them (--lenient)\n", summary.damaged_frames);
+  }
   return 0;
 }
 
@@ -76,6 +80,9 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
   command->add_option("--every", args->detection.every, "Every N-th frame of the video, folder or split")
       ->capture_default_str()
       ->check(AtLeast(1));
+  command->add_flag("--lenient", args->detection.lenient,
+                    "Go on past video frames FFmpeg cannot decode cleanly (detected on what it makes of them, and "
+                    "counted); without it such a frame is an error");
   command->add_option("--max-frames", args->detection.max_frames, "At most this many frames (0: all)")
       ->capture_default_str()
       ->check(AtLeast(0));

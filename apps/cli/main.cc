@@ -13,6 +13,7 @@
 #include "apps/cli/command.h"
 #include "apps/cli/process.h"
 #include "apps/cli/run_command.h"
+#include "apps/video/video_io.h"
 #include "monolss/core/error.h"
 
 namespace {
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = google::GLOG_FATAL;
   google::InitGoogleLogging(argv[0]);
+  // FFmpeg's log likewise: its error lines become our messages (a damaged video frame), not noise.
+  monolss::apps::RouteFfmpegLog();
   // Fresh memory is slow on these machines (page faults): keep large buffers mapped.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);

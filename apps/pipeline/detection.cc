@@ -100,7 +100,7 @@ std::vector<FrameFile> ListedImages(const DetectionOptions& o, const Camera& cam
 std::unique_ptr<FrameSource> OpenSource(const DetectionOptions& o, RunPaths* paths) {
   if (!o.kitti_root.empty()) return ImageFrames(KittiFrames(o), o.max_image_pixels);
   const Camera camera = UserCamera(o);
-  if (!o.video.empty()) return VideoFrames(o.video, camera, o.every, o.max_frames);
+  if (!o.video.empty()) return VideoFrames(o.video, camera, o.every, o.max_frames, o.lenient);
   std::vector<FrameFile> files = o.image.empty() ? ListedImages(o, camera, paths)
                                                 : std::vector<FrameFile>{{std::filesystem::path(o.image).stem().string(), o.image, camera}};
   for (const FrameFile& f : files) CheckOwnFrameId(f.id, f.image_path);
@@ -308,6 +308,7 @@ DetectionSummary RunDetection(const DetectionOptions& o, const std::function<voi
     progress.Advance(static_cast<int>(batch.size()));
   }
   progress.Finish();
+  summary.damaged_frames = source->damaged_frames();
   if (own_camera) WriteOwnFrames(out.path(), *own_camera, sizes);  // what refine needs without a KITTI root
   out.Commit();
   if (viz) viz->Commit();

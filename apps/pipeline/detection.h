@@ -25,6 +25,10 @@ struct DetectionOptions {
   int64_t max_image_pixels = kMaxImagePixels;  // an image declaring more is refused from its header
   int every = 1;       // every N-th frame
   int max_frames = 0;  // at most this many (0: all)
+  // A video frame that FFmpeg could not decode cleanly (seen where the program routes FFmpeg's
+  // log, apps/video/video_io.h) ends the run with an error, the frames before it written, as a
+  // truncated video does; lenient: it is detected on what FFmpeg made of it, and counted.
+  bool lenient = false;
 
   double threshold = 0.2;  // heatmap score threshold
   int threads = 0;         // 0: one per core
@@ -44,6 +48,7 @@ struct DetectionOptions {
 
 struct DetectionSummary {
   int frames = 0, detections = 0;
+  int damaged_frames = 0;  // video frames FFmpeg could not decode cleanly (lenient)
 };
 
 // Validates, checks outputs against inputs, opens the frames (every check that needs no network:

@@ -64,8 +64,9 @@ class ImageFileSource : public FrameSource {
 
 class VideoSource : public FrameSource {
  public:
-  VideoSource(const std::string& path, const Camera& camera, int every, int max_frames)
-      : path_(path), camera_(camera), every_(every), max_frames_(max_frames), reader_(OpenVideoReader(path)) {
+  VideoSource(const std::string& path, const Camera& camera, int every, int max_frames, bool lenient)
+      : path_(path), camera_(camera), every_(every), max_frames_(max_frames), lenient_(lenient),
+        reader_(OpenVideoReader(path)) {
     CheckCamera(camera_, reader_->width(), reader_->height(), path + ": the camera");
     if (reader_->declared_frames() == 0) throw Error(path + ": the video has no frames");
   }
@@ -87,7 +88,23 @@ class VideoSource : public FrameSource {
       ++index_;
     }
     cv::Mat image;
+    const int64_t errors_before = apps::FfmpegErrorCount();
     if (!reader_->Read(&image)) return End();
+    if (apps::FfmpegErrorCount() > errors_before) {
+      if (!lenient_) {  // like a truncated video: the frames before it are kept, and the run fails
+        const std::string problem = path_ + ": frame " + std::to_string(index_) +
+                                    " is damaged: FFmpeg could not decode it cleanly (" + apps::LastFfmpegError() +
+                                    "); --lenient detects on what FFmpeg makes of such frames";
+        if (delivered_ == 0) throw Error(problem);
+        // A cut file ends in a damaged frame: then the cut is what to say.
+        cv::Mat next;
+        const bool more = reader_->Read(&next);
+        ended_ = true;
+        end_problem_ = more || TruncationProblem().empty() ? problem : TruncationProblem();
+        return std::nullopt;
+      }
+      ++damaged_;
+    }
     if (image.cols != reader_->width() || image.rows != reader_->height() || image.type() != CV_8UC3) {
       throw Error(path_ + ": frame " + std::to_string(index_) + " is not an 8-bit colour frame of the video's size");
     }
@@ -95,28 +112,35 @@ class VideoSource : public FrameSource {
     return SourceFrame{FormatFrameId(index_++), image, camera_};
   }
   std::string EndProblem() const override { return end_problem_; }
+  int damaged_frames() const override { return damaged_; }
 
  private:
   std::optional<SourceFrame> End() {
     ended_ = true;
     // Before anything is written: a run on a video without a single frame has no result.
     if (delivered_ == 0) throw Error(path_ + ": the video has no frames that can be read");
-    // Containers that estimate their length may be off by a frame or so; a damaged file is
-    // missing many.
+    end_problem_ = TruncationProblem();
+    return std::nullopt;
+  }
+
+  // Empty unless the video ended at frame index_, well before its declared length. Containers
+  // that estimate their length may be off by a frame or so; a damaged file is missing many.
+  std::string TruncationProblem() const {
     const int64_t declared = reader_->declared_frames();
     if (declared > 0 && index_ < declared - std::max<int64_t>(1, declared / 100)) {
-      end_problem_ = path_ + ": the video ends at frame " + std::to_string(index_) + " but its header declares " +
-                     std::to_string(declared) + " frames (a truncated or damaged file)";
+      return path_ + ": the video ends at frame " + std::to_string(index_) + " but its header declares " +
+             std::to_string(declared) + " frames (a truncated or damaged file)";
     }
-    return std::nullopt;
+    return "";
   }
 
   std::string path_;
   Camera camera_;
   int every_, max_frames_;
+  bool lenient_;
   std::unique_ptr<VideoReader> reader_;
   int64_t index_ = 0;
-  int delivered_ = 0;
+  int delivered_ = 0, damaged_ = 0;
   bool ended_ = false;
   std::string end_problem_;
 };
@@ -127,9 +151,10 @@ std::unique_ptr<FrameSource> ImageFrames(std::vector<FrameFile> files, int64_t m
   return std::make_unique<ImageFileSource>(std::move(files), max_pixels);
 }
 
-std::unique_ptr<FrameSource> VideoFrames(const std::string& path, const Camera& camera, int every, int max_frames) {
+std::unique_ptr<FrameSource> VideoFrames(const std::string& path, const Camera& camera, int every, int max_frames,
+                                         bool lenient) {
   if (every < 1) throw Error("--every must be at least 1");
-  return std::make_unique<VideoSource>(path, camera, every, max_frames);
+  return std::make_unique<VideoSource>(path, camera, every, max_frames, lenient);
 }
 
 std::vector<FrameFile> ListImages(const std::string& folder_or_list, const Camera& camera,

@@ -38,6 +38,8 @@ class FrameSource {
   virtual std::vector<std::string> KnownIds() const { return {}; }
   // After the end: why the source ended before its declared length (a truncated video), or empty.
   virtual std::string EndProblem() const { return ""; }
+  // Frames delivered although their decoder reported errors (a lenient video source).
+  virtual int damaged_frames() const { return 0; }
 };
 
 // Image files in order: each checked (exists, PNG or JPEG, at most max_pixels, camera valid for
@@ -45,8 +47,10 @@ class FrameSource {
 std::unique_ptr<FrameSource> ImageFrames(std::vector<FrameFile> files, int64_t max_pixels = kMaxImagePixels);
 
 // The frames of a video: ids are the frame index (6 digits); every `every`-th frame from the
-// first, at most `max_frames` (0: all).
-std::unique_ptr<FrameSource> VideoFrames(const std::string& path, const Camera& camera, int every, int max_frames);
+// first, at most `max_frames` (0: all). A frame whose decoding FFmpeg reported errors for ends the
+// source there (EndProblem says so), or with `lenient` is delivered and counted.
+std::unique_ptr<FrameSource> VideoFrames(const std::string& path, const Camera& camera, int every, int max_frames,
+                                         bool lenient = false);
 
 // The images of `--images`: a folder (its PNG and JPEG files by name; other files are skipped
 // and listed in `skipped`) or a text file of image paths, one per line (relative to the file's

@@ -77,13 +77,14 @@ pipeline::DetectionOptions DetectionOptionsFrom(const std::string& weights, cons
     else if (k == "max_image_pixels") o.max_image_pixels = value.cast<int64_t>();
     else if (k == "virtual_focal") o.virtual_focal = value.cast<double>();
     else if (k == "overwrite") o.overwrite = value.cast<bool>();
+    else if (k == "lenient") o.lenient = value.cast<bool>();
     else if (k == "input_size") std::tie(o.input_width, o.input_height) = value.cast<std::pair<int, int>>();
     else {
       std::string known;
       for (const auto& entry : strings) known += entry.first + ", ";
       for (const auto& entry : ints) known += entry.first + ", ";
       throw Error("detect_files: unknown option '" + k + "' (" + known +
-                  "threshold, max_image_pixels, virtual_focal, overwrite, input_size)");
+                  "threshold, max_image_pixels, virtual_focal, overwrite, lenient, input_size)");
     }
   }
   return o;
@@ -98,13 +99,13 @@ void BindDetection(py::module_& m) {
           py::gil_scoped_release release;
           const pipeline::DetectionSummary s = pipeline::RunDetection(options);
           py::gil_scoped_acquire acquire;
-          return py::dict("frames"_a = s.frames, "detections"_a = s.detections);
+          return py::dict("frames"_a = s.frames, "detections"_a = s.detections, "damaged_frames"_a = s.damaged_frames);
         },
         "weights"_a, "out"_a,
         "`monolss detect` on files, with its options as keywords (kitti_root and split, or image, images or "
         "video with calib, intrinsics or camera; part, every, max_frames, threshold, threads, batch, input_size=(W, H), "
-        "convolutions, virtual_camera, virtual_focal, viz, overwrite): writes the same result set (OUT/<id>.txt and "
-        ".json; camera.txt and image_sizes.txt for one's own frames). Returns {'frames': N, 'detections': M}.");
+        "convolutions, virtual_camera, virtual_focal, viz, overwrite, lenient): writes the same result set (OUT/<id>.txt and "
+        ".json; camera.txt and image_sizes.txt for one's own frames). Returns {'frames': N, 'detections': M, 'damaged_frames': K}.");
   m.def("read_image", [](const std::string& path) {
         cv::Mat image;
         {

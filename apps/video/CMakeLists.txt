@@ -10,7 +10,8 @@ target_compile_definitions(monolss_video_io PRIVATE MONOLSS_VIDEO_MODULE_FROM_BI
 
 add_library(monolss_video MODULE opencv_video_module.cc)
 target_include_directories(monolss_video PRIVATE ${MONOLSS_INCLUDE_ROOT})
-target_link_libraries(monolss_video PRIVATE opencv_videoio opencv_core)
+find_library(AVUTIL_LIBRARY avutil REQUIRED)  # libavutil-dev: FFmpeg's log, routed by the program
+target_link_libraries(monolss_video PRIVATE opencv_videoio opencv_core ${AVUTIL_LIBRARY})
 set_target_properties(monolss_video PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(monolss_video_io monolss_video)
 # Beside the program and the module in the build tree, as in PREFIX/lib next to lib/monolss/.

@@ -1,6 +1,14 @@
 // monolss_video.so: the videoio half of apps/video_io.h, loaded by the `monolss` program on
 // first use (apps/video_io.cc). Its two entry points have C linkage so that dlsym finds them.
+#include <atomic>
+#include <cstdarg>
+#include <cstdint>
+#include <string>
+
 #include <opencv2/videoio.hpp>
+extern "C" {
+#include <libavutil/log.h>
+}
 
 #include "apps/video/video_io.h"
 
@@ -40,10 +48,34 @@ class OpenCvVideoWriter : public VideoWriter {
   cv::VideoWriter writer_;
 };
 
+// FFmpeg's error lines, once a program routes its log here: counted, and handed to the sink.
+std::atomic<int64_t> ffmpeg_errors{0};
+std::atomic<void (*)(const char*)> ffmpeg_sink{nullptr};
+
+void RouteFfmpegLine(void* context, int level, const char* format, va_list args) {
+  if (level > AV_LOG_ERROR) return;  // warnings, information and debugging: dropped
+  char message[1024];
+  int print_prefix = 0;  // not FFmpeg's "[mjpeg @ 0x55...]": the component's name alone
+  av_log_format_line(context, level, format, args, message, sizeof(message), &print_prefix);
+  const AVClass* component = context ? *static_cast<AVClass**>(context) : nullptr;
+  const std::string line = std::string(component ? component->item_name(context) : "FFmpeg") + ": " + message;
+  ffmpeg_errors.fetch_add(1);
+  if (auto sink = ffmpeg_sink.load()) sink(line.c_str());
+}
+
 }  // namespace
 }  // namespace monolss::apps
 
 extern "C" {
+
+// FFmpeg's log is process-wide: only a program that owns its process calls this.
+void monolss_route_ffmpeg_log(void (*sink)(const char* line)) {
+  monolss::apps::ffmpeg_sink = sink;
+  av_log_set_callback(monolss::apps::RouteFfmpegLine);
+}
+
+// FFmpeg's error lines since the log was routed here (0 when it is not).
+int64_t monolss_ffmpeg_errors() { return monolss::apps::ffmpeg_errors.load(); }
 
 // nullptr when the file cannot be opened.
 monolss::apps::VideoReader* monolss_open_video_reader(const char* path) {

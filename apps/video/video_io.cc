@@ -20,11 +20,29 @@ namespace fs = std::filesystem;
 
 using OpenReaderFn = VideoReader* (*)(const char*);
 using OpenWriterFn = VideoWriter* (*)(const char*, const char*, double, int, int);
+using RouteLogFn = void (*)(void (*)(const char*));
+using ErrorCountFn = int64_t (*)();
 
 struct VideoModule {
   OpenReaderFn open_reader = nullptr;
   OpenWriterFn open_writer = nullptr;
+  RouteLogFn route_log = nullptr;
+  ErrorCountFn error_count = nullptr;
 };
+
+// FFmpeg's routed log: the last error line, for messages.
+std::mutex last_ffmpeg_error_mutex;
+std::string last_ffmpeg_error;
+bool ffmpeg_log_routed = false;  // by the program, before or after the module loads
+const VideoModule* loaded_module = nullptr;
+
+void KeepFfmpegError(const char* line) {
+  std::lock_guard<std::mutex> lock(last_ffmpeg_error_mutex);
+  last_ffmpeg_error = line;
+  while (!last_ffmpeg_error.empty() && (last_ffmpeg_error.back() == '\n' || last_ffmpeg_error.back() == ' ')) {
+    last_ffmpeg_error.pop_back();
+  }
+}
 
 // The folder of the library holding this loader (the program itself in a static build).
 fs::path LoaderDir() {
@@ -53,7 +71,13 @@ const VideoModule& Module() {
       }
       module.open_reader = reinterpret_cast<OpenReaderFn>(dlsym(handle, "monolss_open_video_reader"));
       module.open_writer = reinterpret_cast<OpenWriterFn>(dlsym(handle, "monolss_open_video_writer"));
-      if (module.open_reader && module.open_writer) return;
+      module.route_log = reinterpret_cast<RouteLogFn>(dlsym(handle, "monolss_route_ffmpeg_log"));
+      module.error_count = reinterpret_cast<ErrorCountFn>(dlsym(handle, "monolss_ffmpeg_errors"));
+      if (module.open_reader && module.open_writer && module.route_log && module.error_count) {
+        if (ffmpeg_log_routed) module.route_log(KeepFfmpegError);
+        loaded_module = &module;
+        return;
+      }
       tried += "; " + candidate.string() + ": not monolss's video module";
     }
     problem = "video support is not available (monolss_video.so: " + tried + ")";
@@ -63,6 +87,21 @@ const VideoModule& Module() {
 }
 
 }  // namespace
+
+void RouteFfmpegLog() {
+  ffmpeg_log_routed = true;  // Module() routes it when it loads
+  if (loaded_module) loaded_module->route_log(KeepFfmpegError);
+}
+
+int64_t FfmpegErrorCount() {
+  const VideoModule& module = Module();
+  return module.error_count ? module.error_count() : 0;
+}
+
+std::string LastFfmpegError() {
+  std::lock_guard<std::mutex> lock(last_ffmpeg_error_mutex);
+  return last_ffmpeg_error;
+}
 
 std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path) {
   if (!fs::is_regular_file(path)) throw Error(path + ": no such video file");

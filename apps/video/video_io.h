@@ -31,6 +31,15 @@ class VideoWriter {
   virtual void Close() = 0;                          // finishes the file
 };
 
+// FFmpeg's own log goes to stderr unless a program routes it here, which only a program that owns
+// its process does (the `monolss` command; FFmpeg has one log per process, so the library and the
+// Python module leave it alone). Routed, its error lines are counted and the last one kept, and
+// nothing is printed: a frame that FFmpeg could not decode cleanly becomes our error.
+void RouteFfmpegLog();
+// FFmpeg's error lines since the log was routed (always 0 when it is not), and the last of them.
+int64_t FfmpegErrorCount();
+std::string LastFfmpegError();
+
 // Throws monolss::Error naming the file when it cannot be opened as a video.
 std::unique_ptr<VideoReader> OpenVideoReader(const std::string& path);
 // The codec by the extension (IsVideoFileName, apps/file_kinds.h): .avi Motion-JPEG, .mp4 MPEG-4 part 2, .mkv Motion-JPEG.

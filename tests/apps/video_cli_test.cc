@@ -127,6 +127,30 @@ TEST(VideoCli, TruncatedVideoIsAClearErrorAndKeepsTheFramesBeforeIt) {
             std::string::npos) << r.output;
 }
 
+TEST(VideoCli, ADamagedFrameIsAnErrorOrWithLenientACountedWarning) {
+  MONOLSS_REQUIRE_SHARED();
+  testing::ScratchDir dir;
+  std::string bytes = testing::ReadFile(DriveVideo());
+  // The JPEG of frame 5: its entropy-coded data overwritten in the middle.
+  size_t frame = 0;
+  for (int k = 0; k <= 5; ++k) frame = bytes.find("\xff\xd8", frame + 1);
+  ASSERT_NE(frame, std::string::npos);
+  for (size_t i = frame + 800; i < frame + 1200; ++i) bytes[i] = 0x55;
+  const std::string damaged = dir.Write("damaged.avi", bytes);
+  const testing::RunResult r = RunMonolss(Detect(damaged, dir.path() + "/out"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("damaged.avi: frame 5 is damaged: FFmpeg could not decode it cleanly (mjpeg: "), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("the 5 frames before it were detected and written"), std::string::npos) << r.output;
+  EXPECT_EQ(Files(dir.path() + "/out", ".json").size(), 5u);
+  EXPECT_EQ(r.output.find("[mjpeg @"), std::string::npos) << "FFmpeg's own log reached stderr:\n" << r.output;
+  const testing::RunResult lenient = RunMonolss(Detect(damaged, dir.path() + "/out", "--lenient"));
+  EXPECT_EQ(lenient.exit_code, 0) << lenient.output;
+  EXPECT_NE(lenient.output.find("warning: 1 video frame(s) FFmpeg could not decode cleanly"), std::string::npos)
+      << lenient.output;
+  EXPECT_EQ(Files(dir.path() + "/out", ".json").size(), static_cast<size_t>(kFrames));
+}
+
 TEST(VideoCli, AVideoWithoutFramesIsRefusedAndWritesNothing) {
   MONOLSS_REQUIRE_SHARED();
   testing::ScratchDir dir;
