@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <string>
 
 namespace monolss::detect {
 namespace {
@@ -19,6 +20,19 @@ std::string Gigabytes(int64_t bytes) {
   return text;
 }
 
+// The kernel's estimate of the memory that can be had without swapping (MemAvailable), else all
+// of the machine's.
+int64_t AvailableMachineBytes() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  int64_t kilobytes = 0;
+  while (meminfo >> key >> kilobytes) {
+    if (key == "MemAvailable:") return kilobytes * 1024;
+    meminfo.ignore(256, '\n');
+  }
+  return int64_t{::sysconf(_SC_PHYS_PAGES)} * ::sysconf(_SC_PAGESIZE);
+}
+
 }  // namespace
 
 int64_t EstimatedDetectorBytes(int width, int height) {
@@ -27,7 +41,7 @@ int64_t EstimatedDetectorBytes(int width, int height) {
 
 int64_t AvailableProcessBytes() {
   const int64_t page = ::sysconf(_SC_PAGESIZE);
-  int64_t available = int64_t{::sysconf(_SC_PHYS_PAGES)} * page;
+  int64_t available = AvailableMachineBytes();
   rlimit limit{};
   if (::getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
     int64_t size_pages = 0;  // the first field of statm: the process's virtual size in pages
@@ -42,7 +56,7 @@ std::string InputMemoryProblem(int width, int height) {
   if (needed <= available) return "";
   return "a " + std::to_string(width) + " x " + std::to_string(height) + " network input needs about " +
          Gigabytes(needed) + ", more than the " + Gigabytes(available) +
-         " this process can have (the machine's memory, or what its ulimit -v leaves)";
+         " this process can have (the machine's available memory, or what its ulimit -v leaves)";
 }
 
 }  // namespace monolss::detect

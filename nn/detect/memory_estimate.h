@@ -14,8 +14,9 @@ namespace monolss::detect {
 // 3840x1152: ~216 bytes per input pixel over ~310 MB).
 int64_t EstimatedDetectorBytes(int width, int height);
 
-// How many more bytes this process may have: the machine's physical memory, and under a
-// `ulimit -v` (RLIMIT_AS) what it leaves beyond the process's current size. Read, never changed.
+// How many more bytes this process may have: the machine's available memory (MemAvailable), and
+// under a `ulimit -v` (RLIMIT_AS) what it leaves beyond the process's current size. Read, never
+// changed.
 int64_t AvailableProcessBytes();
 
 // Empty when the estimate fits what is available; otherwise a sentence with both numbers.
