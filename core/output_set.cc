@@ -131,7 +131,7 @@ void CleanUpAfterDeadRuns(const fs::path& target) {
     for (const std::string marker : {".incomplete.", ".replaced."}) {
       const std::string prefix = name + marker;
       if (entry_name.rfind(prefix, 0) != 0 || !ProcessIsGone(entry_name.substr(prefix.size()))) continue;
-      if (marker == std::string(".incomplete.")) {
+      if (marker == ".incomplete.") {
         RemoveDeadStaging(entry.path(), target);
       } else if (!fs::exists(target)) {
         fs::rename(entry.path(), target, error);
@@ -146,7 +146,9 @@ void WriteManifest(const fs::path& dir, const std::string& command) {
   std::ostringstream text;
   text << "monolss " << command << "\n";
   for (const std::string& file : FilesBelow(dir)) {
-    if (HasControlCharacter(file)) throw Error(dir.string() + ": cannot list the output " + EscapedName(file) + " (a control character in its name)");
+    if (HasControlCharacter(file)) {
+      throw Error(dir.string() + ": cannot list the output " + EscapedName(file) + " (a control character in its name)");
+    }
     if (file != kOutputSetManifest) text << file << "\n";
   }
   std::ofstream out(dir / kOutputSetManifest, std::ios::trunc);

@@ -255,7 +255,7 @@ void DetectionOptions::Validate() const {
                 std::to_string(input_height));
   }
   if (const std::string problem = detect::InputMemoryProblem(input_width, input_height); !problem.empty()) {
-    throw Error("--input-size " + std::to_string(input_width) + " " + std::to_string(input_height) + ": " + problem);
+    throw Error("--input-size: " + problem);
   }
   DetectorOptionsFrom(*this);
 }
