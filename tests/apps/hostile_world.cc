@@ -1,7 +1,9 @@
 #include "tests/apps/hostile_world.h"
 
+#include <unistd.h>
+
 #include <filesystem>
-#include <memory>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -11,23 +13,57 @@
 namespace monolss::testing {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The world for the monolss binary as it is now (a rebuilt binary makes its own).
+fs::path SharedWorldDir() {
+  std::error_code error;
+  const auto stamp = fs::last_write_time(MONOLSS_BINARY, error).time_since_epoch().count();
+  return fs::path(MONOLSS_BINARY).parent_path() / ("hostile-world-" + std::to_string(static_cast<uint64_t>(stamp)));
+}
+
+void MakeWorld(const fs::path& dir) {
+  const std::string root = (dir / "root").string(), pred = (dir / "pred").string();
+  const RunResult scenes = RunMonolss("synth scenes --out " + root + " --frames 8 --size 400x160 --seed 3");
+  ASSERT_EQ(scenes.exit_code, 0) << scenes.output;
+  const RunResult predictions = RunMonolss("synth predictions --kitti-root " + root + " --split val --out " + pred);
+  ASSERT_EQ(predictions.exit_code, 0) << predictions.output;
+  fs::create_directories(root + "/testing");
+  for (const char* part : {"image_2", "calib"}) {
+    fs::copy(root + "/training/" + part, root + "/testing/" + part, fs::copy_options::recursive);
+  }
+  fs::create_directories(root + "/ImageSets");
+  std::ofstream(root + "/ImageSets/test.txt") << "000003\n000007\n";
+}
+
+}  // namespace
+
+// Made once for all the test processes of one binary (every case is its own process) and shared:
+// no case may change it, which each case checks. A process makes it in a directory of its own
+// and renames that into place; when another process was first, the rename fails and it uses
+// that one.
 const HostileWorld& World() {
-  static std::unique_ptr<ScratchDir> dir;
   static HostileWorld world;
-  if (dir) return world;
-  dir = std::make_unique<ScratchDir>();
-  world.dir = dir->path();
+  if (!world.dir.empty()) return world;
+  const fs::path shared = SharedWorldDir();
+  std::error_code error;
+  if (!fs::is_directory(shared / "root")) {
+    const fs::path mine = shared.string() + ".tmp." + std::to_string(::getpid());
+    fs::remove_all(mine, error);
+    MakeWorld(mine);
+    if (::testing::Test::HasFailure()) return world = {mine.string(), "", "", ""};  // never shared half made
+    fs::rename(mine, shared, error);
+    if (error) fs::remove_all(mine, error);
+    for (const auto& entry : fs::directory_iterator(shared.parent_path(), error)) {  // earlier binaries' worlds
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("hostile-world-", 0) == 0 && name.find(".tmp.") == std::string::npos && entry.path() != shared) {
+        fs::remove_all(entry.path(), error);
+      }
+    }
+  }
+  world.dir = shared.string();
   world.root = world.dir + "/root";
   world.pred = world.dir + "/pred";
-  const RunResult scenes = RunMonolss("synth scenes --out " + world.root + " --frames 8 --size 400x160 --seed 3");
-  EXPECT_EQ(scenes.exit_code, 0) << scenes.output;
-  const RunResult pred = RunMonolss("synth predictions --kitti-root " + world.root + " --split val --out " + world.pred);
-  EXPECT_EQ(pred.exit_code, 0) << pred.output;
-  fs::create_directories(world.root + "/testing");
-  for (const char* part : {"image_2", "calib"}) {
-    fs::copy(world.root + "/training/" + part, world.root + "/testing/" + part, fs::copy_options::recursive);
-  }
-  dir->Write("root/ImageSets/test.txt", "000003\n000007\n");
   if (!SharedDir().empty()) world.weights = SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth";
   return world;
 }

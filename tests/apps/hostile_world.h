@@ -17,7 +17,8 @@ struct HostileWorld {
   std::string weights;  // the fixture checkpoint in ../shared, "" without it
 };
 
-// Built once per process (synth scenes and predictions of the monolss binary).
+// Built once per monolss binary, beside it, and shared by the test processes (synth scenes and
+// predictions of that binary); read-only.
 const HostileWorld& World();
 
 // One case's directory, with copies of the world to damage.
