@@ -98,9 +98,9 @@ class VideoSource : public FrameSource {
         if (delivered_ == 0) throw Error(problem);
         // A cut file ends in a damaged frame: then the cut is what to say.
         cv::Mat next;
-        const bool more = reader_->Read(&next);
+        const std::string cut = reader_->Read(&next) ? "" : TruncationProblem();
         ended_ = true;
-        end_problem_ = more || TruncationProblem().empty() ? problem : TruncationProblem();
+        end_problem_ = cut.empty() ? problem : cut;
         return std::nullopt;
       }
       ++damaged_;

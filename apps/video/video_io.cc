@@ -121,7 +121,6 @@ std::unique_ptr<VideoWriter> OpenVideoWriter(const std::string& path, const std:
 }
 
 VideoFileOutput::VideoFileOutput(std::string target, double fps) : target_(std::move(target)), fps_(fps) {
-  RemoveStaleTemporaries(target_);
   temporary_ = TemporarySibling(target_);
   RegisterTemporaryPath(temporary_);
 }

@@ -49,6 +49,15 @@ std::string Submit(const HostileCase& c, const std::string& root, const std::str
 std::string OwnImage(const HostileCase& c, const std::string& camera) {
   return "detect --weights w --image " + c.world().root + "/training/image_2/000003.png " + camera + " --out " + c.Path("o");
 }
+// DIR/imgs holding the world's image 000003.png under each of these names; returns the folder.
+std::string ImagesFolder(const HostileCase& c, std::initializer_list<const char*> names) {
+  std::filesystem::create_directories(c.Path("imgs"));
+  for (const char* name : names) {
+    std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/") + name);
+  }
+  return c.Path("imgs");
+}
+
 // An OpenCV FileStorage camera file (the calibration sample's layout): line 2 is camera_matrix,
 // line 6 its data, line 9 the first after it.
 std::string CameraYaml(const std::string& data, const std::string& width = "400", const std::string& height = "160") {
@@ -385,18 +394,14 @@ const std::vector<Hostile>& Cases() {
        2, "6 values (OpenCV's model takes 4, 5, 8, 12 or 14)"},
       {"DetectImagesFolderWithADamagedPng", H::kNothing, [](const HostileCase& c) {
          c.Write("imgs/b.png", "not an image\n");
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.png"));
-         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
+         return "detect --weights w --images " + ImagesFolder(c, {"a.png"}) + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
        2, "imgs/b.png"},
       {"DetectImagesFolderWithoutImages", H::kNothing, [](const HostileCase& c) {
          c.Write("imgs/notes.txt", "x\n");
          return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
        2, "imgs: no PNG or JPEG images in this folder"},
       {"DetectImagesTwoWithOneId", H::kNothing, [](const HostileCase& c) {
-         std::filesystem::create_directories(c.Path("imgs"));
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.png"));
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.PNG"));
-         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
+         return "detect --weights w --images " + ImagesFolder(c, {"a.png", "a.PNG"}) + " --intrinsics 700,700,200,80 --out " + c.Path("o"); },
        2, "a second image with the id 'a'"},
       {"DetectImagesListNamesANonImage", H::kNothing, [](const HostileCase& c) {
          return "detect --weights w --images " + c.Write("list.txt", "# frames\n\nscan.bmp\n") +
@@ -430,10 +435,9 @@ const std::vector<Hostile>& Cases() {
       {"DetectVirtualFocalZero", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 700,700,200,80 --virtual-focal 0"); }, 2, "--virtual-focal"},
       {"DetectImagesSkipsOtherFiles", H::kWeights, [](const HostileCase& c) {
-         std::filesystem::create_directories(c.Path("imgs"));
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/f1.png"));
+         const std::string images = ImagesFolder(c, {"f1.png"});
          c.Write("imgs/notes.txt", "x\n");
-         return "detect --weights " + c.world().weights + " --images " + c.Path("imgs") +
+         return "detect --weights " + c.world().weights + " --images " + images +
                 " --intrinsics 700,700,200,80 --out " + c.Path("o"); }, 0, "skipping 1 file(s)", "o"},
       {"DetectUnknownPart", H::kNothing, [](const HostileCase& c) {
          return "detect --weights w --kitti-root " + c.world().root + " --split val --part validation --out " + c.Path("o"); },
@@ -606,9 +610,7 @@ const std::vector<Hostile>& Cases() {
       {"EvalJsonIsEmpty", H::kNothing, [](const HostileCase& c) { return Eval(c.world().root, c.world().pred) + " --json ''"; },
        2, "must not be empty"},
       {"DetectImageNamedLikeTheCameraFile", H::kNothing, [](const HostileCase& c) {
-         std::filesystem::create_directories(c.Path("images"));
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("images/camera.png"));
-         return "detect --weights w --images " + c.Path("images") + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
+         return "detect --weights w --images " + ImagesFolder(c, {"camera.png"}) + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
        2, "camera.png: its results (camera.txt) would replace the camera.txt"},
       {"EvalJsonIsTheUsersFile", H::kNothing, [](const HostileCase& c) {
          return Eval(c.world().root, c.world().pred) + " --json " + c.Write("notes.json", "{\"mine\": 1}\n"); }, 2,
@@ -625,18 +627,14 @@ const std::vector<Hostile>& Cases() {
       {"DetectVizIsAGif", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Path("v.gif")); }, 2, "v.gif: pictures go into a folder"},
       {"DetectOverwriteOntoAFolderNamedLikeAResult", H::kNothing, [](const HostileCase& c) {
-         std::filesystem::create_directories(c.Path("imgs"));
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a.png"));
          c.Write("o/a.txt/mine", "a folder of the user's, named like a result file\n");
-         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 400,400,200,80 --overwrite --out " +
+         return "detect --weights w --images " + ImagesFolder(c, {"a.png"}) + " --intrinsics 400,400,200,80 --overwrite --out " +
                 c.Path("o"); }, 2, "cannot write a.txt there: "},
       {"DetectOutIsADanglingSymlink", H::kNothing, [](const HostileCase& c) {
          std::filesystem::create_symlink(c.Path("gone"), c.Path("o"));
          return OwnImage(c, "--intrinsics 400,400,200,80"); }, 2, "gone, which does not exist"},
       {"DetectImageNameWithANewline", H::kNothing, [](const HostileCase& c) {
-         std::filesystem::create_directories(c.Path("imgs"));
-         std::filesystem::copy_file(c.world().root + "/training/image_2/000003.png", c.Path("imgs/a\nb.png"));
-         return "detect --weights w --images " + c.Path("imgs") + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
+         return "detect --weights w --images " + ImagesFolder(c, {"a\nb.png"}) + " --intrinsics 400,400,200,80 --out " + c.Path("o"); },
        2, "a\\x0ab.png': the image's name holds a control character"},
       {"DetectVizOntoTheUsersVideo", H::kNothing, [](const HostileCase& c) {
          return OwnImage(c, "--intrinsics 400,400,200,80 --viz " + c.Write("talk.mp4", "my notes, named .mp4\n")); }, 2,

@@ -10,14 +10,7 @@
 namespace monolss {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorMessageOf;
 
 // What OpenCV's calibration sample (and cv::FileStorage) writes.
 const char kOpenCvYaml[] =
@@ -64,9 +57,9 @@ TEST(Camera, ParsesIntrinsicsWithCommasOrSpaces) {
   EXPECT_EQ(c.width, 0);
   EXPECT_FALSE(c.HasDistortion());
   EXPECT_EQ(ParseIntrinsics("700 700 600 180").cx, 600);
-  EXPECT_EQ(ErrorOf([] { ParseIntrinsics("700,700,600"); }),
+  EXPECT_EQ(ErrorMessageOf([] { ParseIntrinsics("700,700,600"); }),
             "--intrinsics '700,700,600': expected fx,fy,cx,cy (4 numbers, pixels), found 3");
-  EXPECT_EQ(ErrorOf([] { ParseIntrinsics("700,700,600,1e999", "--camera"); }),
+  EXPECT_EQ(ErrorMessageOf([] { ParseIntrinsics("700,700,600,1e999", "--camera"); }),
             "--camera: cy '1e999' is not a finite number");
 }
 
@@ -97,20 +90,20 @@ TEST(Camera, ReadsRosYaml) {
 TEST(Camera, YamlErrorsNameTheLineAndField) {
   std::string bad = kRosYaml;
   bad.replace(bad.find("320.5"), 5, "abc");
-  EXPECT_EQ(ErrorOf([&] { ParseCameraYaml(bad, "f.yaml"); }),
+  EXPECT_EQ(ErrorMessageOf([&] { ParseCameraYaml(bad, "f.yaml"); }),
             "f.yaml:7: field camera_matrix value 3: 'abc' is not a number");
   bad = kRosYaml;
   bad.replace(bad.find("plumb_bob"), 9, "equidistant");
-  EXPECT_NE(ErrorOf([&] { ParseCameraYaml(bad, "f.yaml"); }).find("f.yaml:8: field distortion_model: 'equidistant'"),
+  EXPECT_NE(ErrorMessageOf([&] { ParseCameraYaml(bad, "f.yaml"); }).find("f.yaml:8: field distortion_model: 'equidistant'"),
             std::string::npos);
   bad = kRosYaml;
   bad.replace(bad.find("[500, 0, 320.5"), 14, "[-500, 0, 320.5");
-  EXPECT_NE(ErrorOf([&] { ParseCameraYaml(bad, "f.yaml"); }).find("must be positive"), std::string::npos);
-  EXPECT_EQ(ErrorOf([] { ParseCameraYaml("camera_matrix: [700, 0, 300, 0, 700, 200, 0, 0, 1]\nimage_width: 5\n", "f.yaml"); }),
+  EXPECT_NE(ErrorMessageOf([&] { ParseCameraYaml(bad, "f.yaml"); }).find("must be positive"), std::string::npos);
+  EXPECT_EQ(ErrorMessageOf([] { ParseCameraYaml("camera_matrix: [700, 0, 300, 0, 700, 200, 0, 0, 1]\nimage_width: 5\n", "f.yaml"); }),
             "f.yaml: give both image_width and image_height, or neither");
-  EXPECT_EQ(ErrorOf([] { ParseCameraYaml("a: 1\n", "f.yaml"); }), "f.yaml: no camera_matrix (or K) entry");
-  EXPECT_NE(ErrorOf([] { ParseCameraYaml("camera_matrix: [1, 2\n", "f.yaml"); }).find("f.yaml:"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseCameraYaml("camera_matrix: [700, 1, 300, 0, 700, 200, 0, 0, 1]\n", "f.yaml"); })
+  EXPECT_EQ(ErrorMessageOf([] { ParseCameraYaml("a: 1\n", "f.yaml"); }), "f.yaml: no camera_matrix (or K) entry");
+  EXPECT_NE(ErrorMessageOf([] { ParseCameraYaml("camera_matrix: [1, 2\n", "f.yaml"); }).find("f.yaml:"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([] { ParseCameraYaml("camera_matrix: [700, 1, 300, 0, 700, 200, 0, 0, 1]\n", "f.yaml"); })
                 .find("expected [fx 0 cx; 0 fy cy; 0 0 1]"),
             std::string::npos);
 }
@@ -149,7 +142,7 @@ TEST(Camera, KittiCalibrationKeepsP2) {
 TEST(Camera, ReadsYamlFiles) {
   testing::ScratchDir dir;
   EXPECT_EQ(ReadCameraFile(dir.Write("c.yml", kOpenCvYaml)).fx, 1400);
-  EXPECT_NE(ErrorOf([&] { ReadCameraFile(dir.path() + "/none.yml"); }).find("none.yml"), std::string::npos);
+  EXPECT_NE(ErrorMessageOf([&] { ReadCameraFile(dir.path() + "/none.yml"); }).find("none.yml"), std::string::npos);
 }
 
 }  // namespace
