@@ -9,8 +9,10 @@ target_link_libraries(monolss_synth_bench PRIVATE monolss_synth)
 if(MONOLSS_WITH_TORCH)
   add_executable(monolss_detect_bench detect_bench.cc)
   target_include_directories(monolss_detect_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
-  target_link_libraries(monolss_detect_bench PRIVATE monolss_train monolss_detect opencv_imgcodecs opencv_imgproc
-                        OpenMP::OpenMP_CXX)
+  target_link_libraries(monolss_detect_bench PRIVATE monolss_train monolss_detect opencv_imgcodecs opencv_imgproc)
+  # ATen's inline code calls OpenMP; linked only, as -fopenmp would not take the torch header.
+  target_link_options(monolss_detect_bench PRIVATE ${OpenMP_CXX_FLAGS})
+  monolss_use_torch_pch(monolss_detect_bench)
 endif()
 
 add_executable(monolss_refine_bench refine_bench.cc)
@@ -21,6 +23,7 @@ if(MONOLSS_WITH_TORCH)
   add_executable(monolss_train_bench train_bench.cc)
   target_include_directories(monolss_train_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
   target_link_libraries(monolss_train_bench PRIVATE monolss_train opencv_imgcodecs)
+  monolss_use_torch_pch(monolss_train_bench)
 endif()
 
 add_executable(monolss_process_bench process_bench.cc)

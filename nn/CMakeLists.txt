@@ -88,4 +88,19 @@ if(MONOLSS_WITH_TORCH)
   # torch/torch.h is most of each file's ~30 s compile: the files compiled in groups of five parse
   # it three times instead of fifteen (a cold build, as CI's, is ~4 min shorter on 2 cores).
   set_target_properties(monolss_train PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+  # The rest of the parse is done once: every torch-linked target (this one, monolss-train, the
+  # torch tests and benches) includes this precompiled torch/torch.h (a 43 s parse, 11 s from it).
+  target_precompile_headers(monolss_train PRIVATE <torch/torch.h>)
+  # (No monolss_train_EXPORTS: a macro the header was built with must be defined where it is used.)
+  set_target_properties(monolss_train PROPERTIES DEFINE_SYMBOL "")
 endif()
+
+# A torch-linked target of another directory reuses that precompiled header. GCC takes it only
+# from code compiled like the library's, so a program's files are compiled position-independent
+# (-fPIC, not the default -fpie: the same machine code in a PIE program).
+function(monolss_use_torch_pch target)
+  target_precompile_headers(${target} REUSE_FROM monolss_train)
+  if(BUILD_SHARED_LIBS)
+    target_compile_options(${target} PRIVATE -fPIC)
+  endif()
+endfunction()

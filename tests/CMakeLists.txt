@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test code drives the libraries; it does no arithmetic worth optimising. At -O1 (release) it
+# compiles in 70 % of the -O3 time, and at -O0 (sanitizers) in 45 % of the -O1 time; the code
+# under test keeps its build's flags.
+if(MONOLSS_SANITIZE)
+  add_compile_options(-O0)
+else()
+  add_compile_options(-O1)
+endif()
+
 # Tests that read ../shared find it through MONOLSS_SHARED_DIR (the default is the directory
 # beside the repository); they skip, saying so, when it is absent, and ctest counts them as skipped.
 get_filename_component(MONOLSS_DEFAULT_SHARED "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
@@ -103,6 +112,7 @@ if(MONOLSS_WITH_TORCH)
   target_include_directories(monolss_train_tests PRIVATE ${MONOLSS_INCLUDE_ROOT} ${DNNL_INCLUDE_DIR})
   target_link_libraries(monolss_train_tests PRIVATE monolss_train ${DNNL_LIBRARY} opencv_imgcodecs GTest::gtest_main)
   target_compile_definitions(monolss_train_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+  monolss_use_torch_pch(monolss_train_tests)
   gtest_discover_tests(monolss_train_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   monolss_parity_isa_variants(monolss_train_tests
     "NetworkParity.*:TrainParity.*:LssUnitCase.*:RoiAlign.*-NetworkParity.SavedCheckpointsLoadBackIdentically"
@@ -147,9 +157,13 @@ if(NOT MONOLSS_SANITIZE)
 endif()
 
 # The Python module's tests (pytest), against the command and the shared data.
+# One ctest test per file (Python.<file>), so that ctest -j runs them side by side.
 if(TARGET _monolss)
-  add_test(NAME Python.pytest
-           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
-  set_tests_properties(Python.pytest PROPERTIES TIMEOUT 900 ENVIRONMENT
-    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MONOLSS_BINARY=$<TARGET_FILE:monolss>;MONOLSS_SHARED_DIR=${MONOLSS_SHARED_DIR}")
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/python/test_*.py)
+  foreach(test_file IN LISTS python_tests)
+    get_filename_component(name ${test_file} NAME_WE)
+    add_test(NAME Python.${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
+    set_tests_properties(Python.${name} PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MONOLSS_BINARY=$<TARGET_FILE:monolss>;MONOLSS_SHARED_DIR=${MONOLSS_SHARED_DIR}")
+  endforeach()
 endif()
