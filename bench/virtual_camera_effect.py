@@ -68,8 +68,8 @@ def main():
                     for key in a:
                         a[key] = a[key][keep]
                     a["location"] = a["location"] * scale  # depth along each object's ray
-                strict = monolss.evaluate_frames(gt, dt, classes=["Car"])
-                loose = monolss.evaluate_frames(gt, dt, classes=["Car"], overlaps="loose")
+                strict = monolss.evaluate_frames(gt, dt, dimensions="hwl", classes=["Car"])
+                loose = monolss.evaluate_frames(gt, dt, dimensions="hwl", classes=["Car"], overlaps="loose")
                 cells[mode] = (strict.ap("Car", "3d"), loose.ap("Car", "3d"), loose.ap("Car", "bev"))
             for i in range(3):
                 row.append(f"{cells['off'][i]:.1f} / {cells['on'][i]:.1f}")

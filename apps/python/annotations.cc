@@ -1,6 +1,7 @@
 #include "annotations.h"
 
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include <pybind11/numpy.h>
@@ -68,6 +69,46 @@ DimensionOrder ParseDimensionOrder(const std::string& text) {
   if (text == "hwl") return DimensionOrder::kHwl;
   if (text == "lhw") return DimensionOrder::kLhw;
   throw Error("dimensions: expected 'hwl' (KITTI files) or 'lhw' (kitti-object-eval-python), got '" + text + "'");
+}
+
+namespace {
+
+// A Car's longest side is its length and it is at most 3 m high; a Pedestrian's is its height.
+bool ImplausibleDimensions(const KittiObject& o) {
+  const Box3D& b = o.box3d;
+  if (o.type == "Car") return b.l < b.h || b.l < b.w || b.h > 3.0;
+  if (o.type == "Pedestrian") return b.h < b.l || b.h < b.w;
+  return false;
+}
+
+}  // namespace
+
+void CheckDimensionOrder(const std::vector<std::vector<KittiObject>>& frames, const std::string& what,
+                         DimensionOrder order) {
+  int checked = 0, implausible = 0;
+  const KittiObject* first = nullptr;
+  size_t first_frame = 0;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    for (const KittiObject& o : frames[f]) {
+      if (o.type != "Car" && o.type != "Pedestrian") continue;
+      ++checked;
+      if (!ImplausibleDimensions(o)) continue;
+      ++implausible;
+      if (!first) first = &o, first_frame = f;
+    }
+  }
+  if (2 * implausible <= checked) return;  // a poor detection now and then is no wrong order
+  const Box3D& b = first->box3d;
+  const bool hwl = order == DimensionOrder::kHwl;
+  const double given[3] = {hwl ? b.h : b.l, hwl ? b.w : b.h, hwl ? b.l : b.w};
+  char numbers[160];
+  std::snprintf(numbers, sizeof(numbers), "(%.2f, %.2f, %.2f) reads as %.2f m high, %.2f m wide, %.2f m long",
+                given[0], given[1], given[2], b.h, b.w, b.l);
+  throw Error(what + "[" + std::to_string(first_frame) + "]: a " + first->type + "'s dimensions " + numbers +
+              " with dimensions='" + (hwl ? "hwl" : "lhw") + "', as " + std::to_string(implausible) + " of the " +
+              std::to_string(checked) + " Cars and Pedestrians of " + what +
+              " do: the columns are in another order (KITTI's files are 'hwl', kitti-object-eval-python's "
+              "annotations 'lhw')");
 }
 
 std::vector<KittiObject> ObjectsFromAnnotation(const py::handle& handle, const std::string& what, bool needs_score,

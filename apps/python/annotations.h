@@ -21,6 +21,12 @@ namespace monolss::python {
 enum class DimensionOrder { kHwl, kLhw };
 DimensionOrder ParseDimensionOrder(const std::string& text);
 
+// Raises Error when the dimensions cannot be in `order`: most Cars not longest along l (or over
+// 3 m high), or most Pedestrians not tallest along h. No object of KITTI's training labels is
+// either. frames[i] is named what + "[i]" (e.g. "gt[4]"), the first frame with such an object.
+void CheckDimensionOrder(const std::vector<std::vector<KittiObject>>& frames, const std::string& what,
+                         DimensionOrder order);
+
 // `what` names the frame in errors, e.g. "dt_annos[3]".
 std::vector<KittiObject> ObjectsFromAnnotation(const pybind11::handle& annotation, const std::string& what,
                                                bool needs_score, DimensionOrder order);

@@ -2,6 +2,7 @@
 // (apps/pipeline/evaluation.h) and the evaluator in memory.
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -167,30 +168,42 @@ void BindEvaluation(py::module_& m) {
         "Returns an EvalResult; raises monolss.Error naming the file, line and field of bad input.");
 
   m.def("evaluate_frames",
-        [](const py::sequence& gt, const py::sequence& dt, const std::vector<std::string>& classes,
-           const py::object& overlaps, int threads, const std::string& dimensions) {
+        [](const py::sequence& gt, const py::sequence& dt, const std::string& dimensions,
+           const std::vector<std::string>& classes, const py::object& overlaps, int threads,
+           bool aos_despite_invalid_alpha) {
           if (py::len(gt) != py::len(dt)) {
             throw Error("gt and dt must hold the same number of frames (" + std::to_string(py::len(gt)) + " and " +
                         std::to_string(py::len(dt)) + ")");
           }
-          const eval::EvalOptions options = MakeEvalOptions(classes, overlaps, threads);
+          eval::EvalOptions options = MakeEvalOptions(classes, overlaps, threads);
+          options.aos_despite_invalid_alpha = aos_despite_invalid_alpha;
           const DimensionOrder order = ParseDimensionOrder(dimensions);
           std::vector<eval::EvalFrame> frames(py::len(gt));
+          std::vector<std::vector<KittiObject>> gt_objects(frames.size()), dt_objects(frames.size());
+          for (size_t i = 0; i < frames.size(); ++i) {
+            gt_objects[i] = ObjectsFromAnnotation(gt[i], "gt[" + std::to_string(i) + "]", false, order);
+            dt_objects[i] = ObjectsFromAnnotation(dt[i], "dt[" + std::to_string(i) + "]", true, order);
+          }
+          CheckDimensionOrder(gt_objects, "gt", order);
+          CheckDimensionOrder(dt_objects, "dt", order);
           for (size_t i = 0; i < frames.size(); ++i) {
             frames[i].id = std::to_string(i);
-            frames[i].gt = ObjectsFromAnnotation(gt[i], "gt[" + std::to_string(i) + "]", false, order);
-            frames[i].det = ObjectsFromAnnotation(dt[i], "dt[" + std::to_string(i) + "]", true, order);
+            frames[i].gt = std::move(gt_objects[i]), frames[i].det = std::move(dt_objects[i]);
           }
           py::gil_scoped_release release;
           return eval::Evaluate(frames, options);
         },
-        "gt"_a, "dt"_a, "classes"_a = std::vector<std::string>{"Car", "Pedestrian", "Cyclist"}, "overlaps"_a = "official",
-        "threads"_a = 0, "dimensions"_a = "hwl",
+        "gt"_a, "dt"_a, py::kw_only(), "dimensions"_a, "classes"_a = std::vector<std::string>{"Car", "Pedestrian", "Cyclist"},
+        "overlaps"_a = "official", "threads"_a = 0, "aos_despite_invalid_alpha"_a = false,
         "Evaluates in memory (no files): what a training loop has after its validation pass.\n\n"
         "gt, dt: one dict per frame with arrays name (N,), truncated (N,), occluded (N,), alpha (N,), "
         "bbox (N,4) x1 y1 x2 y2, dimensions (N,3), location (N,3), rotation_y (N,), and score (N,) in dt. "
         "gt keeps its DontCare entries.\n"
-        "dimensions: the column order of 'dimensions': 'hwl' (KITTI files) or 'lhw' (kitti-object-eval-python).\n"
+        "dimensions (required): the column order of 'dimensions': 'hwl' (KITTI's files) or 'lhw' "
+        "(kitti-object-eval-python's annotations, as kitti_common.get_label_annos makes them). Columns that "
+        "cannot be in that order (most Cars not longest along l, most Pedestrians not tallest along h) raise.\n"
+        "aos_despite_invalid_alpha: the devkit computes no AOS when a detection has alpha == -10; True takes "
+        "every alpha as an angle, as kitti-object-eval-python does.\n"
         "The other arguments are those of evaluate().");
 }
 

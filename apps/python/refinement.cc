@@ -87,6 +87,11 @@ std::vector<geometry::RefineInput> InputsFrom(const py::sequence& frames, Dimens
     if (inputs[i].width <= 0 || inputs[i].height <= 0) throw Error(what + ": width and height must be positive");
     inputs[i].detections = DetectionsFromAnnotation(f["detections"], what + "['detections']", order);
   }
+  std::vector<std::vector<KittiObject>> objects(inputs.size());
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    for (const Detection& d : inputs[i].detections) objects[i].push_back(d.object);
+  }
+  CheckDimensionOrder(objects, "frames", order);
   return inputs;
 }
 
@@ -118,10 +123,11 @@ void BindRefinement(py::module_& m) {
              for (const auto& detections : run.refined) refined.append(AnnotationFromDetections(detections, order));
              return py::make_tuple(refined, SummaryDict(run));
            },
-           "frames"_a, "dimensions"_a = "hwl",
+           "frames"_a, py::kw_only(), "dimensions"_a,
            "Refines frames in memory, as one's own frames. frames: dicts with P2 (3,4), width, height, id "
            "(optional) and detections (an annotation dict as evaluate_frames takes, with optional depth_sigma (N,) "
-           "and samples_depth, samples_sigma, samples_selection (N,49)). Returns (refined annotations, summary).")
+           "and samples_depth, samples_sigma, samples_selection (N,49)). dimensions (required): 'hwl' or 'lhw', "
+           "as evaluate_frames takes it; the refined annotations keep it. Returns (refined annotations, summary).")
       .def("refine_dir",
            [](const PyRefiner& self, const std::optional<std::string>& kitti_root, const std::optional<std::string>& split,
               const std::optional<std::string>& det_dir, const std::optional<std::string>& out_dir,

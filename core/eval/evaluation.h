@@ -40,6 +40,10 @@ struct EvalOptions {
   std::vector<EvalClass> classes = {MakeEvalClass("Car"), MakeEvalClass("Pedestrian"),
                                     MakeEvalClass("Cyclist")};
   int num_threads = 0;  // 0: one per hardware thread
+  // The devkit computes AOS only when no detection has alpha == -10. The Python evaluators
+  // (kitti-object-eval-python and those built on it) decide it themselves and then take every
+  // alpha as an angle, -10 included: true follows them.
+  bool aos_despite_invalid_alpha = false;
 
   // Empty when valid, else what is wrong.
   std::string Validate() const;
@@ -75,7 +79,7 @@ struct ClassEvaluation {
 struct EvalResult {
   int num_frames = 0;
   int num_det = 0;
-  bool aos_computed = false;  // false when some detection has alpha == -10
+  bool aos_computed = false;  // false when some detection has alpha == -10 (unless aos_despite_invalid_alpha)
   std::vector<ClassEvaluation> classes;
 };
 

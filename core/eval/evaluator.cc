@@ -397,7 +397,7 @@ EvalResult Evaluate(const std::vector<EvalFrame>& frames, const EvalOptions& opt
   for (const EvalFrame& frame : frames) {
     for (const KittiObject& d : frame.det) {
       ++result.num_det;
-      if (d.alpha == -10) result.aos_computed = false;
+      if (d.alpha == -10 && !options.aos_despite_invalid_alpha) result.aos_computed = false;
       for (int c = 0; c < num_classes; ++c) {
         if (!SameName(d.type, options.classes[c].name)) continue;
         ++result.classes[c].num_det;

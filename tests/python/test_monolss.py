@@ -72,7 +72,7 @@ def test_evaluate_frames_from_arrays_equals_evaluate_from_files():
     gt = read_annos(os.path.join(KITTI, "training", "label_2"), ids, with_score=False)
     dt = read_annos(det, ids, with_score=True)
     from_files = monolss.evaluate(os.path.join(KITTI, "training", "label_2"), det, split=ids)
-    in_memory = monolss.evaluate_frames(gt, dt)
+    in_memory = monolss.evaluate_frames(gt, dt, dimensions="hwl")
     assert in_memory.to_json() == from_files.to_json()
 
 
@@ -133,7 +133,7 @@ def test_refine_dir_writes_what_the_command_writes(tmp_path):
     with open(os.path.join(KITTI, "training", "image_sizes.txt")) as f:
         width, height = next((int(w), int(h)) for i, w, h in (line.split() for line in f) if i == frame)
     again, _ = monolss.Refiner().refine([{"id": frame, "P2": p2, "width": width, "height": height,
-                                          "detections": read_annos(det, [frame], True)[0]}])
+                                          "detections": read_annos(det, [frame], True)[0]}], dimensions="hwl")
     assert np.allclose(again[0]["location"], refined[frame]["location"], atol=1e-9)
 
 
@@ -266,29 +266,29 @@ def test_bad_input_raises_monolss_error_with_the_field():
     bad = one_frame()
     bad["bbox"] = np.zeros((2, 3))
     with pytest.raises(monolss.Error, match=r"dt\[0\]\['bbox'\]: expected shape \(2, 4\), got \(2, 3\)"):
-        monolss.evaluate_frames([one_frame()], [bad])
+        monolss.evaluate_frames([one_frame()], [bad], dimensions="hwl")
     nan = one_frame()
     nan["location"][1, 2] = np.nan
     with pytest.raises(monolss.Error, match=r"gt\[0\]\['location'\]: value 5 is not finite"):
-        monolss.evaluate_frames([nan], [one_frame()])
+        monolss.evaluate_frames([nan], [one_frame()], dimensions="hwl")
     with pytest.raises(monolss.Error, match="unknown evaluation class 'Bus'"):
-        monolss.evaluate_frames([one_frame()], [one_frame()], classes=["Bus"])
+        monolss.evaluate_frames([one_frame()], [one_frame()], dimensions="hwl", classes=["Bus"])
     no_score = one_frame()
     del no_score["score"]
     with pytest.raises(monolss.Error, match=r"dt\[0\]: missing field 'score'"):
-        monolss.evaluate_frames([one_frame()], [no_score])
+        monolss.evaluate_frames([one_frame()], [no_score], dimensions="hwl")
     with pytest.raises(monolss.Error, match="same number of frames"):
-        monolss.evaluate_frames([one_frame()], [])
+        monolss.evaluate_frames([one_frame()], [], dimensions="hwl")
     with pytest.raises(monolss.Error, match="cannot open"):
         monolss.Detector("/nonexistent.pth")
     # In memory, depth_sigma is optional (the depth model's sigma then), and when given it is checked.
     frame = {"P2": np.array([[721.5, 0, 609.6, 44.9], [0, 721.5, 172.9, 0.2], [0, 0, 1, 0.003]]), "width": 1242,
              "height": 375, "detections": one_frame()}
-    refined, summary = monolss.Refiner().refine([frame])
+    refined, summary = monolss.Refiner().refine([frame], dimensions="hwl")
     assert len(refined[0]["name"]) == len(one_frame()["name"]) and summary["text"].startswith("1 images, ")
     frame["detections"] = dict(one_frame(), depth_sigma=-np.ones(len(one_frame()["name"])) * 2)
     with pytest.raises(monolss.Error, match=r"\['depth_sigma'\]: value 0 must be positive"):
-        monolss.Refiner().refine([frame])
+        monolss.Refiner().refine([frame], dimensions="hwl")
     with pytest.raises(monolss.Error, match="width and height must be 64..8192 pixels"):
         monolss.synth.scenes("/nonexistent/synth", frames=2, size=(0, 0))
     with pytest.raises(monolss.Error, match="unknown option 'gravity'"):
@@ -298,15 +298,45 @@ def test_bad_input_raises_monolss_error_with_the_field():
     with pytest.raises(monolss.Error, match="window goes with --sequence"):
         monolss.Refiner(window=10)
     with pytest.raises(monolss.Error, match="threads: expected 0"):
-        monolss.evaluate_frames([one_frame()], [one_frame()], threads=-1)
+        monolss.evaluate_frames([one_frame()], [one_frame()], dimensions="hwl", threads=-1)
     with pytest.raises(monolss.Error, match="focal lengths"):
         monolss.Refiner().refine([{"P2": np.zeros((3, 4)) + [[0, 0, 1, 0], [0, 0, 1, 0], [0, 0, 1, 0]],
-                                   "width": 10, "height": 10, "detections": one_frame()}])
+                                   "width": 10, "height": 10, "detections": one_frame()}], dimensions="hwl")
     with pytest.raises(monolss.Error, match="is a file"):
         monolss.synth.scenes(__file__, frames=2)
-    result = monolss.evaluate_frames([one_frame()], [one_frame()])
+    result = monolss.evaluate_frames([one_frame()], [one_frame()], dimensions="hwl")
     with pytest.raises(monolss.Error, match="difficulty"):
         result.ap("Car", "3d", "impossible")
+
+
+def test_dimensions_have_no_default_and_columns_in_another_order_raise():
+    with pytest.raises(TypeError, match="dimensions"):
+        monolss.evaluate_frames([one_frame()], [one_frame()])
+    with pytest.raises(TypeError, match="dimensions"):
+        monolss.Refiner().refine([])
+    # one_frame's Cars are h, w, l = 1.5, 1.6, 3.9: read as l, h, w they would be 1.5 m long and 3.9 m wide.
+    with pytest.raises(monolss.Error, match=r"gt\[0\]: a Car's dimensions \(1.50, 1.60, 3.90\) reads as 1.60 m high, "
+                                            r"3.90 m wide, 1.50 m long with dimensions='lhw', as 2 of the 2 Cars"):
+        monolss.evaluate_frames([one_frame()], [one_frame()], dimensions="lhw")
+    lhw = one_frame()
+    lhw["dimensions"] = lhw["dimensions"][:, [2, 0, 1]]
+    with pytest.raises(monolss.Error, match=r"dt\[1\]: a Car's dimensions \(3.90, 1.50, 1.60\) reads as 3.90 m high"):
+        monolss.evaluate_frames([one_frame(), one_frame()], [one_frame(0), lhw], dimensions="hwl")
+    # A poor detection among good ones is a detection, not a wrong order.
+    odd = one_frame(3)
+    odd["dimensions"][0] = [4.0, 1.6, 1.5]
+    assert monolss.evaluate_frames([one_frame(3)], [odd], dimensions="hwl").num_detections == 3
+
+
+def test_aos_despite_invalid_alpha_takes_minus_ten_as_an_angle():
+    dt = one_frame()
+    dt["alpha"][1] = -10
+    devkit = monolss.evaluate_frames([one_frame()], [dt], dimensions="hwl", classes=["Car"])
+    assert not devkit.aos_computed and not devkit.evaluated("Car", "aos")
+    python_rule = monolss.evaluate_frames([one_frame()], [dt], dimensions="hwl", classes=["Car"],
+                                          aos_despite_invalid_alpha=True)
+    assert python_rule.aos_computed and python_rule.evaluated("Car", "aos")
+    assert 0 < python_rule.ap("Car", "aos", "easy") < python_rule.ap("Car", "2d", "easy")
 
 
 @needs_shared
