@@ -1,6 +1,7 @@
 // monolss.evaluate, evaluate_frames and EvalResult: the evaluation pipeline
 // (apps/pipeline/evaluation.h) and the evaluator in memory.
 #include <array>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -106,6 +107,57 @@ py::array_t<double> CurveArray(const eval::MetricCurves& curves) {
   return array;
 }
 
+// EvalResult as plain Python values (pickle's state) and back: every field, in order.
+py::tuple StateOf(const eval::EvalResult& r) {
+  py::list classes;
+  for (const eval::ClassEvaluation& c : r.classes) {
+    py::list curves;
+    for (const eval::MetricCurves& m : c.curves) curves.append(py::make_tuple(m.evaluated, m.precision, m.ap_r40, m.ap_r11));
+    classes.append(py::make_tuple(c.spec.name, c.spec.min_overlap, c.num_gt, c.num_det, curves));
+  }
+  return py::make_tuple(r.num_frames, r.num_det, r.aos_computed, classes);
+}
+
+eval::EvalResult ResultFromState(const py::tuple& state) {
+  if (state.size() != 4) throw Error("EvalResult: not a pickled EvalResult");
+  eval::EvalResult r;
+  r.num_frames = state[0].cast<int>(), r.num_det = state[1].cast<int>(), r.aos_computed = state[2].cast<bool>();
+  for (const py::handle item : state[3].cast<py::list>()) {
+    const py::tuple c = item.cast<py::tuple>();
+    eval::ClassEvaluation& ce = r.classes.emplace_back();
+    ce.spec.name = c[0].cast<std::string>(), ce.spec.min_overlap = c[1].cast<std::array<double, 3>>();
+    ce.num_gt = c[2].cast<std::array<int, eval::kNumDifficulties>>(), ce.num_det = c[3].cast<int>();
+    const py::list curves = c[4].cast<py::list>();
+    if (curves.size() != eval::kNumCurves) throw Error("EvalResult: not a pickled EvalResult");
+    for (int k = 0; k < eval::kNumCurves; ++k) {
+      const py::tuple m = curves[k].cast<py::tuple>();
+      eval::MetricCurves& mc = ce.curves[k];
+      mc.evaluated = m[0].cast<bool>();
+      mc.precision = m[1].cast<decltype(mc.precision)>();
+      mc.ap_r40 = m[2].cast<decltype(mc.ap_r40)>(), mc.ap_r11 = m[3].cast<decltype(mc.ap_r11)>();
+    }
+  }
+  return r;
+}
+
+// <EvalResult 1885 frames, 6289 detections: Car 3D R40 23.35 / 18.36 / 15.53, ...>
+std::string ReprOf(const eval::EvalResult& r) {
+  std::string text = "<EvalResult " + std::to_string(r.num_frames) + " frames, " + std::to_string(r.num_det) + " detections";
+  const char* separator = ": ";
+  for (const eval::ClassEvaluation& c : r.classes) {
+    const eval::MetricCurves& m = c.curves[static_cast<int>(eval::EvalCurve::k3D)];
+    char numbers[96];
+    if (m.evaluated) {
+      std::snprintf(numbers, sizeof(numbers), " 3D R40 %.2f / %.2f / %.2f", m.ap_r40[0], m.ap_r40[1], m.ap_r40[2]);
+    } else {
+      std::snprintf(numbers, sizeof(numbers), " not evaluated (no detection)");
+    }
+    text += separator + c.spec.name + numbers;
+    separator = ", ";
+  }
+  return text + ">";
+}
+
 }  // namespace
 
 void BindEvaluation(py::module_& m) {
@@ -140,6 +192,8 @@ void BindEvaluation(py::module_& m) {
           "The 41-point precision curves as a (3, 41) array: rows easy, moderate, hard (the devkit's stats files).")
       .def("num_gt", [](const eval::EvalResult& r, const std::string& cls) { return FindClass(r, cls).num_gt; },
            "cls"_a, "Valid ground-truth objects per difficulty (the recall denominators).")
+      .def("__repr__", &ReprOf)
+      .def(py::pickle(&StateOf, &ResultFromState))
       .def("table", &eval::FormatEvalTable, "The table `monolss eval` prints.")
       .def("to_json", &eval::EvalResultToJson, "The JSON document of `monolss eval --json`.")
       .def("stats_files", [](const eval::EvalResult& r, const std::string& dir) { eval::WriteDevkitStats(r, dir); },

@@ -28,6 +28,10 @@ Calibration CameraFrom(const py::handle& value, const std::string& what) {
 PYBIND11_MODULE(_monolss, m) {
   m.doc() = "monolss: MonoLSS detection, Ceres refinement and devkit-exact KITTI evaluation";
   static py::exception<Error> error(m, "Error", PyExc_ValueError);
+  error.attr("__doc__") =
+      "Bad input or an option out of range: the message names the file, line and field (or the Python "
+      "argument), as the `monolss` command's errors do. A ValueError. Refused file system operations "
+      "(permission, a full disk) come as monolss.Error too, naming the path.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

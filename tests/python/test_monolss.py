@@ -90,7 +90,7 @@ def test_the_kitti_object_eval_python_drop_in_gives_the_devkits_numbers():
         assert ret_dict[f"Car_3d/{d}_R40"] == devkit.ap("Car", "3d", d)
         assert ret_dict[f"Car_bev/{d}_R40"] == devkit.ap("Car", "bev", d)
         assert ret_dict[f"Car_image/{d}_R40"] == devkit.ap("Car", "2d", d)
-        assert ret_dict[f"Car_3d/{d}"] == devkit.ap("Car", "3d", d, points=11)
+    assert f"3d   AP:{devkit.ap('Car', '3d', 'easy', points=11):.4f}, " in result_str  # R11 only in the text
     assert "Car AP@0.70, 0.70, 0.70:\nbbox AP:" in result_str
     assert "Car AP_R40@0.70, 0.50, 0.50:\n" in result_str
     assert f"3d   AP:{loose.ap('Car', '3d', 'easy'):.4f}, " in result_str
@@ -291,8 +291,10 @@ def test_bad_input_raises_monolss_error_with_the_field():
         monolss.Refiner().refine([frame], dimensions="hwl")
     with pytest.raises(monolss.Error, match="width and height must be 64..8192 pixels"):
         monolss.synth.scenes("/nonexistent/synth", frames=2, size=(0, 0))
-    with pytest.raises(monolss.Error, match="unknown option 'gravity'"):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'gravity'"):
         monolss.Refiner(gravity=1)
+    import inspect
+    assert list(inspect.signature(monolss.Refiner).parameters)[:3] == ["enable", "disable", "sigmas"]
     with pytest.raises(monolss.Error, match="threads: expected 0"):
         monolss.Refiner(threads=-5)
     with pytest.raises(monolss.Error, match="window goes with --sequence"):
@@ -326,6 +328,16 @@ def test_dimensions_have_no_default_and_columns_in_another_order_raise():
     odd = one_frame(3)
     odd["dimensions"][0] = [4.0, 1.6, 1.5]
     assert monolss.evaluate_frames([one_frame(3)], [odd], dimensions="hwl").num_detections == 3
+
+
+def test_eval_results_pickle_and_show_their_numbers():
+    import pickle
+    result = monolss.evaluate_frames([one_frame(1)], [one_frame(1)], dimensions="hwl", classes=["Car", "Pedestrian"])
+    again = pickle.loads(pickle.dumps(result))
+    assert again.to_json() == result.to_json() and again.curve("Car", "3d").tolist() == result.curve("Car", "3d").tolist()
+    car = " / ".join(f"{result.ap('Car', '3d', d):.2f}" for d in range(3))
+    assert repr(result) == f"<EvalResult 1 frames, 1 detections: Car 3D R40 {car}, Pedestrian not evaluated (no detection)>"
+    assert "file, line and field" in monolss.Error.__doc__
 
 
 def test_aos_despite_invalid_alpha_takes_minus_ten_as_an_angle():

@@ -1,86 +1,63 @@
-"""A drop-in for kitti-object-eval-python's get_official_eval_result (as vendored by OpenPCDet,
-mmdetection3d, MonoDLE, GUPNet, MonoLSS, ...): the same arguments, result string and ret_dict keys,
-with the official devkit's numbers (docs/python.md lists where the two disagree).
+"""A drop-in for kitti-object-eval-python's get_official_eval_result as OpenPCDet (and MonoDLE,
+GUPNet, MonoLSS, ... which copy it) ships it: the same arguments, result string, ret_dict keys
+in the same order and np.float64 values, with the official devkit's numbers (docs/python.md lists
+where the two evaluators' numbers differ).
 
     from monolss.compat.kitti_object_eval_python import get_official_eval_result
-    result_str, ret_dict = get_official_eval_result(gt_annos, dt_annos, ["Car", "Pedestrian"])
+    result_str, ret_dict = get_official_eval_result(gt_annos, dt_annos, ["Car", "Pedestrian", "Cyclist"])
+
+get_coco_eval_result is not provided: the devkit has no COCO-style average, so there are no
+devkit numbers to give for it.
 """
-from .._monolss import evaluate_frames
+from ._devkit_numbers import KITTI_CLASSES, BothOverlapSets, class_names, first_alpha_is_valid
 
-_CLASS_TO_NAME = {0: "Car", 1: "Pedestrian", 2: "Cyclist", 3: "Van", 4: "Person_sitting", 5: "Truck"}
-_NAME_TO_CLASS = {name: number for number, name in _CLASS_TO_NAME.items()}
-_DIFFICULTIES = ("easy", "moderate", "hard")
-
-
-def _class_names(current_classes):
-    if not isinstance(current_classes, (list, tuple)):
-        current_classes = [current_classes]
-    names = []
-    for c in current_classes:
-        if isinstance(c, str):
-            if c not in _NAME_TO_CLASS:
-                raise ValueError(f"current_classes: unknown class {c!r} (known: {', '.join(_NAME_TO_CLASS)})")
-            names.append(c)
-        else:
-            if int(c) not in _CLASS_TO_NAME:
-                raise ValueError(f"current_classes: unknown class number {c!r} (0..5)")
-            names.append(_CLASS_TO_NAME[int(c)])
-    return names
-
-
-def _aos_computed(dt_annos):
-    # As kitti-object-eval-python decides it: the first frame with detections has alpha != -10.
-    for anno in dt_annos:
-        if len(anno["alpha"]) != 0:
-            return anno["alpha"][0] != -10
-    return False
+__all__ = ["get_official_eval_result"]
 
 
 def get_official_eval_result(gt_annos, dt_annos, current_classes, PR_detail_dict=None):
-    """(result_str, ret_dict) as kitti-object-eval-python returns them, with the devkit's numbers.
+    """(result_str, ret_dict) as OpenPCDet's kitti_object_eval_python returns them, with the devkit's numbers.
 
-    gt_annos, dt_annos: one dict per frame (name, truncated, occluded, alpha, bbox (N,4),
-    dimensions (N,3) in l, h, w order, location (N,3), rotation_y (N,), and score in dt_annos).
-    current_classes: names or numbers (0 Car, 1 Pedestrian, 2 Cyclist, 3 Van, 4 Person_sitting,
-    5 Truck). PR_detail_dict, when given, receives the 41-point curves per metric:
-    {'bbox'|'bev'|'3d'|'aos': array [num_class, 3 difficulties, 2 overlap sets, 41]}.
+    gt_annos, dt_annos: one dict per frame as kitti_common.get_label_annos builds them (name, truncated,
+    occluded, alpha, bbox (N,4), dimensions (N,3) in l, h, w order, location (N,3), rotation_y (N,), and
+    score in dt_annos).
+    current_classes: names or numbers (0 Car, 1 Pedestrian, 2 Cyclist, 3 Van, 4 Person_sitting, 5 Truck).
+    ret_dict: per class the R40 APs of the first overlap set, '<class>_aos/<difficulty>_R40' (when AOS is
+    computed), then '_3d/', '_bev/' and '_image/'. A class without detections or without ground truth
+    has 0.0 (the devkit evaluates nothing there).
+    AOS is computed, as in the original, when the first frame with detections has alpha != -10 first;
+    then every alpha counts as an angle, -10 included. (The devkit instead computes no AOS when any
+    detection has alpha == -10.)
+    PR_detail_dict, when given, receives the 41-point curves per metric ('bbox', 'aos' when computed,
+    'bev', '3d'): arrays [num_class, 3 difficulties, 2 overlap sets, 41].
     """
-    import numpy as np
+    names = class_names(current_classes, KITTI_CLASSES, "kitti_object_eval_python")
+    compute_aos = first_alpha_is_valid(dt_annos)
+    sets = BothOverlapSets(gt_annos, dt_annos, names, compute_aos)
+    ap11 = {metric: sets.ap(metric, 11) for metric in ("bbox", "bev", "3d", "aos")}
+    ap40 = {metric: sets.ap(metric, 40) for metric in ("bbox", "bev", "3d", "aos")}
 
-    names = _class_names(current_classes)
-    compute_aos = _aos_computed(dt_annos)
-    results = [evaluate_frames(gt_annos, dt_annos, classes=names, overlaps=o, dimensions="lhw")
-               for o in ("official", "loose")]
-    # AOS as they decide it, when the devkit's rule (no alpha == -10 at all) computes it too.
-    compute_aos = compute_aos and results[0].aos_computed
-    metrics = [("bbox", "2d"), ("bev", "bev"), ("3d", "3d")] + ([("aos", "aos")] if compute_aos else [])
+    def rows(ap, j, i):
+        text = (f"bbox AP:{ap['bbox'][j, 0, i]:.4f}, {ap['bbox'][j, 1, i]:.4f}, {ap['bbox'][j, 2, i]:.4f}\n"
+                f"bev  AP:{ap['bev'][j, 0, i]:.4f}, {ap['bev'][j, 1, i]:.4f}, {ap['bev'][j, 2, i]:.4f}\n"
+                f"3d   AP:{ap['3d'][j, 0, i]:.4f}, {ap['3d'][j, 1, i]:.4f}, {ap['3d'][j, 2, i]:.4f}\n")
+        if compute_aos:
+            text += f"aos  AP:{ap['aos'][j, 0, i]:.2f}, {ap['aos'][j, 1, i]:.2f}, {ap['aos'][j, 2, i]:.2f}\n"
+        return text
+
     result = ""
     ret_dict = {}
-
-    def values(r, name, metric, points):
-        # kitti-object-eval-python gives 0 where the devkit evaluates nothing (no detection of the class).
-        if not r.evaluated(name, metric):
-            return [0.0] * 3
-        return [r.ap(name, metric, d, points) for d in range(3)]
-
-    for name in names:
-        for set_index, r in enumerate(results):
-            overlaps = r.as_dict()["results"][name]["min_overlap"]
-            header = "{:.2f}, {:.2f}, {:.2f}".format(overlaps["2d"], overlaps["bev"], overlaps["3d"])
-            for points, tag in ((11, "AP"), (40, "AP_R40")):
-                result += f"{name} {tag}@{header}:\n"
-                for label, metric in metrics:
-                    v = values(r, name, metric, points)
-                    digits = 2 if metric == "aos" else 4
-                    result += f"{label:<4} AP:{v[0]:.{digits}f}, {v[1]:.{digits}f}, {v[2]:.{digits}f}\n"
-            if set_index == 0:
-                for label, metric in metrics:
-                    key = "image" if label == "bbox" else label
-                    for points, suffix in ((11, ""), (40, "_R40")):
-                        for d, v in zip(_DIFFICULTIES, values(r, name, metric, points)):
-                            ret_dict[f"{name}_{key}/{d}{suffix}"] = v
+    for j, name in enumerate(names):
+        for i in range(2):
+            overlaps = "{:.2f}, {:.2f}, {:.2f}".format(*sets.min_overlaps(name, i))
+            result += f"{name} AP@{overlaps}:\n" + rows(ap11, j, i)
+            result += f"{name} AP_R40@{overlaps}:\n" + rows(ap40, j, i)
+            if i == 0:
+                for metric, key in ((("aos", "aos"),) if compute_aos else ()) + (("3d", "3d"), ("bev", "bev"),
+                                                                                   ("bbox", "image")):
+                    for d, difficulty in enumerate(("easy", "moderate", "hard")):
+                        ret_dict[f"{name}_{key}/{difficulty}_R40"] = ap40[metric][j, d, 0]
     if PR_detail_dict is not None:
-        for label, metric in metrics:
-            PR_detail_dict[label] = np.stack(
-                [np.stack([np.stack([r.curve(name, metric)[d] for r in results]) for d in range(3)]) for name in names])
+        for metric in ("bbox", "aos", "bev", "3d"):
+            if metric != "aos" or compute_aos:
+                PR_detail_dict[metric] = sets.curves(metric)
     return result, ret_dict
