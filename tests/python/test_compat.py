@@ -175,6 +175,12 @@ def test_what_the_devkit_cannot_evaluate_is_refused_by_name():
         mmdet3d.kitti_eval([frame], [frame], ["Car"], eval_types=["segm"])
     with pytest.raises(monolss.Error, match="same number of frames"):
         kitti_object_eval_python.get_official_eval_result([frame], [], ["Car"])
+    no_alpha = {key: value for key, value in frame.items() if key != "alpha"}
+    for drop_in in (lambda: kitti_object_eval_python.get_official_eval_result([frame], [no_alpha], ["Car"]),
+                    lambda: mmdet3d.kitti_eval([no_alpha], [frame], ["Car"]),
+                    lambda: traveller59.get_official_eval_result([frame], [no_alpha], 0)):
+        with pytest.raises(monolss.Error, match="a frame has no 'alpha'"):
+            drop_in()
 
 
 @needs_shared

@@ -37,13 +37,13 @@ def first_alpha_is_valid(dt_annos):
     """kitti-object-eval-python's rule for computing AOS: the first frame with detections has an
     alpha other than -10 first. (The devkit's rule: no detection at all has alpha == -10.)"""
     for anno in dt_annos:
-        alpha = _field(anno, "alpha")
+        alpha = field(anno, "alpha")
         if len(alpha) != 0:
             return bool(alpha[0] != -10)
     return False
 
 
-def _field(anno, key):
+def field(anno, key):
     if not isinstance(anno, dict):
         raise Error(f"annotations: expected one dict per frame, got {type(anno).__name__}")
     if key not in anno:

@@ -12,7 +12,7 @@ on its output.
 import numpy as np
 
 from .._monolss import Error
-from ._devkit_numbers import DIFFICULTIES, BothOverlapSets, class_names
+from ._devkit_numbers import DIFFICULTIES, BothOverlapSets, class_names, field
 
 __all__ = ["kitti_eval"]
 
@@ -23,8 +23,8 @@ _TYPES = ("bbox", "bev", "3d", "aos")
 def _compute_aos(gt_annos, dt_annos):
     # mmdetection3d's rule: some detection has alpha != -10, and the first ground-truth frame whose
     # first alpha is not -10 exists (frames without objects are skipped here; there it raises).
-    predicted = any(np.any(np.asarray(anno["alpha"]) != -10) for anno in dt_annos)
-    labelled = any(len(anno["alpha"]) and anno["alpha"][0] != -10 for anno in gt_annos)
+    predicted = any(np.any(field(anno, "alpha") != -10) for anno in dt_annos)
+    labelled = any(len(field(anno, "alpha")) and field(anno, "alpha")[0] != -10 for anno in gt_annos)
     return predicted and labelled
 
 
