@@ -50,7 +50,8 @@ std::vector<EvalFrame> LoadEvalFrames(const std::string& gt_dir, const std::stri
     throw Error(det_dir + ": " + std::to_string(st.missing_result_files) +
                 " result file(s) missing, ids:" + missing_ids +
                 (st.missing_result_files > 10 ? " ..." : "") +
-                " (use --missing-as-empty to treat them as empty)");
+                " (to count them as frames without detections: --missing-as-empty in `monolss eval`, "
+                "missing_as_empty=True in Python)");
   }
   return frames;
 }

@@ -340,6 +340,14 @@ def test_eval_results_pickle_and_show_their_numbers():
     assert "file, line and field" in monolss.Error.__doc__
 
 
+def test_missing_result_files_name_the_python_keyword(tmp_path):
+    (tmp_path / "gt").mkdir(), (tmp_path / "det").mkdir()
+    (tmp_path / "gt" / "000000.txt").write_text("Car 0.00 0 0.0 10 20 110 80 1.5 1.6 3.9 2.0 1.7 33.5 0.0\n")
+    with pytest.raises(monolss.Error, match=r"1 result file\(s\) missing, ids: 000000 .*missing_as_empty=True in Python"):
+        monolss.evaluate(str(tmp_path / "gt"), str(tmp_path / "det"))
+    assert monolss.evaluate(str(tmp_path / "gt"), str(tmp_path / "det"), missing_as_empty=True).num_frames == 1
+
+
 def test_aos_despite_invalid_alpha_takes_minus_ten_as_an_angle():
     dt = one_frame()
     dt["alpha"][1] = -10
