@@ -3,9 +3,9 @@
 # puts it where the install prefix's Python looks (python_install_dir.py, asked at install time with
 # the prefix of that install): lib/python3/dist-packages under /usr (Debian), lib/python3.X/
 # dist-packages under /usr/local, lib/python3.X/site-packages elsewhere (a venv, /opt/...).
-# MONOLSS_PYTHON_INSTALL_DIR, when set, is used instead. Debian's python3 by default: numpy and
+# MONOLSS_PYTHON_PACKAGE_DIR, when set, is used instead. Debian's python3 by default: numpy and
 # pytest come from Debian's packages.
-set(MONOLSS_PYTHON_INSTALL_DIR "" CACHE STRING
+set(MONOLSS_PYTHON_PACKAGE_DIR "" CACHE STRING
     "Where the Python package installs, relative to the prefix (empty: where the prefix's Python looks)")
 set(python_dir ${CMAKE_BINARY_DIR}/python)
 pybind11_add_module(_monolss module.cc annotations.cc detection.cc evaluation.cc refinement.cc submission.cc synthetic.cc)
@@ -20,8 +20,8 @@ foreach(source IN LISTS python_sources)
   configure_file(${source} ${python_dir}/${source} COPYONLY)
 endforeach()
 
-if(MONOLSS_PYTHON_INSTALL_DIR)
-  install(CODE "set(MONOLSS_PYTHON_DIR \"${MONOLSS_PYTHON_INSTALL_DIR}\")")
+if(MONOLSS_PYTHON_PACKAGE_DIR)
+  install(CODE "set(MONOLSS_PYTHON_DIR \"${MONOLSS_PYTHON_PACKAGE_DIR}\")")
 else()
   install(CODE "
     execute_process(COMMAND \"${Python_EXECUTABLE}\" \"${CMAKE_CURRENT_SOURCE_DIR}/python_install_dir.py\" \"\${CMAKE_INSTALL_PREFIX}\"
