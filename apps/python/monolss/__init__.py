@@ -1,14 +1,15 @@
 """monolss: MonoLSS monocular 3D detection, Ceres box refinement and devkit-exact KITTI evaluation.
 
 evaluate(gt_dir, det_dir, ...)      KITTI evaluation of result files, exactly like the official devkit
-evaluate_frames(gt, dt, ...)        the same in memory, from per-frame annotation dicts
+evaluate_frames(gt, dt, dimensions=...)   the same in memory, from per-frame annotation dicts
 Refiner(enable=..., ...)            the Ceres refiner: .refine(frames), .refine_dir(root, split, det_dir) (the
                                     pipeline of `monolss refine`, its defaults included)
 Detector(weights, ...)              MonoLSS on one image: .detect(image, P2); read_image(path)
 detect_files(weights, out, ...)     `monolss detect` on files: a split, images or a video
 submit(weights, kitti_root, out, ...)   `monolss submit`: a checked test-server archive; submit_merge(parts, out)
 synth.scenes(...), synth.predictions(...)   synthetic KITTI roots and predictions
-compat.kitti_object_eval_python     get_official_eval_result(), a drop-in with the devkit's numbers
+compat.kitti_object_eval_python     drop-ins with the devkit's numbers: OpenPCDet's get_official_eval_result(),
+compat.mmdet3d, compat.traveller59  mmdetection3d's kitti_eval(), traveller59's get_official_eval_result()
 Error                               bad input (a ValueError), with file, line and field
 """
 import json as _json
