@@ -1,14 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Test code drives the libraries; it does no arithmetic worth optimising. At -O1 (release) it
-# compiles in 70 % of the -O3 time, and at -O0 (sanitizers) in 45 % of the -O1 time; the code
-# under test keeps its build's flags.
-if(MONOLSS_SANITIZE)
-  add_compile_options(-O0)
-else()
-  add_compile_options(-O1)
-endif()
+# Test code that only drives the libraries does no arithmetic worth optimising: at -O1 (release)
+# it compiles in 70 % of the -O3 time, and at -O0 (sanitizers) in 45 % of the -O1 time. The code
+# under test keeps its build's flags. (Not the nn tests: they compute reference convolutions and
+# tensors themselves, and took twice as long unoptimised.)
+function(monolss_quick_compile target)
+  if(MONOLSS_SANITIZE)
+    target_compile_options(${target} PRIVATE -O0)
+  else()
+    target_compile_options(${target} PRIVATE -O1)
+  endif()
+endfunction()
 
 # Tests that read ../shared find it through MONOLSS_SHARED_DIR (the default is the directory
 # beside the repository); they skip, saying so, when it is absent, and ctest counts them as skipped.
@@ -38,6 +41,7 @@ add_executable(monolss_core_tests
 target_include_directories(monolss_core_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_core_tests PRIVATE monolss_core monolss_eval monolss_synth GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::LIBZIP opencv_imgcodecs)
 target_compile_definitions(monolss_core_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+monolss_quick_compile(monolss_core_tests)
 gtest_discover_tests(monolss_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_executable(monolss_cli_tests apps/cli_test.cc apps/submit_cli_test.cc apps/hostile_inputs_test.cc apps/hostile_world.cc apps/interrupt_test.cc
@@ -55,6 +59,7 @@ target_compile_definitions(monolss_cli_tests PRIVATE
   MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}"
   MONOLSS_BINARY="$<TARGET_FILE:monolss>")
 add_dependencies(monolss_cli_tests monolss)
+monolss_quick_compile(monolss_cli_tests)
 gtest_discover_tests(monolss_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # Everything of nn that needs no LibTorch (so the sanitizer build runs it): torch.save files,
@@ -128,6 +133,7 @@ add_executable(monolss_geometry_tests
 target_include_directories(monolss_geometry_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_geometry_tests PRIVATE monolss_geometry monolss_synth Ceres::ceres GTest::gtest_main)
 target_compile_definitions(monolss_geometry_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+monolss_quick_compile(monolss_geometry_tests)
 gtest_discover_tests(monolss_geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # The pipelines under the command and Python, on their own.
@@ -135,6 +141,7 @@ add_executable(monolss_pipeline_tests apps/pipeline_test.cc core/test_support.cc
 target_include_directories(monolss_pipeline_tests PRIVATE ${MONOLSS_INCLUDE_ROOT})
 target_link_libraries(monolss_pipeline_tests PRIVATE monolss_pipeline opencv_imgcodecs GTest::gtest_main)
 target_compile_definitions(monolss_pipeline_tests PRIVATE MONOLSS_SHARED_DIR="${MONOLSS_SHARED_DIR}")
+monolss_quick_compile(monolss_pipeline_tests)
 gtest_discover_tests(monolss_pipeline_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # Every public header compiles on its own, included the way a user of the installed package
@@ -149,6 +156,7 @@ if(NOT MONOLSS_SANITIZE)
     list(APPEND header_checks ${source})
   endforeach()
   add_library(monolss_header_checks OBJECT ${header_checks})
+  monolss_quick_compile(monolss_header_checks)
   target_link_libraries(monolss_header_checks PRIVATE monolss_core monolss_eval monolss_synth monolss_geometry
                         monolss_torchio monolss_detect monolss_train_data)
   if(MONOLSS_WITH_TORCH)
