@@ -33,6 +33,29 @@ def class_names(current_classes, class_to_name, client):
     return names
 
 
+def devkit_aps(result, name, metric, points):
+    """[easy, moderate, hard] APs of an EvalResult in percent at 11 or 40 points, 0 where the devkit
+    evaluates nothing (no detection of the class) or the class has no ground truth, as the Python
+    evaluators give it."""
+    ours = METRICS[metric]
+    if not result.evaluated(name, ours):
+        return [0.0] * 3
+    num_gt = result.num_gt(name)
+    return [result.ap(name, ours, d, points) if num_gt[d] > 0 else 0.0 for d in range(3)]
+
+
+# The row labels and the decimals of the Python evaluators' result strings.
+_ROW_LABELS = {"bbox": "bbox", "bev": "bev ", "3d": "3d  ", "aos": "aos "}
+DECIMALS = {"bbox": 4, "bev": 4, "3d": 4, "aos": 2}
+
+
+def metric_rows(values, tag, decimals=DECIMALS):
+    """'bbox AP:89.8302, 88.5676, 80.1174\\n' and so on for the metrics in values ({metric: numbers}),
+    in the order bbox, bev, 3d, aos; tag is 'AP', 'AP11', ..."""
+    return "".join(f"{_ROW_LABELS[m]} {tag}:" + ", ".join(f"{v:.{decimals[m]}f}" for v in values[m]) + "\n"
+                   for m in ("bbox", "bev", "3d", "aos") if m in values)
+
+
 def first_alpha_is_valid(dt_annos):
     """kitti-object-eval-python's rule for computing AOS: the first frame with detections has an
     alpha other than -10 first. (The devkit's rule: no detection at all has alpha == -10.)"""
@@ -73,18 +96,11 @@ class BothOverlapSets:
         return o["2d"], o["bev"], o["3d"]
 
     def ap(self, metric, points):
-        """np.float64 array [class, difficulty, overlap set] of AP in percent at 11 or 40 points.
-        0 where the devkit evaluates nothing (no detection of the class) or the class has no
-        ground truth, as the Python evaluators give it."""
+        """np.float64 array [class, difficulty, overlap set] of devkit_aps."""
         ap = np.zeros((len(self.names), 3, 2), dtype=np.float64)
         for j, name in enumerate(self.names):
             for s, r in enumerate(self.results):
-                if not r.evaluated(name, METRICS[metric]):
-                    continue
-                num_gt = r.num_gt(name)
-                for d in range(3):
-                    if num_gt[d] > 0:
-                        ap[j, d, s] = r.ap(name, METRICS[metric], d, points)
+                ap[j, :, s] = devkit_aps(r, name, metric, points)
         return ap
 
     def curves(self, metric):

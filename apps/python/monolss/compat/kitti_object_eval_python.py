@@ -6,10 +6,12 @@ where the two evaluators' numbers differ).
     from monolss.compat.kitti_object_eval_python import get_official_eval_result
     result_str, ret_dict = get_official_eval_result(gt_annos, dt_annos, ["Car", "Pedestrian", "Cyclist"])
 
-get_coco_eval_result is not provided: the devkit has no COCO-style average, so there are no
-devkit numbers to give for it.
+get_coco_eval_result is not provided: OpenPCDet's own raises on every call (its do_coco_style_eval
+unpacks four of do_eval's eight results), so no caller depends on its output. traveller59's module
+has one.
 """
-from ._devkit_numbers import KITTI_CLASSES, BothOverlapSets, class_names, first_alpha_is_valid
+from ._devkit_numbers import (DIFFICULTIES, KITTI_CLASSES, BothOverlapSets, class_names, first_alpha_is_valid,
+                              metric_rows)
 
 __all__ = ["get_official_eval_result"]
 
@@ -36,13 +38,10 @@ def get_official_eval_result(gt_annos, dt_annos, current_classes, PR_detail_dict
     ap11 = {metric: sets.ap(metric, 11) for metric in ("bbox", "bev", "3d", "aos")}
     ap40 = {metric: sets.ap(metric, 40) for metric in ("bbox", "bev", "3d", "aos")}
 
+    shown = ("bbox", "bev", "3d") + (("aos",) if compute_aos else ())
+
     def rows(ap, j, i):
-        text = (f"bbox AP:{ap['bbox'][j, 0, i]:.4f}, {ap['bbox'][j, 1, i]:.4f}, {ap['bbox'][j, 2, i]:.4f}\n"
-                f"bev  AP:{ap['bev'][j, 0, i]:.4f}, {ap['bev'][j, 1, i]:.4f}, {ap['bev'][j, 2, i]:.4f}\n"
-                f"3d   AP:{ap['3d'][j, 0, i]:.4f}, {ap['3d'][j, 1, i]:.4f}, {ap['3d'][j, 2, i]:.4f}\n")
-        if compute_aos:
-            text += f"aos  AP:{ap['aos'][j, 0, i]:.2f}, {ap['aos'][j, 1, i]:.2f}, {ap['aos'][j, 2, i]:.2f}\n"
-        return text
+        return metric_rows({metric: ap[metric][j, :, i] for metric in shown}, "AP")
 
     result = ""
     ret_dict = {}
@@ -54,7 +53,7 @@ def get_official_eval_result(gt_annos, dt_annos, current_classes, PR_detail_dict
             if i == 0:
                 for metric, key in ((("aos", "aos"),) if compute_aos else ()) + (("3d", "3d"), ("bev", "bev"),
                                                                                    ("bbox", "image")):
-                    for d, difficulty in enumerate(("easy", "moderate", "hard")):
+                    for d, difficulty in enumerate(DIFFICULTIES):
                         ret_dict[f"{name}_{key}/{difficulty}_R40"] = ap40[metric][j, d, 0]
     if PR_detail_dict is not None:
         for metric in ("bbox", "aos", "bev", "3d"):

@@ -12,7 +12,7 @@ on its output.
 import numpy as np
 
 from .._monolss import Error
-from ._devkit_numbers import DIFFICULTIES, BothOverlapSets, class_names, field
+from ._devkit_numbers import DIFFICULTIES, BothOverlapSets, class_names, field, metric_rows
 
 __all__ = ["kitti_eval"]
 
@@ -62,7 +62,7 @@ def kitti_eval(gt_annos, dt_annos, current_classes, eval_types=["bbox", "bev", "
         for j, name in enumerate(names):
             for i in range(2):
                 result += f"{name} {tag}@" + "{:.2f}, {:.2f}, {:.2f}:\n".format(*sets.min_overlaps(name, i))
-                result += _rows(ap, tag, lambda v: v[j, :, i])
+                result += metric_rows({t: v[j, :, i] for t, v in ap.items()}, tag)
                 for d, difficulty in enumerate(DIFFICULTIES):
                     postfix = f"{difficulty}_{'strict' if i == 0 else 'loose'}"
                     for t, key in (("3d", "3D"), ("bev", "BEV"), ("bbox", "2D")):
@@ -71,17 +71,10 @@ def kitti_eval(gt_annos, dt_annos, current_classes, eval_types=["bbox", "bev", "
         if len(names) > 1:
             means = {t: v.mean(axis=0) for t, v in ap.items()}
             result += "\nOverall {}@{}, {}, {}:\n".format(tag, *DIFFICULTIES)
-            result += _rows(means, tag, lambda v: v[:, 0])
+            result += metric_rows({t: v[:, 0] for t, v in means.items()}, tag)
             for d, difficulty in enumerate(DIFFICULTIES):
                 for t, key in (("3d", "3D"), ("bev", "BEV"), ("bbox", "2D")):
                     if t in means:
                         ret_dict[f"KITTI/Overall_{key}_{tag}_{difficulty}"] = means[t][d, 0]
     return result, ret_dict
 
-
-def _rows(ap, tag, pick):
-    text = ""
-    for t, label, digits in (("bbox", "bbox", 4), ("bev", "bev ", 4), ("3d", "3d  ", 4), ("aos", "aos ", 2)):
-        if t in ap:
-            text += f"{label} {tag}:" + ", ".join(f"{v:.{digits}f}" for v in pick(ap[t])) + "\n"
-    return text

@@ -11,12 +11,13 @@ Its classes 5 'car', 6 'tractor' and 7 'trailer' (not KITTI's) and its lidar-fra
 import numpy as np
 
 from .._monolss import Error, evaluate_frames
-from ._devkit_numbers import METRICS, BothOverlapSets, class_names, first_alpha_is_valid
+from ._devkit_numbers import METRICS, BothOverlapSets, class_names, devkit_aps, first_alpha_is_valid, metric_rows
 
 __all__ = ["get_official_eval_result", "get_coco_eval_result"]
 
 _CLASSES = {0: "Car", 1: "Pedestrian", 2: "Cyclist", 3: "Van", 4: "Person_sitting"}
 _NOT_KITTI = {5: "car", 6: "tractor", 7: "trailer"}
+_TWO_DECIMALS = dict.fromkeys(METRICS, 2)
 _COCO_RANGES = {"Car": (0.5, 0.95), "Pedestrian": (0.25, 0.7), "Cyclist": (0.25, 0.7), "Van": (0.5, 0.95),
                 "Person_sitting": (0.25, 0.7)}
 
@@ -65,13 +66,13 @@ def get_official_eval_result(gt_annos, dt_annos, current_classes, difficultys=[0
     names = _names(current_classes)
     compute_aos = first_alpha_is_valid(dt_annos)
     sets = BothOverlapSets(gt_annos, dt_annos, names, compute_aos)
-    ap = {metric: sets.ap(metric, 11) for metric in METRICS}
+    shown = ("bbox", "bev", "3d") + (("aos",) if compute_aos else ())
+    ap = {metric: sets.ap(metric, 11) for metric in shown}
     result = ""
     for j, name in enumerate(names):
         for i in range(2):
             result += f"{name} AP(Average Precision)@" + "{:.2f}, {:.2f}, {:.2f}:\n".format(*sets.min_overlaps(name, i))
-            for label, metric in (("bbox", "bbox"), ("bev ", "bev"), ("3d  ", "3d")) + ((("aos ", "aos"),) if compute_aos else ()):
-                result += f"{label} AP:" + ", ".join(f"{ap[metric][j, d, i]:.2f}" for d in difficulties) + "\n"
+            result += metric_rows({metric: ap[metric][j, difficulties, i] for metric in shown}, "AP", _TWO_DECIMALS)
     return result
 
 
@@ -83,21 +84,18 @@ def get_coco_eval_result(gt_annos, dt_annos, current_classes, z_axis=1, z_center
     names = _names(current_classes)
     compute_aos = first_alpha_is_valid(dt_annos)
     thresholds = {name: np.linspace(*_COCO_RANGES[name], 10) for name in names}
-    sums = {metric: np.zeros((len(names), 3)) for metric in METRICS}
+    shown = ("bbox", "bev", "3d") + (("aos",) if compute_aos else ())
+    sums = {metric: np.zeros((len(names), 3)) for metric in shown}
     for k in range(10):
         r = evaluate_frames(gt_annos, dt_annos, dimensions="lhw", classes=names,
                             overlaps={name: (t[k],) * 3 for name, t in thresholds.items()},
                             aos_despite_invalid_alpha=compute_aos)
         for j, name in enumerate(names):
-            num_gt = r.num_gt(name)
-            for metric, ours in METRICS.items():
-                if r.evaluated(name, ours):
-                    sums[metric][j] += [r.ap(name, ours, d, 11) if num_gt[d] > 0 else 0.0 for d in range(3)]
+            for metric in shown:
+                sums[metric][j] += devkit_aps(r, name, metric, 11)
     result = ""
     for j, name in enumerate(names):
         low, high = _COCO_RANGES[name]
         result += f"{name} coco AP@{low:.2f}:{(high - low) / 9:.2f}:{high:.2f}:\n"
-        for label, metric in (("bbox", "bbox"), ("bev ", "bev"), ("3d  ", "3d")) + ((("aos ", "aos"),) if compute_aos else ()):
-            mean = sums[metric][j] / 10
-            result += f"{label} AP:{mean[0]:.2f}, {mean[1]:.2f}, {mean[2]:.2f}\n"
+        result += metric_rows({metric: sums[metric][j] / 10 for metric in shown}, "AP", _TWO_DECIMALS)
     return result
