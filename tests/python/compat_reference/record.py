@@ -126,9 +126,11 @@ def main():
         # mmdetection3d's COCO-style functions raise on every call.)
         reference["cases"][case] = record
         print(f"{case}: {time.time() - started:.0f} s", file=sys.stderr)
-    with open(args.out, "w") as f:
+    # Complete or not at all: a stopped run leaves the earlier recording as it was.
+    with open(args.out + ".tmp", "w") as f:
         json.dump(reference, f, indent=1)
         f.write("\n")
+    os.replace(args.out + ".tmp", args.out)
 
 
 if __name__ == "__main__":
