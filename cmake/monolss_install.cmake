@@ -1,13 +1,23 @@
-# What `cmake --install` and `cpack -G DEB` ship: the programs, the libraries (shared by default,
+# What `cmake --install` and the Debian packages ship: the programs, the libraries (shared by default,
 # with SONAMEs), the public headers under include/monolss/, a CMake package with one component per
 # library group, and pkg-config files.
 #
-#   component  targets                                         public dependencies
-#   core       monolss::core monolss::eval monolss::synth      Eigen3, OpenCV (core, imgproc), Threads
-#   geometry   monolss::geometry                               core
-#   detect     monolss::detect monolss::torchio                core
-#   pipeline   monolss::pipeline monolss::video_io             core, geometry, detect
-#   train      monolss::train monolss::train_data              detect, Torch (only with MONOLSS_WITH_TORCH)
+#   CMake component  targets                                         public dependencies
+#   core             monolss::core monolss::eval monolss::synth      Eigen3, OpenCV (core, imgproc), Threads
+#   geometry         monolss::geometry                               core
+#   detect           monolss::detect monolss::torchio                core
+#   pipeline         monolss::pipeline monolss::video_io             core, geometry, detect
+#   train            monolss::train monolss::train_data              detect, Torch (only with MONOLSS_WITH_TORCH)
+#
+# Every file belongs to one install component, and scripts/build-debs makes one Debian package of
+# each (packaging/debian/control):
+#
+#   install component  Debian package    holds
+#   libs               libmonolss0.2     the runtime libraries, but training's
+#   dev                libmonolss-dev    headers, the libraries' .so links, the CMake package, pkg-config
+#   cli                monolss           the monolss program and its video module: no LibTorch
+#   train              monolss-train     monolss-train, training's libraries and CMake targets (LibTorch)
+#   python             python3-monolss   the Python package
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -30,23 +40,32 @@ foreach(component IN LISTS MONOLSS_COMPONENTS)
       VERSION ${PROJECT_VERSION}
       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
   endforeach()
+  # Training's libraries go with monolss-train, whole: whoever links them has LibTorch anyway.
+  if(component STREQUAL "train")
+    set(runtime_part train)
+    set(dev_part train)
+  else()
+    set(runtime_part libs)
+    set(dev_part dev)
+  endif()
   install(TARGETS ${MONOLSS_COMPONENT_${component}} EXPORT monolss-${component}-targets
-          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(EXPORT monolss-${component}-targets NAMESPACE monolss:: DESTINATION ${MONOLSS_CMAKE_DIR})
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT ${runtime_part} NAMELINK_COMPONENT ${dev_part}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT ${dev_part})
+  install(EXPORT monolss-${component}-targets NAMESPACE monolss:: DESTINATION ${MONOLSS_CMAKE_DIR}
+          COMPONENT ${dev_part})
 endforeach()
 
 # Public headers only (MONOLSS_PUBLIC_HEADERS, top-level CMakeLists): every internal/ stays behind.
 foreach(header IN LISTS MONOLSS_PUBLIC_HEADERS)
   get_filename_component(folder ${header} DIRECTORY)
-  install(FILES ${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/monolss/${folder})
+  install(FILES ${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/monolss/${folder} COMPONENT dev)
 endforeach()
 
-install(TARGETS monolss RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS monolss RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)
 # The video module the program loads on first use (apps/video_io.h).
-install(TARGETS monolss_video LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/monolss)
+install(TARGETS monolss_video LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/monolss COMPONENT cli)
 if(MONOLSS_WITH_TORCH)
-  install(TARGETS monolss-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(TARGETS monolss-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT train)
 endif()
 
 configure_package_config_file(cmake/monolssConfig.cmake.in ${CMAKE_BINARY_DIR}/monolssConfig.cmake
@@ -54,7 +73,7 @@ configure_package_config_file(cmake/monolssConfig.cmake.in ${CMAKE_BINARY_DIR}/m
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/monolssConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)  # 0.x: minor versions break the API
 install(FILES ${CMAKE_BINARY_DIR}/monolssConfig.cmake ${CMAKE_BINARY_DIR}/monolssConfigVersion.cmake
-        DESTINATION ${MONOLSS_CMAKE_DIR})
+        DESTINATION ${MONOLSS_CMAKE_DIR} COMPONENT dev)
 
 # pkg-config: monolss-core, monolss-geometry, monolss-detect (training needs LibTorch's CMake package).
 set(MONOLSS_PC_core_LIBS "-lmonolss_core -lmonolss_eval -lmonolss_synth")
@@ -69,21 +88,18 @@ foreach(component core geometry detect)
   set(PC_LIBS ${MONOLSS_PC_${component}_LIBS})
   set(PC_REQUIRES ${MONOLSS_PC_${component}_REQUIRES})
   configure_file(cmake/monolss.pc.in ${CMAKE_BINARY_DIR}/monolss-${component}.pc @ONLY)
-  install(FILES ${CMAKE_BINARY_DIR}/monolss-${component}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+  install(FILES ${CMAKE_BINARY_DIR}/monolss-${component}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT dev)
 endforeach()
 
-# The Debian package: `cpack -G DEB` in the build directory.
-set(CPACK_PACKAGE_NAME monolss)
-set(CPACK_PACKAGE_VENDOR "monolss")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
-    "MonoLSS monocular 3D detection, Ceres box refinement and KITTI evaluation in C++")
-set(CPACK_PACKAGE_DESCRIPTION
-    "The monolss command (detect, refine, eval, submit, synth, train), its libraries, public headers, CMake package and pkg-config files.")
-set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-set(CPACK_DEBIAN_PACKAGE_MAINTAINER "monolss developers <monolss@example.org>" CACHE STRING
-    "The .deb's Maintainer field (set your own when you distribute a package)")
-set(CPACK_DEBIAN_PACKAGE_SECTION science)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_GENERATOR DEB)
-include(CPack)
+# Under /usr the dynamic loader finds our libraries by itself: no RPATH there (Debian policy). The
+# RPATHs elsewhere ($ORIGIN/../lib) keep a --prefix install relocatable.
+install(CODE [[
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+    foreach(file IN LISTS CMAKE_INSTALL_MANIFEST_FILES)
+      set(file "$ENV{DESTDIR}${file}")
+      if(file MATCHES "/bin/monolss[^/]*$|\\.so[.0-9]*$" AND NOT IS_SYMLINK "${file}")
+        file(RPATH_REMOVE FILE "${file}")
+      endif()
+    endforeach()
+  endif()
+]] ALL_COMPONENTS)

@@ -21,15 +21,16 @@ foreach(source IN LISTS python_sources)
 endforeach()
 
 if(MONOLSS_PYTHON_PACKAGE_DIR)
-  install(CODE "set(MONOLSS_PYTHON_DIR \"${MONOLSS_PYTHON_PACKAGE_DIR}\")")
+  install(CODE "set(MONOLSS_PYTHON_DIR \"${MONOLSS_PYTHON_PACKAGE_DIR}\")" COMPONENT python)
 else()
   install(CODE "
     execute_process(COMMAND \"${Python_EXECUTABLE}\" \"${CMAKE_CURRENT_SOURCE_DIR}/python_install_dir.py\" \"\${CMAKE_INSTALL_PREFIX}\"
-                    OUTPUT_VARIABLE MONOLSS_PYTHON_DIR OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)")
+                    OUTPUT_VARIABLE MONOLSS_PYTHON_DIR OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)"
+          COMPONENT python)
 endif()
 foreach(source IN LISTS python_sources)
   get_filename_component(folder ${source} DIRECTORY)
-  install(FILES ${source} DESTINATION "\${MONOLSS_PYTHON_DIR}/${folder}")
+  install(FILES ${source} DESTINATION "\${MONOLSS_PYTHON_DIR}/${folder}" COMPONENT python)
 endforeach()
 # (The module is three folders below PREFIX/lib in every layout above, as its RPATH says.)
-install(TARGETS _monolss LIBRARY DESTINATION "\${MONOLSS_PYTHON_DIR}/monolss")
+install(TARGETS _monolss LIBRARY DESTINATION "\${MONOLSS_PYTHON_DIR}/monolss" COMPONENT python)

@@ -127,6 +127,7 @@ CommandRunner SetupTrainCommand(CLI::App* command) {
 int main(int argc, char** argv) {
   CLI::App app{"monolss train: train MonoLSS (LSS, HTL, official losses and schedule; checkpoints in the official format)",
                "monolss train"};
+  app.set_version_flag("--version", "monolss-train " MONOLSS_VERSION);
   const monolss::apps::CommandRunner run = monolss::apps::SetupTrainCommand(&app);
   int exit_code = 0;
   if (!monolss::apps::ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
