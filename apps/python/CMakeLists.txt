@@ -20,6 +20,14 @@ foreach(source IN LISTS python_sources)
   configure_file(${source} ${python_dir}/${source} COPYONLY)
 endforeach()
 
+# The stubs of the native module (monolss/_monolss/*.pyi), from its pybind11 signatures.
+set(stubs ${python_dir}/monolss/_monolss/__init__.pyi ${python_dir}/monolss/_monolss/synth.pyi)
+add_custom_command(OUTPUT ${stubs}
+                   COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/make_stubs.py" "${python_dir}"
+                   DEPENDS _monolss make_stubs.py monolss/_signatures.py monolss/__init__.py
+                   COMMENT "Writing the stubs of monolss._monolss" VERBATIM)
+add_custom_target(monolss_python_stubs ALL DEPENDS ${stubs})
+
 if(MONOLSS_PYTHON_PACKAGE_DIR)
   install(CODE "set(MONOLSS_PYTHON_DIR \"${MONOLSS_PYTHON_PACKAGE_DIR}\")" COMPONENT python)
 else()
@@ -32,5 +40,7 @@ foreach(source IN LISTS python_sources)
   get_filename_component(folder ${source} DIRECTORY)
   install(FILES ${source} DESTINATION "\${MONOLSS_PYTHON_DIR}/${folder}" COMPONENT python)
 endforeach()
+install(DIRECTORY ${python_dir}/monolss/_monolss DESTINATION "\${MONOLSS_PYTHON_DIR}/monolss" COMPONENT python
+        FILES_MATCHING PATTERN "*.pyi")
 # (The module is three folders below PREFIX/lib in every layout above, as its RPATH says.)
 install(TARGETS _monolss LIBRARY DESTINATION "\${MONOLSS_PYTHON_DIR}/monolss" COMPONENT python)

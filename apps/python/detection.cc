@@ -26,6 +26,7 @@ namespace {
 
 struct PyDetector {
   std::unique_ptr<detect::Detector> detector;
+  detect::DetectorOptions options;  // for the repr
 };
 
 // The camera of Detector.detect: P2 (a (3,4) matrix, a KITTI calibration, or an OpenCV/ROS camera
@@ -58,54 +59,44 @@ Camera DetectCamera(const py::object& P2, const py::object& intrinsics, const py
   return camera;
 }
 
-// The keyword arguments of detect_files, one to one onto the pipeline's options.
-pipeline::DetectionOptions DetectionOptionsFrom(const std::string& weights, const std::string& out, const py::kwargs& kwargs) {
-  pipeline::DetectionOptions o;
-  o.weights = weights, o.out = out;
-  const std::map<std::string, std::string*> strings = {
-      {"kitti_root", &o.kitti_root}, {"split", &o.split}, {"part", &o.part}, {"image", &o.image},
-      {"images", &o.images}, {"video", &o.video}, {"calib", &o.calib}, {"intrinsics", &o.intrinsics},
-      {"camera", &o.camera}, {"convolutions", &o.convolutions}, {"virtual_camera", &o.virtual_camera},
-      {"viz", &o.viz}};
-  const std::map<std::string, int*> ints = {
-      {"every", &o.every}, {"max_frames", &o.max_frames}, {"threads", &o.threads}, {"batch", &o.batch}};
-  for (const auto& [key, value] : kwargs) {
-    const std::string k = py::str(key);
-    if (const auto s = strings.find(k); s != strings.end()) *s->second = py::str(value);
-    else if (const auto i = ints.find(k); i != ints.end()) *i->second = value.cast<int>();
-    else if (k == "threshold") o.threshold = value.cast<double>();
-    else if (k == "max_image_pixels") o.max_image_pixels = value.cast<int64_t>();
-    else if (k == "virtual_focal") o.virtual_focal = value.cast<double>();
-    else if (k == "overwrite") o.overwrite = value.cast<bool>();
-    else if (k == "lenient") o.lenient = value.cast<bool>();
-    else if (k == "input_size") std::tie(o.input_width, o.input_height) = value.cast<std::pair<int, int>>();
-    else {
-      std::string known;
-      for (const auto& entry : strings) known += entry.first + ", ";
-      for (const auto& entry : ints) known += entry.first + ", ";
-      throw Error("detect_files: unknown option '" + k + "' (" + known +
-                  "threshold, max_image_pixels, virtual_focal, overwrite, lenient, input_size)");
-    }
-  }
-  return o;
-}
-
 }  // namespace
 
 void BindDetection(py::module_& m) {
+  const pipeline::DetectionOptions defaults;
   m.def("detect_files",
-        [](const std::string& weights, const std::string& out, const py::kwargs& kwargs) {
-          const pipeline::DetectionOptions options = DetectionOptionsFrom(weights, out, kwargs);
+        [](const std::string& weights, const std::string& out, const std::string& kitti_root, const std::string& split,
+           const std::string& part, const std::string& image, const std::string& images, const std::string& video,
+           const std::string& calib, const std::string& intrinsics, const std::string& camera, int every,
+           int max_frames, double threshold, int threads, int batch, const std::pair<int, int>& input_size,
+           const std::string& convolutions, const std::string& virtual_camera, double virtual_focal,
+           const std::string& viz, int64_t max_image_pixels, bool overwrite, bool lenient) {
+          pipeline::DetectionOptions o;
+          o.weights = weights, o.out = out, o.kitti_root = kitti_root, o.split = split, o.part = part;
+          o.image = image, o.images = images, o.video = video;
+          o.calib = calib, o.intrinsics = intrinsics, o.camera = camera;
+          o.every = every, o.max_frames = max_frames, o.threshold = threshold, o.threads = threads, o.batch = batch;
+          std::tie(o.input_width, o.input_height) = input_size;
+          o.convolutions = convolutions, o.virtual_camera = virtual_camera, o.virtual_focal = virtual_focal;
+          o.viz = viz, o.max_image_pixels = max_image_pixels, o.overwrite = overwrite, o.lenient = lenient;
           py::gil_scoped_release release;
-          const pipeline::DetectionSummary s = pipeline::RunDetection(options);
+          const pipeline::DetectionSummary s = pipeline::RunDetection(o);
           py::gil_scoped_acquire acquire;
           return py::dict("frames"_a = s.frames, "detections"_a = s.detections, "damaged_frames"_a = s.damaged_frames);
         },
-        "weights"_a, "out"_a,
-        "`monolss detect` on files, with its options as keywords (kitti_root and split, or image, images or "
-        "video with calib, intrinsics or camera; part, every, max_frames, threshold, threads, batch, input_size=(W, H), "
-        "convolutions, virtual_camera, virtual_focal, viz, overwrite, lenient): writes the same result set (OUT/<id>.txt and "
-        ".json; camera.txt and image_sizes.txt for one's own frames). Returns {'frames': N, 'detections': M, 'damaged_frames': K}.");
+        "weights"_a, "out"_a, py::kw_only(), "kitti_root"_a = "", "split"_a = "", "part"_a = "", "image"_a = "",
+        "images"_a = "", "video"_a = "", "calib"_a = "", "intrinsics"_a = "", "camera"_a = "",
+        "every"_a = defaults.every, "max_frames"_a = defaults.max_frames, "threshold"_a = defaults.threshold,
+        "threads"_a = defaults.threads, "batch"_a = defaults.batch,
+        "input_size"_a = std::make_pair(defaults.input_width, defaults.input_height),
+        "convolutions"_a = defaults.convolutions, "virtual_camera"_a = defaults.virtual_camera,
+        "virtual_focal"_a = defaults.virtual_focal, "viz"_a = "", "max_image_pixels"_a = defaults.max_image_pixels,
+        "overwrite"_a = false, "lenient"_a = false,
+        "`monolss detect` on files, with its options as keywords: the frames (kitti_root and split, or image, images "
+        "or video, with calib, intrinsics ('fx,fy,cx,cy') or camera for one's own), which of them (part, every, "
+        "max_frames), the detector (threshold, threads, batch, input_size=(W, H), convolutions, virtual_camera, "
+        "virtual_focal), pictures (viz: a folder or a video file), overwrite and lenient. Writes the same result set "
+        "(OUT/<id>.txt and .json; camera.txt and image_sizes.txt for one's own frames). Returns {'frames': N, "
+        "'detections': M, 'damaged_frames': K}.");
   m.def("read_image", [](const std::string& path) {
         cv::Mat image;
         {
@@ -128,6 +119,7 @@ void BindDetection(py::module_& m) {
              options.virtual_camera.mode = detect::ParseVirtualCameraMode(virtual_camera, "virtual_camera");
              options.virtual_camera.focal = virtual_focal;
              auto d = std::make_unique<PyDetector>();
+             d->options = options;
              py::gil_scoped_release release;
              d->detector = std::make_unique<detect::Detector>(options);
              return d;
@@ -138,6 +130,15 @@ void BindDetection(py::module_& m) {
            "threshold: the heatmap score threshold. virtual_camera: 'auto' sees images whose focal length differs "
            "from the training camera's through a virtual camera of focal virtual_focal (docs/cameras.md), 'on' "
            "always, 'off' never.")
+      .def("__repr__",
+           [](const PyDetector& self) {
+             const detect::DetectorOptions& o = self.options;
+             using Mode = detect::VirtualCameraOptions::Mode;
+             const char* virtual_camera_name = o.virtual_camera.mode == Mode::kAuto ? "auto"
+                                               : o.virtual_camera.mode == Mode::kOn ? "on" : "off";
+             return py::str("Detector({!r}, threads={!r}, threshold={!r}, virtual_camera={!r}, virtual_focal={!r})")
+                 .format(o.weights_path, o.num_threads, o.score_threshold, virtual_camera_name, o.virtual_camera.focal);
+           })
       .def("detect",
            [](const PyDetector& self, py::array_t<uint8_t, py::array::c_style> image, const py::object& P2,
               bool rgb, const py::object& intrinsics, const py::object& distortion) {

@@ -21,31 +21,6 @@ using namespace pybind11::literals;
 namespace {
 
 // The keyword arguments, one to one onto the pipeline's settings.
-pipeline::RefineSettings SettingsFrom(const py::kwargs& kwargs) {
-  pipeline::RefineSettings s;
-  for (const auto& [key, value] : kwargs) {
-    const std::string k = py::str(key);
-    if (k == "enable") s.enable = value.cast<std::vector<std::string>>();
-    else if (k == "disable") s.disable = value.cast<std::vector<std::string>>();
-    else if (k == "sigmas") {
-      for (const auto& [term, sigma] : value.cast<std::map<std::string, double>>()) s.sigmas.emplace_back(term, sigma);
-    }
-    else if (k == "loss") s.loss = value.cast<std::string>();
-    else if (k == "loss_scale") s.loss_scale = value.cast<double>();
-    else if (k == "max_iterations") s.max_iterations = value.cast<int>();
-    else if (k == "threads") s.threads = value.cast<int>();
-    else if (k == "use_depth_samples") s.use_depth_samples = value.cast<bool>();
-    else if (k == "depth_sigma_scale") s.depth_sigma_scale = value.cast<double>();
-    else if (k == "sequence") s.sequence = value.cast<bool>();
-    else if (k == "window") s.window = value.cast<int>();
-    else {
-      throw Error("Refiner: unknown option '" + k + "' (enable, disable, sigmas, loss, loss_scale, max_iterations, "
-                  "threads, use_depth_samples, depth_sigma_scale, sequence, window)");
-    }
-  }
-  return s;
-}
-
 struct PyRefiner {
   pipeline::RefineSettings settings;
   std::optional<geometry::Refiner> refiner;
@@ -98,18 +73,51 @@ std::vector<geometry::RefineInput> InputsFrom(const py::sequence& frames, Dimens
 }  // namespace
 
 void BindRefinement(py::module_& m) {
-  py::class_<PyRefiner>(m, "Refiner",
-                        "The Ceres refiner of `monolss refine` (docs/refinement.md).\n\n"
-                        "Refiner(enable=[...], disable=[...], sigmas={'ground': 0.3}, loss='cauchy', loss_scale=1, "
-                        "max_iterations=100 (1000 with sequence), threads=1, use_depth_samples=True, "
-                        "depth_sigma_scale=1, sequence=False, window=30 for one's own frames, 0 (whole recordings) "
-                        "for a KITTI root)")
-      .def(py::init([](const py::kwargs& kwargs) {
-        auto r = std::make_unique<PyRefiner>();
-        r->settings = SettingsFrom(kwargs);
-        r->refiner.emplace(r->settings.RefinerOptions());
-        return r;
-      }))
+  const pipeline::RefineSettings defaults;
+  py::class_<PyRefiner>(m, "Refiner", "The Ceres refiner of `monolss refine` (docs/refinement.md), with its settings.")
+      .def(py::init([](const std::vector<std::string>& enable, const std::vector<std::string>& disable,
+                       const std::map<std::string, double>& sigmas, const std::string& loss, double loss_scale,
+                       const std::optional<int>& max_iterations, int threads, bool use_depth_samples,
+                       double depth_sigma_scale, bool sequence, const std::optional<int>& window) {
+             auto r = std::make_unique<PyRefiner>();
+             pipeline::RefineSettings& s = r->settings;
+             s.enable = enable, s.disable = disable;
+             for (const auto& [term, sigma] : sigmas) s.sigmas.emplace_back(term, sigma);
+             s.loss = loss, s.loss_scale = loss_scale, s.threads = threads, s.use_depth_samples = use_depth_samples;
+             s.depth_sigma_scale = depth_sigma_scale, s.sequence = sequence;
+             if (max_iterations) {
+               if (*max_iterations < 1) throw Error("max_iterations: must be 1 or more (None: the default)");
+               s.max_iterations = *max_iterations;
+             }
+             if (window) {
+               if (*window < 0) throw Error("window: must be 0 (the whole recording) or more (None: the default)");
+               s.window = *window;
+             }
+             r->refiner.emplace(s.RefinerOptions());
+             return r;
+           }),
+           py::kw_only(), "enable"_a = std::vector<std::string>{}, "disable"_a = std::vector<std::string>{},
+           "sigmas"_a = std::map<std::string, double>{}, "loss"_a = defaults.loss, "loss_scale"_a = defaults.loss_scale,
+           "max_iterations"_a = py::none(), "threads"_a = defaults.threads,
+           "use_depth_samples"_a = defaults.use_depth_samples, "depth_sigma_scale"_a = defaults.depth_sigma_scale,
+           "sequence"_a = defaults.sequence, "window"_a = py::none(),
+           "The settings of `monolss refine`, with its defaults: terms to enable and disable, sigmas per term "
+           "({'ground': 0.3}), the robust loss and its scale, threads. max_iterations None: 100 per image, 1000 "
+           "with sequence. sequence: one problem per recording, with one ground plane per window frames (None: 30 "
+           "for one's own frames, 0 (the whole recording) for a KITTI root).")
+      .def("__repr__",
+           [](const PyRefiner& self) {
+             const pipeline::RefineSettings& s = self.settings;
+             py::dict sigmas;
+             for (const auto& [term, sigma] : s.sigmas) sigmas[py::str(term)] = sigma;
+             const py::object none = py::none();
+             return py::str("Refiner(enable={!r}, disable={!r}, sigmas={!r}, loss={!r}, loss_scale={!r}, "
+                            "max_iterations={!r}, threads={!r}, use_depth_samples={!r}, depth_sigma_scale={!r}, "
+                            "sequence={!r}, window={!r})")
+                 .format(s.enable, s.disable, sigmas, s.loss, s.loss_scale,
+                         s.max_iterations ? py::cast(s.max_iterations) : none, s.threads, s.use_depth_samples,
+                         s.depth_sigma_scale, s.sequence, s.window >= 0 ? py::cast(s.window) : none);
+           })
       .def("refine",
            [](const PyRefiner& self, const py::sequence& frames, const std::string& dimensions) {
              const DimensionOrder order = ParseDimensionOrder(dimensions);

@@ -178,9 +178,9 @@ def test_detect_files_writes_what_the_command_writes(tmp_path):
     assert summary["frames"] == 2
     same_files(tmp_path / "cli", tmp_path / "py",
                ["000001.txt", "000001.json", "000004.txt", "000004.json", "camera.txt", "image_sizes.txt"])
-    with pytest.raises(monolss.Error, match="unknown option 'colour'"):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'colour'"):
         monolss.detect_files(weights, str(tmp_path / "x"), images=str(images), colour=True)
-    with pytest.raises(monolss.Error, match="--batch: expected 1..64"):
+    with pytest.raises(monolss.Error, match="^batch: expected 1..64"):
         monolss.detect_files(weights, str(tmp_path / "x"), images=str(images), intrinsics="700,700,600,180", batch=0)
 
 
@@ -297,7 +297,7 @@ def test_bad_input_raises_monolss_error_with_the_field():
     assert list(inspect.signature(monolss.Refiner).parameters)[:3] == ["enable", "disable", "sigmas"]
     with pytest.raises(monolss.Error, match="threads: expected 0"):
         monolss.Refiner(threads=-5)
-    with pytest.raises(monolss.Error, match="window goes with --sequence"):
+    with pytest.raises(monolss.Error, match="window goes with sequence"):
         monolss.Refiner(window=10)
     with pytest.raises(monolss.Error, match="threads: expected 0"):
         monolss.evaluate_frames([one_frame()], [one_frame()], dimensions="hwl", threads=-1)

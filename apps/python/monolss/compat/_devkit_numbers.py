@@ -1,9 +1,16 @@
 """What the drop-ins share: the KITTI devkit's numbers for both overlap sets of the Python
 evaluators, as the arrays those evaluators compute ([class, difficulty, overlap set] of
 np.float64), and their rules for class names and for when AOS is computed."""
+from typing import Any, Mapping, Sequence, Union
+
 import numpy as np
 
 from .._monolss import Error, evaluate_frames
+
+# What the clients pass: one dict of arrays per frame (kitti_common.get_label_annos), and classes
+# by name or number, one or several.
+Annotations = Sequence[Mapping[str, Any]]
+Classes = Union[str, int, Sequence[Union[str, int]]]
 
 DIFFICULTIES = ("easy", "moderate", "hard")
 # The Python evaluators' metric names, and monolss's.

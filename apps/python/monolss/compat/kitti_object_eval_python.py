@@ -10,13 +10,16 @@ get_coco_eval_result is not provided: OpenPCDet's own raises on every call (its 
 unpacks four of do_eval's eight results), so no caller depends on its output. traveller59's module
 has one.
 """
-from ._devkit_numbers import (DIFFICULTIES, KITTI_CLASSES, BothOverlapSets, class_names, first_alpha_is_valid,
+from typing import Any, Dict, Optional, Tuple
+
+from ._devkit_numbers import (Annotations, Classes, DIFFICULTIES, KITTI_CLASSES, BothOverlapSets, class_names, first_alpha_is_valid,
                               metric_rows)
 
 __all__ = ["get_official_eval_result"]
 
 
-def get_official_eval_result(gt_annos, dt_annos, current_classes, PR_detail_dict=None):
+def get_official_eval_result(gt_annos: Annotations, dt_annos: Annotations, current_classes: Classes,
+                             PR_detail_dict: Optional[Dict[str, Any]] = None) -> Tuple[str, Dict[str, Any]]:
     """(result_str, ret_dict) as OpenPCDet's kitti_object_eval_python returns them, with the devkit's numbers.
 
     gt_annos, dt_annos: one dict per frame as kitti_common.get_label_annos builds them (name, truncated,

@@ -9,10 +9,12 @@ kitti_eval_coco_style is not provided: mmdetection3d's own raises a TypeError on
 (its do_coco_style_eval passes compute_aos where do_eval takes eval_types), so no caller depends
 on its output.
 """
+from typing import Dict, Sequence, Tuple
+
 import numpy as np
 
 from .._monolss import Error
-from ._devkit_numbers import DIFFICULTIES, BothOverlapSets, class_names, field, metric_rows
+from ._devkit_numbers import DIFFICULTIES, Annotations, Classes, BothOverlapSets, class_names, field, metric_rows
 
 __all__ = ["kitti_eval"]
 
@@ -28,7 +30,8 @@ def _compute_aos(gt_annos, dt_annos):
     return predicted and labelled
 
 
-def kitti_eval(gt_annos, dt_annos, current_classes, eval_types=["bbox", "bev", "3d"]):
+def kitti_eval(gt_annos: Annotations, dt_annos: Annotations, current_classes: Classes,
+               eval_types: Sequence[str] = ["bbox", "bev", "3d"]) -> Tuple[str, Dict[str, float]]:
     """(result_str, ret_dict) as mmdetection3d's kitti_eval returns them, with the devkit's numbers.
 
     gt_annos, dt_annos: one dict per frame in kitti_common's layout (dimensions l, h, w).

@@ -8,10 +8,12 @@ with the official devkit's numbers.
 Its classes 5 'car', 6 'tractor' and 7 'trailer' (not KITTI's) and its lidar-frame options
 (z_axis=2, z_center other than 1.0) are refused: the devkit evaluates KITTI's camera frame.
 """
+from typing import Sequence
+
 import numpy as np
 
 from .._monolss import Error, evaluate_frames
-from ._devkit_numbers import METRICS, BothOverlapSets, class_names, devkit_aps, first_alpha_is_valid, metric_rows
+from ._devkit_numbers import METRICS, Annotations, Classes, BothOverlapSets, class_names, devkit_aps, first_alpha_is_valid, metric_rows
 
 __all__ = ["get_official_eval_result", "get_coco_eval_result"]
 
@@ -50,7 +52,8 @@ def _difficulties(difficultys):
     return listed
 
 
-def get_official_eval_result(gt_annos, dt_annos, current_classes, difficultys=[0, 1, 2], z_axis=1, z_center=1.0):
+def get_official_eval_result(gt_annos: Annotations, dt_annos: Annotations, current_classes: Classes,
+                             difficultys: Sequence[int] = [0, 1, 2], z_axis: int = 1, z_center: float = 1.0) -> str:
     """The result string of kitti-object-eval-python, with the devkit's numbers: per class and overlap
     set, 'bbox', 'bev', '3d' (and 'aos' when computed) R11 APs of the difficulties in difficultys.
 
@@ -76,7 +79,8 @@ def get_official_eval_result(gt_annos, dt_annos, current_classes, difficultys=[0
     return result
 
 
-def get_coco_eval_result(gt_annos, dt_annos, current_classes, z_axis=1, z_center=1.0):
+def get_coco_eval_result(gt_annos: Annotations, dt_annos: Annotations, current_classes: Classes, z_axis: int = 1,
+                         z_center: float = 1.0) -> str:
     """The COCO-style result string of kitti-object-eval-python: per class the R11 APs averaged over
     10 minimum overlaps (Car and Van 0.5:0.05:0.95, the others 0.25:0.05:0.7), every metric at the same
     overlap, with the devkit's numbers at each."""
