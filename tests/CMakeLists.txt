@@ -89,8 +89,11 @@ gtest_discover_tests(monolss_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60
 # The parity tests once more under lower instruction sets than the machine's: oneDNN and ATen
 # then take the blockings and reduction orders of an AVX2 (or AVX, SSE4.1) CPU, so that an
 # AVX-512 machine also checks the paths that most users' CPUs run, and an AVX2 machine the older
-# ones. Each variant is a ctest test named <suite>.<test>@<isa>, labelled parity-isa. AVX2 runs
+# ones. Each variant is a ctest test named <suite>.<test>@<isa>, labelled parity-isa. (One variable
+# per property: gtest_discover_tests splits a property's value at semicolons.) AVX2 runs
 # `all`; AVX and SSE4.1, where every test is 2-3x slower, run the `cheap` forward parity only.
+# A variant at or above the CPU's own instruction set skips, saying so (tests/nn/isa.cc): on an
+# AVX2 machine @avx2 would repeat the run without a cap.
 function(monolss_parity_isa_variants target all cheap)
   foreach(variant "avx2;AVX2;avx2;all" "avx;AVX;default;cheap" "sse41;SSE41;default;cheap")
     list(GET variant 0 suffix)
@@ -98,8 +101,8 @@ function(monolss_parity_isa_variants target all cheap)
     list(GET variant 2 aten)
     list(GET variant 3 which)
     gtest_discover_tests(${target} TEST_FILTER "${${which}}" TEST_SUFFIX "@${suffix}" DISCOVERY_TIMEOUT 120
-      PROPERTIES TIMEOUT 900 LABELS parity-isa SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
-                 ENVIRONMENT "ONEDNN_MAX_CPU_ISA=${onednn};ATEN_CPU_CAPABILITY=${aten}")
+      PROPERTIES TIMEOUT 900 LABELS parity-isa SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]|not below this CPU"
+                 ENVIRONMENT "ONEDNN_MAX_CPU_ISA=${onednn}" ENVIRONMENT_MODIFICATION "ATEN_CPU_CAPABILITY=set:${aten}")
   endforeach()
 endfunction()
 if(NOT MONOLSS_SANITIZE)  # the instruction sets' numerics, not memory errors: the release run
