@@ -140,6 +140,14 @@ def type_error(name: str, parsed: Parsed, bound: inspect.BoundArguments) -> Type
     return TypeError(f"{name}(): the arguments' types do not match {name}{signature(parsed)}")
 
 
+def python_keywords(message: str, keywords: List[str]) -> str:
+    """The pipelines name the command's options (--max-frames); a Python caller passed keywords."""
+    def keyword(match: "re.Match[str]") -> str:
+        name = match.group(1).replace("-", "_")
+        return name if name in keywords else match.group(0)
+    return re.sub(r"--([a-z][a-z0-9-]*)", keyword, message)
+
+
 def wrap(native: F, name: Optional[str] = None) -> F:
     """native (a pybind11 function or method) behind a Python function with its signature."""
     parsed = parse(native.__doc__, native.__name__)
@@ -165,10 +173,8 @@ def wrap(native: F, name: Optional[str] = None) -> F:
             if "incompatible function arguments" not in str(e) and "incompatible constructor" not in str(e):
                 raise
             raise type_error(shown_name, parsed, bound) from None
-        except ValueError as e:  # monolss.Error: the pipeline names the command's --options
-            message = re.sub(r"--([a-z][a-z0-9-]*)",
-                             lambda m: m.group(1).replace("-", "_") if m.group(1).replace("-", "_") in options
-                             else m.group(0), str(e))
+        except ValueError as e:  # monolss.Error
+            message = python_keywords(str(e), options)
             if message == str(e):
                 raise
             raise type(e)(message) from None
