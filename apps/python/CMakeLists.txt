@@ -24,7 +24,7 @@ endforeach()
 set(stubs ${python_dir}/monolss/_monolss/__init__.pyi ${python_dir}/monolss/_monolss/synth.pyi)
 add_custom_command(OUTPUT ${stubs}
                    COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/make_stubs.py" "${python_dir}"
-                   DEPENDS _monolss make_stubs.py monolss/_signatures.py monolss/__init__.py
+                   DEPENDS _monolss make_stubs.py monolss/_signatures.py
                    COMMENT "Writing the stubs of monolss._monolss" VERBATIM)
 add_custom_target(monolss_python_stubs ALL DEPENDS ${stubs})
 

@@ -196,6 +196,11 @@ void BindEvaluation(py::module_& m) {
       .def(py::pickle(&StateOf, &ResultFromState))
       .def("table", &eval::FormatEvalTable, "The table `monolss eval` prints.")
       .def("to_json", &eval::EvalResultToJson, "The JSON document of `monolss eval --json`.")
+      .def("as_dict",
+           [](const eval::EvalResult& r) {
+             return py::module_::import("json").attr("loads")(eval::EvalResultToJson(r)).cast<py::dict>();
+           },
+           "Every number of `monolss eval --json`, as Python objects.")
       .def("stats_files", [](const eval::EvalResult& r, const std::string& dir) { eval::WriteDevkitStats(r, dir); },
            "dir"_a, "Writes the devkit's stats_<class>_*.txt files into dir.");
 

@@ -7,6 +7,8 @@ It writes PYTHON_DIR/monolss/_monolss/__init__.pyi and one .pyi per submodule. (
 Debian 12 reads no keyword-only marker in pybind11's signatures and turns those functions into
 (*args, **kwargs); nor does it map pybind11's type names, such as numpy.ndarray[numpy.uint8].)
 """
+import glob
+import importlib.util
 import inspect
 import os
 import re
@@ -51,42 +53,34 @@ def docstring(text, indent):
 
 
 def native_of(value):
-    return getattr(value, "__wrapped__", value)
+    """A pybind11 method of a class is an instancemethod; the function is its __func__."""
+    return getattr(value, "__func__", value)
 
 
 def function_stub(name, value, indent, signatures, method):
-    """The stub of a function or method: from pybind11's signature, or a Python function's own."""
+    """The stub of a function or method, from its pybind11 signature."""
     native = native_of(value)
     parsed = signatures.parse(native.__doc__, native.__name__)
-    if parsed is not None:
-        params, star_seen = [], False
-        for i, p in enumerate(parsed.params):
-            if method and i == 0:
-                params.append("self")
-                continue
-            if p.kind == inspect.Parameter.KEYWORD_ONLY and not star_seen:
-                params.append("*")
-                star_seen = True
-            if p.kind == inspect.Parameter.VAR_KEYWORD:
-                params.append(f"**{p.name}: Any")
-            else:
-                type_name = annotation(p.type, parameter=True)
-                if p.name in signatures.PATH_PARAMS and type_name in ("str", "Optional[str]"):
-                    type_name = type_name.replace("str", "Union[str, os.PathLike[str]]")
-                params.append(f"{p.name}: {type_name}" + (" = ..." if p.default is not None else ""))
-        head = f"{indent}def {name}({', '.join(params)}) -> {annotation(parsed.returns)}:"
-        doc = parsed.doc
-    else:  # a Python function the package attaches (its annotations are strings)
-        signature = inspect.signature(value)
-        if any(p.annotation is inspect.Parameter.empty for p in list(signature.parameters.values())[1 if method else 0:]) \
-                or signature.return_annotation is inspect.Signature.empty:
-            sys.exit(f"make_stubs: {name} has neither a pybind11 signature nor annotations")
-        params = [("self" if method and i == 0 else f"{p.name}: {p.annotation}" + (" = ..." if p.default is not p.empty else ""))
-                  for i, p in enumerate(signature.parameters.values())]
-        head = f"{indent}def {name}({', '.join(params)}) -> {signature.return_annotation}:"
-        doc = inspect.getdoc(value)
-    if doc:
-        return head + "\n" + docstring(doc, indent + "    ") + f"{indent}    ...\n"
+    if parsed is None:
+        sys.exit(f"make_stubs: {name} has no pybind11 signature (an overload?)")
+    params, star_seen = [], False
+    for i, p in enumerate(parsed.params):
+        if method and i == 0:
+            params.append("self")
+            continue
+        if p.kind == inspect.Parameter.KEYWORD_ONLY and not star_seen:
+            params.append("*")
+            star_seen = True
+        if p.kind == inspect.Parameter.VAR_KEYWORD:
+            params.append(f"**{p.name}: Any")
+        else:
+            type_name = annotation(p.type, parameter=True)
+            if p.name in signatures.PATH_PARAMS and type_name in ("str", "Optional[str]"):
+                type_name = type_name.replace("str", "Union[str, os.PathLike[str]]")
+            params.append(f"{p.name}: {type_name}" + (" = ..." if p.default is not None else ""))
+    head = f"{indent}def {name}({', '.join(params)}) -> {annotation(parsed.returns)}:"
+    if parsed.doc:
+        return head + "\n" + docstring(parsed.doc, indent + "    ") + f"{indent}    ...\n"
     return head + " ...\n"
 
 
@@ -128,12 +122,22 @@ def module_stub(module, signatures, folder):
     os.replace(path + ".tmp", path)
 
 
+def load(name, path):
+    """A module from its file alone: not through the package, whose import needs numpy."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def main():
-    python_dir = os.path.abspath(sys.argv[1])
-    sys.path.insert(0, python_dir)
-    import monolss  # noqa: F401  (the package wraps the native functions: their __wrapped__ is native)
-    from monolss import _monolss, _signatures
-    module_stub(_monolss, _signatures, os.path.join(python_dir, "monolss", "_monolss"))
+    package = os.path.join(os.path.abspath(sys.argv[1]), "monolss")
+    native = glob.glob(os.path.join(package, "_monolss.*.so"))
+    if len(native) != 1:
+        sys.exit(f"make_stubs: expected one _monolss module in {package}, found {native}")
+    module = load("monolss._monolss", native[0])
+    signatures = load("_signatures", os.path.join(package, "_signatures.py"))
+    module_stub(module, signatures, os.path.join(package, "_monolss"))
 
 
 if __name__ == "__main__":

@@ -12,11 +12,6 @@ compat.kitti_object_eval_python     drop-ins with the devkit's numbers: OpenPCDe
 compat.mmdet3d, compat.traveller59  mmdetection3d's kitti_eval(), traveller59's get_official_eval_result()
 Error                               bad input (a ValueError), with file, line and field
 """
-from __future__ import annotations
-
-import json as _json
-from typing import Any
-
 from . import _monolss, _signatures
 
 _signatures.wrap_module(_monolss)  # inspect.signature, and TypeErrors that name the argument
@@ -24,15 +19,6 @@ from ._monolss import (Detector, Error, EvalResult, Refiner, detect_files, evalu
                        submit_merge, synth)
 
 __version__ = "0.2.0"
-
-
-def _as_dict(self: EvalResult) -> dict[str, Any]:
-    """Every number of `monolss eval --json`, as Python objects."""
-    return _json.loads(self.to_json())
-
-
-EvalResult.as_dict = _as_dict
-
 
 __all__ = ["Detector", "Error", "EvalResult", "Refiner", "detect_files", "evaluate", "evaluate_frames", "read_image", "submit",
            "submit_merge", "synth", "compat"]
