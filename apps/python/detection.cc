@@ -1,6 +1,5 @@
 // monolss.Detector and read_image: the torch-free detector on images in memory.
 #include <cstring>
-#include <map>
 #include <memory>
 #include <tuple>
 #include <utility>

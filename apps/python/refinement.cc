@@ -20,7 +20,6 @@ using namespace pybind11::literals;
 
 namespace {
 
-// The keyword arguments, one to one onto the pipeline's settings.
 struct PyRefiner {
   pipeline::RefineSettings settings;
   std::optional<geometry::Refiner> refiner;

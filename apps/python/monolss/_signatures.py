@@ -12,7 +12,7 @@ import functools
 import inspect
 import os
 import re
-from typing import Any, Callable, List, NamedTuple, Optional, Tuple, TypeVar
+from typing import Any, Callable, List, NamedTuple, Optional, TypeVar
 
 F = TypeVar("F", bound=Callable[..., Any])
 
