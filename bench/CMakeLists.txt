@@ -28,3 +28,7 @@ endif()
 
 add_executable(monolss_process_bench process_bench.cc)
 target_include_directories(monolss_process_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
+
+add_executable(monolss_winograd_bench winograd_bench.cc)
+target_include_directories(monolss_winograd_bench PRIVATE ${MONOLSS_INCLUDE_ROOT})
+target_link_libraries(monolss_winograd_bench PRIVATE monolss_detect OpenMP::OpenMP_CXX)

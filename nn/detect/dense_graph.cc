@@ -36,6 +36,13 @@ Tag BlockedLayout() {
   }
 }
 
+// Where the engine's Winograd takes F(6x6,3x3) by default: the layers where its rounding keeps
+// every parity tap within its tolerance, measured against the official fixture on an AVX2
+// machine: the full-resolution 16-channel layer and the heatmap head's 3x3 (6-11 % faster there
+// than F4). On the backbone's levels 2-5 and in the neck F6 took level 5 to 123 % and the neck
+// feature to 164 % of their tolerances (F4: 81 % and 97 %).
+bool F6KeepsParity(const std::string& layer) { return layer == "backbone.level0.0" || layer == "heatmap.0"; }
+
 // The largest scratchpad a Winograd convolution may take; above it the convolution is direct.
 constexpr size_t kWinogradScratchpadBudget = size_t{64} << 20;
 
@@ -158,8 +165,9 @@ struct Builder {
                    const memory* residual, const memory& out) const {
     const memory::dims d = out.get_desc().dims();
     const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
+    const int tile = options.winograd_tile != 0 ? options.winograd_tile : F6KeepsParity(name) ? 6 : 4;
     const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
-                                                       d[2], d[3], static_cast<int>(Block()), isa,
+                                                       d[2], d[3], static_cast<int>(Block()), isa, tile,
                                                        g.winograd_scratch);
     Step step;
     std::vector<int64_t> channels;
@@ -179,7 +187,7 @@ struct Builder {
       kernel->Run(x, channels, r, static_cast<float*>(args.at(DNNL_ARG_DST).get_data_handle()), relu);
     };
     step.name = name;
-    step.algorithm = std::string("winograd_4x3:") + VectorIsaName(isa) + " (own)";
+    step.algorithm = std::string(tile == 6 ? "winograd_6x3:" : "winograd_4x3:") + VectorIsaName(isa) + " (own)";
     step.macs = static_cast<double>(conv.out_channels) * conv.in_channels * 9 * d[2] * d[3];
     return step;
   }

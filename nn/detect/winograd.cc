@@ -11,45 +11,69 @@
 namespace monolss::detect {
 namespace {
 
-// G of F(4x4,3x3) (Lavin and Gray's points 0, +-1, +-2, infinity): a 3x3 kernel g becomes the
-// 6x6 G g G^T. Its inverse factors are those of the input and output transforms in
-// winograd_kernels.inc.
-constexpr double kG[6][3] = {{1.0 / 4, 0, 0},
-                             {-1.0 / 6, -1.0 / 6, -1.0 / 6},
-                             {-1.0 / 6, 1.0 / 6, -1.0 / 6},
-                             {1.0 / 24, 1.0 / 12, 1.0 / 6},
-                             {1.0 / 24, -1.0 / 12, 1.0 / 6},
-                             {0, 0, 1}};
+// G of F(4x4,3x3) (Lavin and Gray's points 0, +-1, +-2, infinity) and of F(6x6,3x3) (0, +-1,
+// +-1/2, +-2, infinity): a 3x3 kernel g becomes the n x n G g G^T. Their inverse factors are
+// those of the input and output transforms in winograd_kernels.inc.
+constexpr double kG4[6][3] = {{1.0 / 4, 0, 0},
+                              {-1.0 / 6, -1.0 / 6, -1.0 / 6},
+                              {-1.0 / 6, 1.0 / 6, -1.0 / 6},
+                              {1.0 / 24, 1.0 / 12, 1.0 / 6},
+                              {1.0 / 24, -1.0 / 12, 1.0 / 6},
+                              {0, 0, 1}};
+constexpr double kG6[8][3] = {{1, 0, 0},
+                              {-2.0 / 9, -2.0 / 9, -2.0 / 9},
+                              {-2.0 / 9, 2.0 / 9, -2.0 / 9},
+                              {32.0 / 45, 16.0 / 45, 8.0 / 45},
+                              {32.0 / 45, -16.0 / 45, 8.0 / 45},
+                              {1.0 / 90, 1.0 / 45, 2.0 / 45},
+                              {1.0 / 90, -1.0 / 45, 2.0 / 45},
+                              {0, 0, 1}};
 
-// How a convolution is split into chunks, each one thread's at a time: tiles per chunk, and
-// slices of the output channels.
+// How a convolution is split into chunks, each one thread's at a time: tiles per chunk, slices
+// of the output channels, and output channels per pass within a chunk.
 struct Split {
-  int64_t tiles_per_chunk, chunks, slices, out_per_slice;
+  int64_t tiles_per_chunk, chunks, slices, out_per_slice, pass_channels;
 };
 
-// A chunk's transformed tiles and products stay within ~512 KB, in the L2 cache of the core that
-// multiplies them, and take at least 12 tiles (the rows of the AVX-512 register block, twice
-// AVX2's); where the weights exceed ~1 MB per point (512 x 512 channels) at least 48, so that the
-// weights read per chunk serve enough tiles (measured on an AVX2 Zen 3: 12 tiles 19 ms, 48
-// tiles 10 ms for 512 -> 512 channels at 12 x 40; 64 -> 64 at 96 x 320: 14 ms with 12, 18 ms
-// with 48). Layers with fewer chunks than threads (the deepest, 30 tiles) are also split by
-// output channels.
-Split SplitOf(int64_t tiles, int64_t in_channels, int64_t out_channels, int threads) {
-  const int64_t by_cache = (1 << 17) / (36 * (in_channels + out_channels));
-  const int64_t fewest = in_channels * out_channels >= (1 << 18) ? 48 : 12;
-  int64_t n = std::clamp<int64_t>(by_cache, fewest, 240);
+// The floats of a chunk's scratch that the L2 cache of the core working on it holds (~512 KB).
+constexpr int64_t kL2Floats = int64_t{1} << 17;
+
+// Tiles per chunk: as many as fit kL2Floats with `per_tile` floats each, at least `fewest` and
+// at most 240, a multiple of 12 (the rows of the AVX-512 register block, twice AVX2's) and no
+// more than the layer has.
+int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
+  int64_t n = std::clamp<int64_t>(kL2Floats / per_tile, fewest, 240);
   n = std::min(n, (tiles + 11) / 12 * 12);
-  n = (n + 11) / 12 * 12;
-  Split split{n, (tiles + n - 1) / n, 1, out_channels};
+  return (n + 11) / 12 * 12;
+}
+
+// A chunk's transformed tiles and the products of one pass stay within the L2 cache, so that
+// more tiles share each weight read from memory. Passes of 64 output channels, where the
+// transformed tiles alone fit L2: they are read once per pass (measured on an AVX2 Zen 3 against
+// a single pass: 12 % faster at 256 -> 256 channels, 3 % slower at 512 -> 512, where they do
+// not fit). At least 12 tiles, and where the weights exceed ~1 MB per point (512 x 512
+// channels) at least 48, so that each weight read serves enough tiles (12 tiles 19 ms, 48
+// tiles 10 ms for 512 -> 512 at 12 x 40). Layers with fewer chunks than threads (the deepest,
+// 30 tiles) are also split by output channels.
+Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channels, int threads) {
+  const int64_t fewest = in_channels * out_channels >= (1 << 18) ? 48 : 12;
+  int64_t pass = std::min<int64_t>(out_channels, 64);
+  int64_t n = TilesPerChunk(tiles, points * (in_channels + pass), fewest);
+  if (points * n * in_channels > kL2Floats) {
+    pass = out_channels;
+    n = TilesPerChunk(tiles, points * (in_channels + pass), fewest);
+  }
+  Split split{n, (tiles + n - 1) / n, 1, out_channels, pass};
   while (split.chunks * split.slices < threads && split.out_per_slice % 32 == 0) {
     split.slices *= 2;
     split.out_per_slice /= 2;
   }
+  split.pass_channels = std::min(split.pass_channels, split.out_per_slice);
   return split;
 }
 
 // Floats from one point of a chunk's scratch to the next: `per_point` rounded up to an odd
-// number of cache lines. The kernels touch all 36 points of a tile at once; with an even number
+// number of cache lines. The kernels touch all points of a tile at once; with an even number
 // of lines between them they fall into a few sets of the L1 cache and evict each other (3 KB
 // apart: 4 of its 64 sets).
 int64_t PointStride(int64_t per_point) {
@@ -109,17 +133,19 @@ bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_
 
 WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
                            int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa,
-                           std::shared_ptr<WinogradScratch> scratch)
+                           int output_tile, std::shared_ptr<WinogradScratch> scratch)
     : out_channels_(out_channels),
       in_channels_(in_channels),
       height_(height),
       width_(width),
       block_(block),
       isa_(isa),
+      output_tile_(output_tile),
       bias_(bias),
       scratch_(std::move(scratch)) {
   const int lanes = isa == VectorIsa::kAvx512 ? 16 : isa == VectorIsa::kAvx2 ? 8 : 1;
-  if (!WinogradRuns(out_channels, {in_channels}, block) || block % lanes != 0 || height < 1 || width < 1) {
+  if (!WinogradRuns(out_channels, {in_channels}, block) || block % lanes != 0 || height < 1 || width < 1 ||
+      (output_tile != 4 && output_tile != 6)) {
     throw std::invalid_argument("WinogradConv: unsupported shape or layout");
   }
   if (!CpuRuns(isa)) throw std::invalid_argument(std::string("WinogradConv: this CPU has no ") + VectorIsaName(isa));
@@ -127,19 +153,21 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       bias.size() != static_cast<size_t>(out_channels)) {
     throw std::invalid_argument("WinogradConv: weights of the wrong size");
   }
+  const int n = output_tile + 2;
+  const double(*g_of)[3] = output_tile == 6 ? kG6 : kG4;
   const int64_t panels = out_channels / 16;
-  weights_.resize(36 * out_channels * in_channels);
+  weights_.resize(n * n * out_channels * in_channels);
   for (int64_t o = 0; o < out_channels; ++o) {
     for (int64_t c = 0; c < in_channels; ++c) {
       const float* g = weight.data() + (o * in_channels + c) * 9;
-      double gg[6][3];  // G g
-      for (int i = 0; i < 6; ++i) {
-        for (int j = 0; j < 3; ++j) gg[i][j] = kG[i][0] * g[j] + kG[i][1] * g[3 + j] + kG[i][2] * g[6 + j];
+      double gg[8][3];  // G g
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < 3; ++j) gg[i][j] = g_of[i][0] * g[j] + g_of[i][1] * g[3 + j] + g_of[i][2] * g[6 + j];
       }
-      for (int i = 0; i < 6; ++i) {
-        for (int j = 0; j < 6; ++j) {
-          const double u = gg[i][0] * kG[j][0] + gg[i][1] * kG[j][1] + gg[i][2] * kG[j][2];
-          weights_[(((i * 6 + j) * panels + o / 16) * in_channels + c) * 16 + o % 16] = static_cast<float>(u);
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          const double u = gg[i][0] * g_of[j][0] + gg[i][1] * g_of[j][1] + gg[i][2] * g_of[j][2];
+          weights_[(((i * n + j) * panels + o / 16) * in_channels + c) * 16 + o % 16] = static_cast<float>(u);
         }
       }
     }
@@ -154,18 +182,20 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
       !WinogradRuns(out_channels_, in_channels_of, block_)) {
     throw std::invalid_argument("WinogradConv: inputs do not match the weights");
   }
-  const int64_t tiles_wide = (width_ + 3) / 4, tiles = (height_ + 3) / 4 * tiles_wide;
+  const int m = output_tile_, points = (m + 2) * (m + 2);
+  const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height_ + m - 1) / m * tiles_wide;
   const int threads = omp_get_max_threads();
-  const Split split = SplitOf(tiles, in_channels_, out_channels_, threads);
+  const Split split = SplitOf(tiles, points, in_channels_, out_channels_, threads);
   const int64_t transformed_stride = PointStride(split.tiles_per_chunk * in_channels_);
-  const int64_t products_stride = PointStride(split.tiles_per_chunk * out_channels_);
-  const size_t scratch_floats = 36 * (transformed_stride + products_stride);
+  const int64_t products_stride = PointStride(split.tiles_per_chunk * split.pass_channels);
+  const size_t scratch_floats = points * (transformed_stride + products_stride);
   WinogradScratch& scratch_of = *scratch_;
   if (scratch_of.size() < static_cast<size_t>(threads)) scratch_of.resize(threads);
   for (auto& s : scratch_of) s.resize(std::max(s.size(), scratch_floats));
   void (*kernel)(const WinogradChunk&) = KernelOf(isa_);
   WinogradChunk base{};
   base.height = height_, base.width = width_, base.tiles_wide = tiles_wide, base.block = block_;
+  base.output_tile = m;
   base.num_inputs = static_cast<int>(inputs.size());
   base.inputs = inputs.data(), base.input_channels = in_channels_of.data();
   base.in_channels = in_channels_, base.out_channels = out_channels_;
@@ -173,6 +203,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   base.relu = relu;
   base.transformed_stride = transformed_stride, base.products_stride = products_stride;
   base.num_out = split.out_per_slice;
+  base.pass_channels = split.pass_channels;
 #pragma omp parallel for schedule(dynamic, 1)
   for (int64_t item = 0; item < split.chunks * split.slices; ++item) {
     WinogradChunk c = base;
@@ -181,7 +212,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
     c.first_out = item % split.slices * split.out_per_slice;
     float* scratch = scratch_of[omp_get_thread_num()].data();
     c.transformed = scratch;
-    c.products = scratch + 36 * transformed_stride;
+    c.products = scratch + points * transformed_stride;
     kernel(c);
   }
 }

@@ -1,7 +1,7 @@
-// The Winograd F(4x4,3x3) kernels of one chunk (winograd_chunk.h), written once for any vector
-// width. Included inside a namespace of its own by each instruction-set translation unit, after
-// it has defined
-//   struct Simd { using V; static constexpr int L; Load, Store, Zero, Set1, Add, Sub, Max,
+// The Winograd F(4x4,3x3) and F(6x6,3x3) kernels of one chunk (winograd_chunk.h), written once
+// for any vector width. Included inside a namespace of its own by each instruction-set
+// translation unit, after it has defined
+//   struct Simd { using V; static constexpr int L; Load, Store, Zero, Set1, Add, Sub, Mul, Max,
 //                 Fma(a, b, c) = a * b + c };
 //   constexpr int kRows;  // rows of the matrix-product register block
 // It includes nothing and calls nothing outside it, so that no function compiled for one
@@ -10,83 +10,124 @@
 using V = Simd::V;
 constexpr int L = Simd::L;
 
-// B^T x for one column (or row) of a 6x6 input tile.
-inline void InputColumn(const V x[6], V y[6]) {
-  const V four = Simd::Set1(4.f), minus_four = Simd::Set1(-4.f), minus_five = Simd::Set1(-5.f);
-  const V two = Simd::Set1(2.f);
-  y[0] = Simd::Fma(four, x[0], Simd::Fma(minus_five, x[2], x[4]));
-  y[1] = Simd::Fma(minus_four, Simd::Add(x[1], x[2]), Simd::Add(x[3], x[4]));
-  y[2] = Simd::Fma(four, Simd::Sub(x[1], x[2]), Simd::Sub(x[4], x[3]));
-  y[3] = Simd::Fma(two, Simd::Sub(x[3], x[1]), Simd::Sub(x[4], x[2]));
-  y[4] = Simd::Fma(two, Simd::Sub(x[1], x[3]), Simd::Sub(x[4], x[2]));
-  y[5] = Simd::Fma(four, x[1], Simd::Fma(minus_five, x[3], x[5]));
-}
+// The two tile sizes, F(4x4,3x3) and F(6x6,3x3): kOut x kOut outputs from a kIn x kIn input
+// tile, kIn = kOut + 2. Their points: 0, +-1, +-2, infinity; 0, +-1, +-1/2, +-2, infinity.
+struct F4 {
+  static constexpr int kOut = 4, kIn = 6;
+  // B^T x for one column (or row) of an input tile.
+  static void InputColumn(const V x[kIn], V y[kIn]) {
+    const V four = Simd::Set1(4.f), minus_four = Simd::Set1(-4.f), minus_five = Simd::Set1(-5.f);
+    const V two = Simd::Set1(2.f);
+    y[0] = Simd::Fma(four, x[0], Simd::Fma(minus_five, x[2], x[4]));
+    y[1] = Simd::Fma(minus_four, Simd::Add(x[1], x[2]), Simd::Add(x[3], x[4]));
+    y[2] = Simd::Fma(four, Simd::Sub(x[1], x[2]), Simd::Sub(x[4], x[3]));
+    y[3] = Simd::Fma(two, Simd::Sub(x[3], x[1]), Simd::Sub(x[4], x[2]));
+    y[4] = Simd::Fma(two, Simd::Sub(x[1], x[3]), Simd::Sub(x[4], x[2]));
+    y[5] = Simd::Fma(four, x[1], Simd::Fma(minus_five, x[3], x[5]));
+  }
+  // A^T x: the outputs of one column (or row) of a product tile.
+  static void OutputColumn(const V x[kIn], V y[kOut]) {
+    const V s12 = Simd::Add(x[1], x[2]), d12 = Simd::Sub(x[1], x[2]);
+    const V s34 = Simd::Add(x[3], x[4]), d34 = Simd::Sub(x[3], x[4]);
+    y[0] = Simd::Add(Simd::Add(x[0], s12), s34);
+    y[1] = Simd::Fma(Simd::Set1(2.f), d34, d12);
+    y[2] = Simd::Fma(Simd::Set1(4.f), s34, s12);
+    y[3] = Simd::Add(Simd::Fma(Simd::Set1(8.f), d34, d12), x[5]);
+  }
+};
 
-// A^T x: the 4 outputs of one column (or row) of a 6x6 product tile.
-inline void OutputColumn(const V x[6], V y[4]) {
-  const V s12 = Simd::Add(x[1], x[2]), d12 = Simd::Sub(x[1], x[2]);
-  const V s34 = Simd::Add(x[3], x[4]), d34 = Simd::Sub(x[3], x[4]);
-  y[0] = Simd::Add(Simd::Add(x[0], s12), s34);
-  y[1] = Simd::Fma(Simd::Set1(2.f), d34, d12);
-  y[2] = Simd::Fma(Simd::Set1(4.f), s34, s12);
-  y[3] = Simd::Add(Simd::Fma(Simd::Set1(8.f), d34, d12), x[5]);
-}
+struct F6 {
+  static constexpr int kOut = 6, kIn = 8;
+  // B^T x. Its rows pair up by the points +-a: y = p + q and p - q.
+  static void InputColumn(const V x[kIn], V y[kIn]) {
+    const V c21 = Simd::Set1(5.25f), c17 = Simd::Set1(-4.25f);
+    y[0] = Simd::Fma(c21, Simd::Sub(x[4], x[2]), Simd::Sub(x[0], x[6]));
+    y[7] = Simd::Fma(c21, Simd::Sub(x[3], x[5]), Simd::Sub(x[7], x[1]));
+    const V p1 = Simd::Fma(c17, x[4], Simd::Add(x[2], x[6]));  // points +-1
+    const V q1 = Simd::Fma(c17, x[3], Simd::Add(x[1], x[5]));
+    y[1] = Simd::Add(p1, q1);
+    y[2] = Simd::Sub(p1, q1);
+    const V p2 = Simd::Fma(Simd::Set1(4.f), x[2], Simd::Fma(Simd::Set1(-5.f), x[4], x[6]));  // +-1/2
+    const V q2 = Simd::Fma(Simd::Set1(2.f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(0.5f), x[5])));
+    y[3] = Simd::Add(p2, q2);
+    y[4] = Simd::Sub(p2, q2);
+    const V p3 = Simd::Fma(Simd::Set1(0.25f), x[2], Simd::Fma(Simd::Set1(-1.25f), x[4], x[6]));  // +-2
+    const V q3 = Simd::Fma(Simd::Set1(0.5f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(2.f), x[5])));
+    y[5] = Simd::Add(p3, q3);
+    y[6] = Simd::Sub(p3, q3);
+  }
+  static void OutputColumn(const V x[kIn], V y[kOut]) {
+    const V s1 = Simd::Add(x[1], x[2]), d1 = Simd::Sub(x[1], x[2]);  // points +-1
+    const V s2 = Simd::Add(x[3], x[4]), d2 = Simd::Sub(x[3], x[4]);  // +-1/2
+    const V s3 = Simd::Add(x[5], x[6]), d3 = Simd::Sub(x[5], x[6]);  // +-2
+    y[0] = Simd::Add(Simd::Add(x[0], s1), Simd::Add(s2, s3));
+    y[1] = Simd::Fma(Simd::Set1(0.5f), d2, Simd::Fma(Simd::Set1(2.f), d3, d1));
+    y[2] = Simd::Fma(Simd::Set1(0.25f), s2, Simd::Fma(Simd::Set1(4.f), s3, s1));
+    y[3] = Simd::Fma(Simd::Set1(0.125f), d2, Simd::Fma(Simd::Set1(8.f), d3, d1));
+    y[4] = Simd::Fma(Simd::Set1(0.0625f), s2, Simd::Fma(Simd::Set1(16.f), s3, s1));
+    y[5] = Simd::Add(Simd::Fma(Simd::Set1(0.03125f), d2, Simd::Fma(Simd::Set1(32.f), d3, d1)), x[7]);
+  }
+};
 
-// One 6x6 tile at (top, left) of L channels (`plane` points at the first, a position's L values
-// at plane + (h * width + w) * block), zero outside the image, into
+// One kIn x kIn tile at (top, left) of L channels (`plane` points at the first, a position's L
+// values at plane + (h * width + w) * block), zero outside the image, into
 // dst[point * point_stride]. Column by column, then row by row through a small buffer in L1:
 // with the whole tile in variables, the compiler spills most of it (3x slower).
+template <class T>
 inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64_t top, int64_t left, float* dst,
                                int64_t point_stride) {
-  alignas(64) float half[36 * L];  // B^T d
+  constexpr int n = T::kIn;
+  alignas(64) float half[n * n * L];  // B^T d
   const int64_t row_step = c.width * c.block;
-  if (top >= 0 && left >= 0 && top + 6 <= c.height && left + 6 <= c.width) {  // most tiles
+  if (top >= 0 && left >= 0 && top + n <= c.height && left + n <= c.width) {  // most tiles
     const float* corner = plane + top * row_step + left * c.block;
-    for (int j = 0; j < 6; ++j) {
-      V x[6], y[6];
-      for (int i = 0; i < 6; ++i) x[i] = Simd::Load(corner + i * row_step + j * c.block);
-      InputColumn(x, y);
-      for (int i = 0; i < 6; ++i) Simd::Store(half + (i * 6 + j) * L, y[i]);
+    for (int j = 0; j < n; ++j) {
+      V x[n], y[n];
+      for (int i = 0; i < n; ++i) x[i] = Simd::Load(corner + i * row_step + j * c.block);
+      T::InputColumn(x, y);
+      for (int i = 0; i < n; ++i) Simd::Store(half + (i * n + j) * L, y[i]);
     }
   } else {
-    for (int j = 0; j < 6; ++j) {
+    for (int j = 0; j < n; ++j) {
       const int64_t w = left + j;
-      V x[6], y[6];
-      for (int i = 0; i < 6; ++i) {
+      V x[n], y[n];
+      for (int i = 0; i < n; ++i) {
         const int64_t h = top + i;
         x[i] = h >= 0 && h < c.height && w >= 0 && w < c.width ? Simd::Load(plane + h * row_step + w * c.block)
                                                                 : Simd::Zero();
       }
-      InputColumn(x, y);
-      for (int i = 0; i < 6; ++i) Simd::Store(half + (i * 6 + j) * L, y[i]);
+      T::InputColumn(x, y);
+      for (int i = 0; i < n; ++i) Simd::Store(half + (i * n + j) * L, y[i]);
     }
   }
-  for (int i = 0; i < 6; ++i) {
-    V x[6], y[6];
-    for (int j = 0; j < 6; ++j) x[j] = Simd::Load(half + (i * 6 + j) * L);
-    InputColumn(x, y);
-    for (int j = 0; j < 6; ++j) Simd::Store(dst + (i * 6 + j) * point_stride, y[j]);
+  for (int i = 0; i < n; ++i) {
+    V x[n], y[n];
+    for (int j = 0; j < n; ++j) x[j] = Simd::Load(half + (i * n + j) * L);
+    T::InputColumn(x, y);
+    for (int j = 0; j < n; ++j) Simd::Store(dst + (i * n + j) * point_stride, y[j]);
   }
 }
 
-// One tile's L output channels from `src` (src[point * point_stride]): the 4x4 outputs plus
-// bias and residual, ReLU, stored where they lie inside the image.
+// One tile's L output channels from `src` (src[point * point_stride]): the kOut x kOut outputs
+// plus bias and residual, ReLU, stored where they lie inside the image.
+template <class T>
 inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
                                 int64_t left, int64_t plane_offset, V bias) {
-  alignas(64) float half[24 * L];  // A^T m
-  for (int j = 0; j < 6; ++j) {
-    V x[6], y[4];
-    for (int i = 0; i < 6; ++i) x[i] = Simd::Load(src + (i * 6 + j) * point_stride);
-    OutputColumn(x, y);
-    for (int i = 0; i < 4; ++i) Simd::Store(half + (i * 6 + j) * L, y[i]);
+  constexpr int n = T::kIn, m = T::kOut;
+  alignas(64) float half[m * n * L];  // A^T m
+  for (int j = 0; j < n; ++j) {
+    V x[n], y[m];
+    for (int i = 0; i < n; ++i) x[i] = Simd::Load(src + (i * n + j) * point_stride);
+    T::OutputColumn(x, y);
+    for (int i = 0; i < m; ++i) Simd::Store(half + (i * n + j) * L, y[i]);
   }
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < m; ++i) {
     const int64_t h = top + i;
     if (h >= c.height) break;
-    V x[6], y[4];
-    for (int j = 0; j < 6; ++j) x[j] = Simd::Load(half + (i * 6 + j) * L);
-    OutputColumn(x, y);
-    for (int j = 0; j < 4; ++j) {
+    V x[n], y[m];
+    for (int j = 0; j < n; ++j) x[j] = Simd::Load(half + (i * n + j) * L);
+    T::OutputColumn(x, y);
+    for (int j = 0; j < m; ++j) {
       const int64_t w = left + j;
       if (w >= c.width) break;
       const int64_t at = plane_offset + (h * c.width + w) * c.block;
@@ -98,10 +139,10 @@ inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_
   }
 }
 
-// products[rows x 16] = transformed[rows x in] x panel[in x 16]; `rows` <= kRows (the rows past
-// it repeat the last one and are not stored).
+// products[rows x 16] = transformed[rows x in] x panel[in x 16], a row of products every
+// `row_step` floats; `rows` <= kRows (the rows past it repeat the last one and are not stored).
 inline void MultiplyBlock(const float* transformed, int64_t in_channels, int rows, const float* panel,
-                          float* products, int64_t out_channels) {
+                          float* products, int64_t row_step) {
   constexpr int kVectors = 16 / L;
   V acc[kRows][kVectors];
   const float* row[kRows];
@@ -118,11 +159,13 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
     }
   }
   for (int r = 0; r < rows; ++r) {
-    for (int v = 0; v < kVectors; ++v) Simd::Store(products + r * out_channels + v * L, acc[r][v]);
+    for (int v = 0; v < kVectors; ++v) Simd::Store(products + r * row_step + v * L, acc[r][v]);
   }
 }
 
-inline void RunChunk(const WinogradChunk& c) {
+template <class T>
+inline void RunChunkOf(const WinogradChunk& c) {
+  constexpr int m = T::kOut, points = T::kIn * T::kIn;
   const int64_t nt = c.num_tiles, plane = c.height * c.width * c.block;
   // 1. Every input channel's tiles, the inputs side by side: transformed[point][tile][channel].
   // Channel group by channel group, as the output transform below.
@@ -131,35 +174,48 @@ inline void RunChunk(const WinogradChunk& c) {
     for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
       const float* at = c.inputs[i] + ch / c.block * plane + ch % c.block;
       for (int64_t t = 0; t < nt; ++t) {
-        const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * 4 - 1, left = tile % c.tiles_wide * 4 - 1;
-        TransformInputTile(c, at, top, left, c.transformed + t * c.in_channels + first_channel + ch,
-                           c.transformed_stride);
+        const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m - 1, left = tile % c.tiles_wide * m - 1;
+        TransformInputTile<T>(c, at, top, left, c.transformed + t * c.in_channels + first_channel + ch,
+                              c.transformed_stride);
       }
     }
     first_channel += c.input_channels[i];
   }
-  // 2. One product per point: products[point] = transformed[point] x weights[point].
-  const int64_t panels = c.out_channels / 16;
-  for (int p = 0; p < 36; ++p) {
-    const float* a = c.transformed + p * c.transformed_stride;
-    float* m = c.products + p * c.products_stride;
-    for (int64_t panel = c.first_out / 16; panel < (c.first_out + c.num_out) / 16; ++panel) {
-      const float* b = c.weights + (p * panels + panel) * c.in_channels * 16;
-      for (int64_t t = 0; t < nt; t += kRows) {
-        const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
-        MultiplyBlock(a + t * c.in_channels, c.in_channels, rows, b, m + t * c.out_channels + panel * 16,
-                      c.out_channels);
+  // Then pass by pass over the chunk's output channels, a few panels of 16 at a time:
+  // 2. one product per point: products[point] = transformed[point] x weights[point][pass];
+  // 3. back to output tiles, channel group by channel group (the tiles of a chunk lie side by
+  //    side in a row: each group's stores then stay within a few pages).
+  // Only a pass's products are held, so that more tiles fit a chunk (each weight read from
+  // memory then serves more of them).
+  const int64_t panels = c.out_channels / 16, step = c.pass_channels;
+  for (int64_t first = c.first_out; first < c.first_out + c.num_out; first += step) {
+    const int64_t width = c.first_out + c.num_out - first < step ? c.first_out + c.num_out - first : step;
+    for (int p = 0; p < points; ++p) {
+      const float* a = c.transformed + p * c.transformed_stride;
+      float* prod = c.products + p * c.products_stride;
+      for (int64_t panel = first / 16; panel < (first + width) / 16; ++panel) {
+        const float* b = c.weights + (p * panels + panel) * c.in_channels * 16;
+        for (int64_t t = 0; t < nt; t += kRows) {
+          const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
+          MultiplyBlock(a + t * c.in_channels, c.in_channels, rows, b, prod + t * step + (panel * 16 - first), step);
+        }
+      }
+    }
+    for (int64_t k = first; k < first + width; k += L) {
+      const V bias = Simd::Load(c.bias + k);
+      for (int64_t t = 0; t < nt; ++t) {
+        const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m, left = tile % c.tiles_wide * m;
+        TransformOutputTile<T>(c, c.products + t * step + (k - first), c.products_stride, top, left,
+                               k / c.block * plane + k % c.block, bias);
       }
     }
   }
-  // 3. Back to 4x4 output tiles, channel group by channel group (the tiles of a chunk lie side
-  // by side in a row: each group's stores then stay within a few pages).
-  for (int64_t k = c.first_out; k < c.first_out + c.num_out; k += L) {
-    const V bias = Simd::Load(c.bias + k);
-    for (int64_t t = 0; t < nt; ++t) {
-      const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * 4, left = tile % c.tiles_wide * 4;
-      TransformOutputTile(c, c.products + t * c.out_channels + k, c.products_stride, top, left,
-                          k / c.block * plane + k % c.block, bias);
-    }
+}
+
+inline void RunChunk(const WinogradChunk& c) {
+  if (c.output_tile == 6) {
+    RunChunkOf<F6>(c);
+  } else {
+    RunChunkOf<F4>(c);
   }
 }

@@ -14,6 +14,7 @@ struct Simd {
   static V Set1(float x) { return x; }
   static V Add(V a, V b) { return a + b; }
   static V Sub(V a, V b) { return a - b; }
+  static V Mul(V a, V b) { return a * b; }
   static V Max(V a, V b) { return a > b ? a : b; }
   static V Fma(V a, V b, V c) { return a * b + c; }
 };

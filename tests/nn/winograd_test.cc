@@ -1,7 +1,7 @@
-// The engine's Winograd F(4x4,3x3) convolution against an exact (double) direct convolution, for
-// every stride-1 3x3 layer shape of the network and sizes that are not multiples of the tile, on
-// every instruction-set path this CPU runs (the portable one everywhere, AVX2 also on AVX-512
-// machines). Bias, residual, ReLU and several inputs (a convolution of their concatenation)
+// The engine's Winograd F(4x4,3x3) and F(6x6,3x3) convolutions against an exact (double) direct
+// convolution, for every stride-1 3x3 layer shape of the network and sizes that are not multiples
+// of either tile, on every instruction-set path this CPU runs (the portable one everywhere, AVX2
+// also on AVX-512 machines). Bias, residual, ReLU and several inputs (a convolution of their concatenation)
 // included.
 #include <cmath>
 #include <cstdio>
@@ -101,44 +101,58 @@ void CheckShape(const Shape& s, int block) {
   }
   for (int i = 0; i < 3000; ++i) samples.push_back({k_of(rng), h_of(rng), w_of(rng)});
 
+  // Each sample's exact value (double) and the summed magnitudes of its terms, without the
+  // residual.
+  std::vector<double> exact_of(samples.size()), magnitude_of(samples.size());
+  for (size_t n = 0; n < samples.size(); ++n) {
+    const Sample& p = samples[n];
+    double exact = bias[p.k], magnitude = std::fabs(bias[p.k]);
+    for (int64_t c = 0; c < in_channels; ++c) {
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          const int64_t h = p.h + i - 1, w = p.w + j - 1;
+          if (h < 0 || h >= s.height || w < 0 || w >= s.width) continue;
+          const double term = weight[((p.k * in_channels + c) * 3 + i) * 3 + j] * input_value(c, h, w);
+          exact += term;
+          magnitude += std::fabs(term);
+        }
+      }
+    }
+    exact_of[n] = exact;
+    magnitude_of[n] = magnitude;
+  }
+
   std::vector<const float*> pointers;
   for (const auto& x : inputs) pointers.push_back(x.data());
-  for (const VectorIsa isa : PathsOfThisCpu(block)) {
-    for (const bool with_residual : {false, true}) {
-      SCOPED_TRACE(std::string(s.layer) + ", " + VectorIsaName(isa) + ", block " + std::to_string(block) +
-                   (with_residual ? ", residual + relu" : ""));
-      WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa);
-      std::vector<float> out(s.out * plane, NAN);
-      conv.Run(pointers, s.inputs, with_residual ? residual.data() : nullptr, out.data(), with_residual);
-      double worst = 0;
-      for (const Sample& p : samples) {
-        double exact = bias[p.k], magnitude = std::fabs(bias[p.k]);
-        for (int64_t c = 0; c < in_channels; ++c) {
-          for (int i = 0; i < 3; ++i) {
-            for (int j = 0; j < 3; ++j) {
-              const int64_t h = p.h + i - 1, w = p.w + j - 1;
-              if (h < 0 || h >= s.height || w < 0 || w >= s.width) continue;
-              const double term = weight[((p.k * in_channels + c) * 3 + i) * 3 + j] * input_value(c, h, w);
-              exact += term;
-              magnitude += std::fabs(term);
-            }
+  for (const int tile : {4, 6}) {
+    for (const VectorIsa isa : PathsOfThisCpu(block)) {
+      for (const bool with_residual : {false, true}) {
+        SCOPED_TRACE(std::string(s.layer) + ", F" + std::to_string(tile) + ", " + VectorIsaName(isa) + ", block " +
+                     std::to_string(block) + (with_residual ? ", residual + relu" : ""));
+        WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa, tile);
+        std::vector<float> out(s.out * plane, NAN);
+        conv.Run(pointers, s.inputs, with_residual ? residual.data() : nullptr, out.data(), with_residual);
+        double worst = 0;
+        for (size_t n = 0; n < samples.size(); ++n) {
+          const Sample& p = samples[n];
+          double exact = exact_of[n], magnitude = magnitude_of[n];
+          if (with_residual) {
+            const double r = residual[At(p.k, p.h, p.w, s.height, s.width, block)];
+            exact = std::max(0.0, exact + r);
+            magnitude += std::fabs(r);
           }
+          const double got = out[At(p.k, p.h, p.w, s.height, s.width, block)];
+          // In float32 the transforms' coefficients (F4: up to 8 x 5 in B, 8 in A; F6: 5.25 and
+          // 4.25 in B, 32 in A) grow the rounding to a few 1e-6 of the summed magnitudes
+          // (measured over these shapes: <= 2.7e-6 with F4, <= 3.6e-6 with F6).
+          ASSERT_TRUE(std::isfinite(got)) << "k " << p.k << " at (" << p.h << ", " << p.w << ")";
+          ASSERT_LE(std::fabs(got - exact), 1e-5 * magnitude)
+              << "k " << p.k << " at (" << p.h << ", " << p.w << "): " << got << " != " << exact;
+          worst = std::max(worst, std::fabs(got - exact) / magnitude);
         }
-        if (with_residual) {
-          const double r = residual[At(p.k, p.h, p.w, s.height, s.width, block)];
-          exact = std::max(0.0, exact + r);
-          magnitude += std::fabs(r);
-        }
-        const double got = out[At(p.k, p.h, p.w, s.height, s.width, block)];
-        // F(4x4,3x3) in float32: the transforms' coefficients (up to 8 x 5 in B, 8 in A) grow the
-        // rounding to a few 1e-6 of the summed magnitudes (measured: <= 2.7e-6 over these shapes).
-        ASSERT_TRUE(std::isfinite(got)) << "k " << p.k << " at (" << p.h << ", " << p.w << ")";
-        ASSERT_LE(std::fabs(got - exact), 1e-5 * magnitude)
-            << "k " << p.k << " at (" << p.h << ", " << p.w << "): " << got << " != " << exact;
-        worst = std::max(worst, std::fabs(got - exact) / magnitude);
+        std::printf("[ WINOGRAD ] %-24s F%d %-8s block %2d: largest error %.2e of the summed magnitudes\n",
+                    s.layer, tile, VectorIsaName(isa), block, worst);
       }
-      std::printf("[ WINOGRAD ] %-24s %-8s block %2d: largest error %.2e of the summed magnitudes\n", s.layer,
-                  VectorIsaName(isa), block, worst);
     }
   }
 }
@@ -164,6 +178,7 @@ TEST(Winograd, ShapesItCannotRunAreRefused) {
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 4, VectorIsa::kPortable), std::invalid_argument);  // layout
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kAvx512), std::invalid_argument);  // 8 < 16 lanes
   EXPECT_THROW(WinogradConv(w, b, 16, 16, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // weights' size
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 5), std::invalid_argument);  // tile
   if (!CpuRuns(VectorIsa::kAvx512)) {
     EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 16, VectorIsa::kAvx512), std::invalid_argument);
   }

@@ -1,11 +1,10 @@
 // Internal: the dense part of the network (DLA-34 backbone, DLAUp neck, heatmap head) as one
 // chain of oneDNN primitives and the engine's own Winograd convolutions (winograd.h) in a blocked
 // layout (nChw16c with AVX-512, nChw8c without), built for one image of one input size from the
-// BatchNorm-folded weights. What it gains over layer-by-layer convolutions: Winograd F(4x4,3x3)
-// for the stride-1 3x3 convolutions, ReLU and residual
-// additions fused into the convolutions, channel concatenations never built (a convolution of a
-// concatenation is the sum of convolutions of its parts), and buffers allocated once, shared by
-// tensors whose lifetimes do not overlap.
+// BatchNorm-folded weights. What it gains over layer-by-layer convolutions: Winograd for the
+// stride-1 3x3 convolutions, ReLU and residual additions fused into the convolutions, channel
+// concatenations never built (a convolution of a concatenation is the sum of convolutions of its
+// parts), and buffers allocated once, shared by tensors whose lifetimes do not overlap.
 //
 // Module names are the official state_dict's ("backbone.level3.tree1.tree2.conv1", ...).
 // oneDNN primitives keep the thread count they were created with: build and run a graph under
@@ -32,6 +31,9 @@ struct DenseMaps {
 struct GraphOptions {
   ConvolutionAlgorithm convolutions = ConvolutionAlgorithm::kAuto;
   VectorIsa winograd_isa = VectorIsa::kAvx512;
+  // The engine's Winograd tile: 0, F(6x6,3x3) on the layers where it keeps the parity
+  // tolerances and F(4x4,3x3) elsewhere; 4 or 6, that tile on every layer (for measurements).
+  int winograd_tile = 0;
 };
 
 // One step of the graph as it ran once on its own (DenseGraph::Profile).

@@ -1,9 +1,11 @@
-// Internal: the engine's own Winograd F(4x4,3x3) convolution for stride-1, padding-1 3x3 layers
-// (oneDNN 2.6 has Winograd only for AVX-512). Each 4x4 output tile comes from a 6x6 input tile:
-// 36 multiplications per output channel and input channel instead of 144.
+// Internal: the engine's own Winograd convolutions for stride-1, padding-1 3x3 layers (oneDNN 2.6
+// has Winograd only for AVX-512). F(4x4,3x3): each 4x4 output tile comes from a 6x6 input tile,
+// 36 multiplications per output channel and input channel instead of 144. F(6x6,3x3): 6x6 from
+// 8x8, 64 instead of 324 (1.27x fewer than F4), but its larger transform coefficients round
+// ~10x more, and its weights are 7.1x the kernel's (F4's 4x).
 //
-//   1. input transform: every 6x6 tile of every input channel, B^T d B;
-//   2. 36 matrix products (tiles x C) x (C x K), one per point of the transformed tile;
+//   1. input transform: every input tile of every input channel, B^T d B;
+//   2. one matrix product (tiles x C) x (C x K) per point of the transformed tile;
 //   3. output transform: A^T m A, plus the bias, the residual, then ReLU, into the output.
 //
 // Tiles are processed in chunks small enough for a core's cache, one chunk per OpenMP thread at
@@ -39,10 +41,11 @@ bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_
 class WinogradConv {
  public:
   // `weight` OIHW (out_channels, in_channels, 3, 3), `bias` (out_channels); the activations are
-  // `height` x `width` in a layout of `block` channels (8 or 16). The channels must be ones
-  // WinogradRuns accepts and `isa` must run on this CPU (std::invalid_argument otherwise).
+  // `height` x `width` in a layout of `block` channels (8 or 16); `output_tile` 4 (F(4x4,3x3))
+  // or 6 (F(6x6,3x3)). The channels must be ones WinogradRuns accepts and `isa` must run on this
+  // CPU (std::invalid_argument otherwise).
   WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
-               int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa,
+               int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa, int output_tile = 4,
                std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
 
   // out = relu?(conv(concat(inputs)) + bias [+ residual]); inputs[i] has in_channels_of[i]
@@ -52,13 +55,15 @@ class WinogradConv {
            const float* residual, float* out, bool relu);
 
   VectorIsa isa() const { return isa_; }
+  int output_tile() const { return output_tile_; }
   size_t weight_bytes() const { return weights_.size() * sizeof(float); }
 
  private:
   int64_t out_channels_, in_channels_, height_, width_;
   int block_;
   VectorIsa isa_;
-  std::vector<float> weights_;  // [36][out/16][in][16]
+  int output_tile_;
+  std::vector<float> weights_;  // [points][out/16][in][16]
   std::vector<float> bias_;
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products
 };

@@ -10,21 +10,23 @@ namespace monolss::detect {
 struct WinogradChunk {
   int64_t height, width, tiles_wide;  // the activations' size; tiles per row of the output
   int64_t block;                      // channels per block of the layout (8 or 16)
+  int output_tile;                    // 4: F(4x4,3x3), 36 points; 6: F(6x6,3x3), 64 points
   int num_inputs;
   const float* const* inputs;     // num_inputs tensors, concatenated along channels
   const int64_t* input_channels;  // of each input
   int64_t in_channels;            // their sum
   int64_t out_channels;
-  const float* weights;   // [36][out_channels / 16][in_channels][16]
+  const float* weights;   // [points][out_channels / 16][in_channels][16]
   const float* bias;      // [out_channels]
   const float* residual;  // like out, or null
   float* out;
   bool relu;
   int64_t first_tile, num_tiles;  // the chunk's tiles, row-major over the output
   int64_t first_out, num_out;     // the chunk's output channels (multiples of 16)
+  int64_t pass_channels;          // output channels per pass (a multiple of 16)
   // Scratch, point-major: point p's tiles at transformed + p * transformed_stride, each tile's
-  // channels contiguous (in_channels of them; out_channels in products). The strides are padded
-  // off multiples of 4 KB, where the 36 points would fall into one set of the L1 cache.
+  // channels contiguous (in_channels of them; pass_channels in products). The strides are padded
+  // off multiples of 4 KB, where the points would fall into one set of the L1 cache.
   float* transformed;
   float* products;
   int64_t transformed_stride, products_stride;

@@ -1,0 +1,113 @@
+// The engine's Winograd convolution on every stride-1 3x3 layer shape of the network, alone:
+// milliseconds (median of the runs) and direct-equivalent GMAC/s per layer, on random weights
+// and activations. For tuning the kernels; `monolss_detect_bench --layers 1` times them in the
+// whole network.
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bench_timing.h"
+#include "monolss/nn/detect/internal/winograd.h"
+
+namespace {
+
+using monolss::detect::VectorIsa;
+
+struct Layer {
+  std::vector<int64_t> inputs;  // channels of each input
+  int64_t out, height, width;
+  const char* name;
+  int count;  // how many such layers the network has
+};
+
+// At the official 1280x384 input (dense_graph.cc).
+const Layer kLayers[] = {
+    {{16}, 16, 384, 1280, "backbone.level0", 1},
+    {{64}, 64, 96, 320, "backbone.level2 blocks", 3},
+    {{128}, 128, 48, 160, "backbone.level3 blocks", 7},
+    {{256}, 256, 24, 80, "backbone.level4 blocks", 7},
+    {{512}, 512, 12, 40, "backbone.level5 blocks", 3},
+    {{512}, 256, 12, 40, "ida_0.proj_1", 1},
+    {{256, 256}, 256, 24, 80, "ida_0.node_1", 1},
+    {{256}, 128, 24, 80, "ida_1.proj", 2},
+    {{128, 128}, 128, 48, 160, "ida_1.node", 2},
+    {{128}, 64, 48, 160, "ida_2.proj", 3},
+    {{64, 64}, 64, 96, 320, "ida_2.node", 3},
+    {{64}, 256, 96, 320, "heatmap.0", 1},
+};
+
+std::vector<float> Random(size_t n, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<float> v(n);
+  for (float& x : v) x = u(rng);
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 9, threads = 2;
+  VectorIsa cap = VectorIsa::kAvx512;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--runs") {
+      runs = std::atoi(value.c_str());
+    } else if (flag == "--threads") {
+      threads = std::atoi(value.c_str());
+    } else if (flag == "--winograd-isa") {
+      cap = value == "portable" ? VectorIsa::kPortable : value == "avx2" ? VectorIsa::kAvx2 : VectorIsa::kAvx512;
+    } else {
+      std::fprintf(stderr, "usage: %s [--runs N] [--threads N] [--winograd-isa avx512|avx2|portable]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (runs < 1 || threads < 1) {
+    std::fprintf(stderr, "--runs and --threads must be at least 1\n");
+    return 2;
+  }
+  omp_set_num_threads(threads);  // a benchmark's own process
+  const VectorIsa isa = monolss::detect::BestVectorIsa(16, cap);
+  const int block = isa == VectorIsa::kAvx512 ? 16 : 8;
+  std::printf("Winograd F(4x4,3x3) and F(6x6,3x3) in turn, %s path, %d threads, median of %d runs each\n",
+              monolss::detect::VectorIsaName(isa), threads, runs);
+  std::printf("  %-24s %5s %9s %9s %9s %9s %7s\n", "layer", "count", "F4 ms", "GMAC/s", "F6 ms", "GMAC/s", "F6/F4");
+  std::mt19937 rng(7);
+  double total[2] = {0, 0};
+  for (const Layer& layer : kLayers) {
+    int64_t in = 0;
+    for (const int64_t c : layer.inputs) in += c;
+    const auto weight = Random(layer.out * in * 9, rng), bias = Random(layer.out, rng);
+    std::vector<std::vector<float>> inputs;
+    std::vector<const float*> pointers;
+    for (const int64_t c : layer.inputs) {
+      inputs.push_back(Random(c * layer.height * layer.width, rng));
+      pointers.push_back(inputs.back().data());
+    }
+    std::vector<float> out(layer.out * layer.height * layer.width);
+    monolss::detect::WinogradConv f4(weight, bias, layer.out, in, layer.height, layer.width, block, isa, 4);
+    monolss::detect::WinogradConv f6(weight, bias, layer.out, in, layer.height, layer.width, block, isa, 6);
+    monolss::detect::WinogradConv* convs[2] = {&f4, &f6};
+    std::vector<double> ms[2];
+    for (int r = 0; r < runs + 1; ++r) {  // the first round warms up
+      for (int t = 0; t < 2; ++t) {
+        const auto start = std::chrono::steady_clock::now();
+        convs[t]->Run(pointers, layer.inputs, nullptr, out.data(), true);
+        if (r > 0) ms[t].push_back(1e3 * monolss::bench::Seconds(start));
+      }
+    }
+    const double macs = static_cast<double>(layer.out) * in * 9 * layer.height * layer.width;
+    const double m4 = monolss::bench::Median(ms[0]), m6 = monolss::bench::Median(ms[1]);
+    std::printf("  %-24s %5d %9.2f %9.1f %9.2f %9.1f %7.2f\n", layer.name, layer.count, m4, macs / m4 / 1e6, m6,
+                macs / m6 / 1e6, m6 / m4);
+    total[0] += m4 * layer.count;
+    total[1] += m6 * layer.count;
+  }
+  std::printf("  all layers of the network: F4 %.1f ms, F6 %.1f ms\n", total[0], total[1]);
+  return 0;
+}
