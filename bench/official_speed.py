@@ -5,16 +5,16 @@
                                   [--runs 10] [--threads 2] [--monolss-bench build/release/bench/monolss_detect_bench]
 
 DIR is a checkout of github.com/Traffic-X/MonoLSS (it is read, never copied here). The image is
-preprocessed once as the official tester does (the affine to 1280x384, ImageNet normalisation);
-each run then times the forward with its RoI stage (model(..., mode='test'), K=50), the
-extraction and the decoding at threshold 0.2, on --threads threads:
+preprocessed once as the official tester does (official_model.py); each run then times the
+forward with its RoI stage (model(..., mode='test'), K=50), the extraction and the decoding at
+threshold 0.2, on --threads threads:
   - eager;
   - torch.jit.trace + torch.jit.freeze + torch.jit.optimize_for_inference of the whole forward
     (K=50 makes its shapes fixed; if tracing fails, of the dense part only, said so).
 With --monolss-bench, that program runs right after on the same image and threads, so that both
 numbers come from one run on one machine (its "peak RSS" line then includes this Python
 process's: Linux carries the peak over exec). Needs Debian's python3-torch, python3-torchvision,
-python3-opencv and python3-numpy.
+python3-pil and python3-numpy.
 """
 import argparse
 import statistics
@@ -22,33 +22,9 @@ import subprocess
 import sys
 import time
 
-import cv2
-import numpy as np
 import torch
 
-CLASS_MEAN_SIZE = np.array([[1.76255119, 0.66068622, 0.84422524],
-                            [1.52563191462, 1.62856739989, 3.88311640418],
-                            [1.73698127, 0.59706367, 1.76282397]], dtype=np.float32)
-
-
-def official_input(image_path):
-    """The official test-time preprocessing: the whole image is the crop, scaled into 1280x384."""
-    bgr = cv2.imread(image_path)
-    h, w = bgr.shape[:2]
-    centre = np.array([w / 2, h / 2], dtype=np.float32)
-    size = np.array([w, h], dtype=np.float32)
-    scale = 1280 / w
-    # The affine of the centre and size onto the input: x' = (x - cx) * s + 640, y' = (y - cy) * s + 192.
-    affine = np.array([[scale, 0, 640 - centre[0] * scale], [0, scale, 192 - centre[1] * scale]], dtype=np.float32)
-    rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
-    warped = cv2.warpAffine(rgb, affine, (1280, 384), flags=cv2.INTER_LINEAR)
-    x = (warped.astype(np.float32) / 255 - np.array([0.485, 0.456, 0.406], dtype=np.float32)) / \
-        np.array([0.229, 0.224, 0.225], dtype=np.float32)
-    tensor = torch.from_numpy(x.transpose(2, 0, 1)[None].copy())
-    coord_range = torch.tensor([[centre - size / 2, centre + size / 2]], dtype=torch.float32)
-    info = {'img_id': np.array([0]), 'img_size': np.array([[w, h]]),
-            'bbox_downsample_ratio': np.array([[w / 320, h / 96]], dtype=np.float32)}
-    return tensor, coord_range, info
+from official_model import Official
 
 
 def main():
@@ -62,31 +38,16 @@ def main():
     parser.add_argument('--monolss-bench', help='monolss_detect_bench, run after with the same image and threads')
     args = parser.parse_args()
 
-    sys.path.insert(0, args.official)
-    from lib.backbones import dla
-    dla.DLA.load_pretrained_model = lambda self, *a, **k: None  # ImageNet weights: replaced below
-    from lib.models.MonoLSS import MonoLSS
-    from lib.helpers.decode_helper import extract_dets_from_outputs, decode_detections
-    from lib.datasets.kitti_utils import Calibration
-
-    torch.set_num_threads(args.threads)
-    model = MonoLSS(backbone='dla34', neck='DLAUp', mean_size=CLASS_MEAN_SIZE)
-    checkpoint = torch.load(args.weights, map_location='cpu')
-    model.load_state_dict(checkpoint.get('model_state', checkpoint))
-    model.eval()
-    inputs, coord_ranges, info = official_input(args.image)
-    calib = Calibration(args.calib)
-    calibs = torch.from_numpy(calib.P2[None].astype(np.float32))
+    official = Official(args.official, args.weights, args.threads)
+    model = official.model
+    frame = official.frame(args.image, args.calib)
+    inputs, coord_ranges, calibs = frame[:3]
 
     def detect(forward):
-        with torch.no_grad():
-            outputs = forward(inputs, coord_ranges, calibs)
-            dets = extract_dets_from_outputs(outputs=outputs, K=50).numpy()
-        return decode_detections(dets=dets, info=info, calibs=[calib], cls_mean_size=CLASS_MEAN_SIZE.copy(),
-                                 threshold=0.2)
+        return official.detect(frame, 0.2, forward)
 
     def eager(x, c, k):
-        return model(x, c, k, K=50, mode='test')
+        return official.forward(x, c, k)
 
     traced_what = 'the whole forward'
     with torch.no_grad():
