@@ -5,8 +5,8 @@
 namespace monolss::detect {
 
 enum class ConvolutionAlgorithm {
-  // By a rule measured per instruction set: on AVX2 CPUs the engine's own Winograd F(4x4,3x3)
-  // (faster than direct on every layer there); on AVX-512 CPUs oneDNN's Winograd (the engine's
+  // By a rule measured per instruction set: on AVX2 CPUs the engine's own Winograd (faster than
+  // direct on every layer there); on AVX-512 CPUs oneDNN's Winograd (the engine's
   // AVX-512 path is not yet measured against it); on older CPUs oneDNN's direct convolutions.
   kAuto,
   // Per layer, the faster of the engine's own Winograd and oneDNN's convolution (its Winograd
@@ -14,7 +14,8 @@ enum class ConvolutionAlgorithm {
   // seconds more at load, and both candidates' weights in memory meanwhile.
   kFastest,
   kDirect,          // oneDNN's direct convolutions only
-  kOwnWinograd,     // the engine's Winograd wherever it applies (16-multiple channels)
+  kOwnWinograd,     // the engine's Winograd wherever it applies (16-multiple channels): F(6x6,3x3)
+                    // on the layers where it keeps the parity tolerances, F(4x4,3x3) elsewhere
   kOnednnWinograd,  // oneDNN's Winograd wherever it has one (AVX-512 only), else direct
 };
 

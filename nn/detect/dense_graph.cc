@@ -37,11 +37,12 @@ Tag BlockedLayout() {
 }
 
 // Where the engine's Winograd takes F(6x6,3x3) by default: the layers where its rounding keeps
-// every parity tap within its tolerance, measured against the official fixture on an AVX2
-// machine: the full-resolution 16-channel layer and the heatmap head's 3x3 (6-11 % faster there
-// than F4). On the backbone's levels 2-5 and in the neck F6 took level 5 to 123 % and the neck
-// feature to 164 % of their tolerances (F4: 81 % and 97 %).
-bool F6KeepsParity(const std::string& layer) { return layer == "backbone.level0.0" || layer == "heatmap.0"; }
+// every parity tap within its tolerance on every oneDNN path (AVX2, AVX, SSE4.1), measured
+// against the official fixture: the heatmap head's 3x3 only (~10 % faster there than F4). F6 on
+// every layer took level 5 to 123 % and the neck feature to 164 % of their tolerances (F4: 81 %
+// and 97 %); on the full-resolution 16-channel layer alone, the neck to 105 % with oneDNN's AVX
+// path.
+bool F6KeepsParity(const std::string& layer) { return layer == "heatmap.0"; }
 
 // The largest scratchpad a Winograd convolution may take; above it the convolution is direct.
 constexpr size_t kWinogradScratchpadBudget = size_t{64} << 20;

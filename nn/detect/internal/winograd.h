@@ -2,7 +2,8 @@
 // has Winograd only for AVX-512). F(4x4,3x3): each 4x4 output tile comes from a 6x6 input tile,
 // 36 multiplications per output channel and input channel instead of 144. F(6x6,3x3): 6x6 from
 // 8x8, 64 instead of 324 (1.27x fewer than F4), but its larger transform coefficients round
-// ~10x more, and its weights are 7.1x the kernel's (F4's 4x).
+// more (on the network's parity taps 1.5-2x F4's deviation), and its weights are 7.1x the
+// kernel's (F4's 4x).
 //
 //   1. input transform: every input tile of every input channel, B^T d B;
 //   2. one matrix product (tiles x C) x (C x K) per point of the transformed tile;
