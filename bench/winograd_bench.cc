@@ -54,21 +54,21 @@ std::vector<float> Random(size_t n, std::mt19937& rng) {
 int main(int argc, char** argv) {
   int runs = 9, threads = 2;
   VectorIsa cap = VectorIsa::kAvx512;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
+  for (int i = 1; i < argc; i += 2) {
+    const std::string flag = argv[i], value = i + 1 < argc ? argv[i + 1] : "";
     if (flag == "--runs") {
       runs = std::atoi(value.c_str());
     } else if (flag == "--threads") {
       threads = std::atoi(value.c_str());
-    } else if (flag == "--winograd-isa") {
+    } else if (flag == "--winograd-isa" && (value == "avx512" || value == "avx2" || value == "portable")) {
       cap = value == "portable" ? VectorIsa::kPortable : value == "avx2" ? VectorIsa::kAvx2 : VectorIsa::kAvx512;
     } else {
       std::fprintf(stderr, "usage: %s [--runs N] [--threads N] [--winograd-isa avx512|avx2|portable]\n", argv[0]);
       return 2;
     }
   }
-  if (runs < 1 || threads < 1) {
-    std::fprintf(stderr, "--runs and --threads must be at least 1\n");
+  if (runs < 1 || threads < 1 || argc % 2 == 0) {
+    std::fprintf(stderr, "every option takes a value; --runs and --threads must be at least 1\n");
     return 2;
   }
   omp_set_num_threads(threads);  // a benchmark's own process
