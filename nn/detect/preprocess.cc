@@ -107,16 +107,20 @@ cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map) {
 
 std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8) {
   static const float kMean[3] = {0.485f, 0.456f, 0.406f}, kStd[3] = {0.229f, 0.224f, 0.225f};
+  // Each of the 256 values of each channel once, by the same float expression (bit-exact with
+  // computing it per pixel; measured 2.1 against 3.9 ms for 1280x384 on 2 threads).
+  float table[3][256];
+  for (int c = 0; c < 3; ++c) {
+    for (int v = 0; v < 256; ++v) table[c][v] = (static_cast<float>(v) / 255.0f - kMean[c]) / kStd[c];
+  }
   const int h = rgb_u8.rows, w = rgb_u8.cols;
   std::vector<float> chw(3 * static_cast<size_t>(h) * w);
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < h; ++y) {
     const cv::Vec3b* row = rgb_u8.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < w; ++x) {
-      for (int c = 0; c < 3; ++c) {
-        const float v = static_cast<float>(row[x][c]) / 255.0f;
-        chw[(static_cast<size_t>(c) * h + y) * w + x] = (v - kMean[c]) / kStd[c];
-      }
+    for (int c = 0; c < 3; ++c) {
+      float* out = chw.data() + (static_cast<size_t>(c) * h + y) * w;
+      for (int x = 0; x < w; ++x) out[x] = table[c][row[x][c]];
     }
   }
   return chw;
