@@ -2,7 +2,8 @@
 """Times the official MonoLSS PyTorch code on CPU, for the ratio against monolss_detect_bench.
 
   /usr/bin/python3 bench/official_speed.py --official DIR --weights CHECKPOINT --image PNG --calib TXT
-                                  [--runs 10] [--threads 2] [--monolss-bench build/release/bench/monolss_detect_bench]
+                                  [--runs 10] [--threads 2] [--rounds 3]
+                                  [--monolss-bench build/release/bench/monolss_detect_bench]
 
 DIR is a checkout of github.com/Traffic-X/MonoLSS (it is read, never copied here). The image is
 preprocessed once as the official tester does (official_model.py); each run then times the
@@ -13,10 +14,12 @@ threshold 0.2, on --threads threads:
     (K=50 makes its shapes fixed; if tracing fails, of the dense part only, said so).
 With --monolss-bench, that program runs right after on the same image and threads, so that both
 numbers come from one run on one machine (its "peak RSS" line then includes this Python
-process's: Linux carries the peak over exec). Needs Debian's python3-torch, python3-torchvision,
-python3-pil and python3-numpy.
+process's). With --rounds N the two alternate N times and the ratio of each round is printed,
+then their median: the machine's speed drifts between one program and the next. Needs
+Debian's python3-torch, python3-torchvision, python3-pil and python3-numpy.
 """
 import argparse
+import re
 import statistics
 import subprocess
 import sys
@@ -35,6 +38,8 @@ def main():
     parser.add_argument('--calib', required=True)
     parser.add_argument('--runs', type=int, default=10)
     parser.add_argument('--threads', type=int, default=2)
+    parser.add_argument('--rounds', type=int, default=1,
+                        help='rounds of the official timing, each followed by the monolss bench')
     parser.add_argument('--monolss-bench', help='monolss_detect_bench, run after with the same image and threads')
     args = parser.parse_args()
 
@@ -92,22 +97,33 @@ def main():
     for _ in range(2):  # warm-up
         detect(eager)
         detect(fast)
-    times = {'eager': [], 'traced': []}
-    for _ in range(args.runs):  # interleaved
-        for name, forward in (('eager', eager), ('traced', fast)):
-            start = time.perf_counter()
-            detect(forward)
-            times[name].append(time.perf_counter() - start)
-    print(f'official MonoLSS, torch {torch.__version__}, {args.threads} threads, {args.runs} runs each:')
-    print(f'  eager:  median {statistics.median(times["eager"]):.3f} s (min {min(times["eager"]):.3f})')
-    print(f'  trace + freeze + optimize_for_inference of {traced_what}: '
-          f'median {statistics.median(times["traced"]):.3f} s (min {min(times["traced"]):.3f})')
-    best = min(statistics.median(times['eager']), statistics.median(times['traced']))
-    print(f'  the official code at its best: {best:.3f} s per image')
-    if args.monolss_bench:
-        sys.stdout.flush()
-        subprocess.run([args.monolss_bench, '--weights', args.weights, '--image', args.image, '--calib', args.calib,
-                        '--runs', str(args.runs), '--threads', str(args.threads)], check=True)
+    ratios = []
+    for round_number in range(1, args.rounds + 1):
+        times = {'eager': [], 'traced': []}
+        for _ in range(args.runs):  # interleaved
+            for name, forward in (('eager', eager), ('traced', fast)):
+                start = time.perf_counter()
+                detect(forward)
+                times[name].append(time.perf_counter() - start)
+        print(f'round {round_number}: official MonoLSS, torch {torch.__version__}, {args.threads} threads, '
+              f'{args.runs} runs each:')
+        print(f'  eager:  median {statistics.median(times["eager"]):.3f} s (min {min(times["eager"]):.3f})')
+        print(f'  trace + freeze + optimize_for_inference of {traced_what}: '
+              f'median {statistics.median(times["traced"]):.3f} s (min {min(times["traced"]):.3f})')
+        best = min(statistics.median(times['eager']), statistics.median(times['traced']))
+        print(f'  the official code at its best: {best:.3f} s per image')
+        if args.monolss_bench:
+            sys.stdout.flush()
+            bench = subprocess.run([args.monolss_bench, '--weights', args.weights, '--image', args.image, '--calib',
+                                    args.calib, '--runs', str(args.runs), '--threads', str(args.threads)],
+                                   check=True, capture_output=True, text=True).stdout
+            print(bench, end='')
+            ours = float(re.search(r'detector \(--convolutions auto\):\s+median ([0-9.]+) s', bench).group(1))
+            ratios.append(best / ours)
+            print(f'  round {round_number}: the official code at its best / monolss: {ratios[-1]:.2f}x')
+    if ratios:
+        print(f'official at its best / monolss, median of {len(ratios)} rounds: {statistics.median(ratios):.2f}x '
+              f'(rounds: {", ".join(f"{r:.2f}" for r in ratios)})')
 
 
 if __name__ == '__main__':
