@@ -1,8 +1,8 @@
 // The engine's Winograd F(4x4,3x3) and F(6x6,3x3) convolutions against an exact (double) direct
 // convolution, for every stride-1 3x3 layer shape of the network and sizes that are not multiples
 // of either tile, on every instruction-set path this CPU runs (the portable one everywhere, AVX2
-// also on AVX-512 machines). Bias, residual, ReLU and several inputs (a convolution of their concatenation)
-// included.
+// also on AVX-512 machines). Bias, residual, ReLU and several inputs (a convolution of their
+// concatenation) included.
 #include <cmath>
 #include <cstdio>
 #include <random>
