@@ -48,11 +48,13 @@ struct F6 {
     y[1] = Simd::Add(p1, q1);
     y[2] = Simd::Sub(p1, q1);
     const V p2 = Simd::Fma(Simd::Set1(4.f), x[2], Simd::Fma(Simd::Set1(-5.f), x[4], x[6]));  // +-1/2
-    const V q2 = Simd::Fma(Simd::Set1(2.f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(0.5f), x[5])));
+    const V q2 =
+        Simd::Fma(Simd::Set1(2.f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(0.5f), x[5])));
     y[3] = Simd::Add(p2, q2);
     y[4] = Simd::Sub(p2, q2);
     const V p3 = Simd::Fma(Simd::Set1(0.25f), x[2], Simd::Fma(Simd::Set1(-1.25f), x[4], x[6]));  // +-2
-    const V q3 = Simd::Fma(Simd::Set1(0.5f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(2.f), x[5])));
+    const V q3 =
+        Simd::Fma(Simd::Set1(0.5f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(2.f), x[5])));
     y[5] = Simd::Add(p3, q3);
     y[6] = Simd::Sub(p3, q3);
   }
