@@ -39,7 +39,7 @@ struct Split {
 constexpr int64_t kL2Floats = int64_t{1} << 17;
 
 // Tiles per chunk: as many as fit kL2Floats with `per_tile` floats each, at least `fewest` and
-// at most 240, a multiple of 12 (the rows of the AVX-512 register block, twice AVX2's) and no
+// at most 240, a multiple of 12 (twice the rows of the register blocks, 6) and no
 // more than the layer has.
 int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
   int64_t n = std::clamp<int64_t>(kL2Floats / per_tile, fewest, 240);

@@ -1,5 +1,6 @@
 // The AVX2+FMA Winograd kernels (this file is compiled with -mavx2 -mfma; it runs only where
-// the CPU reports both): 8 channels per vector, a 6 x 16 register block in the products.
+// the CPU reports both): 8 channels per vector, a 6 x 16 register block in the products. Its 16
+// registers hold the partial sums only; the totals are added up in the products (2 % slower).
 #include <immintrin.h>
 
 #include "monolss/nn/detect/internal/winograd_chunk.h"
@@ -20,7 +21,8 @@ struct Simd {
   static V Max(V a, V b) { return _mm256_max_ps(a, b); }
   static V Fma(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
 };
-constexpr int kRows = 6;
+constexpr int kRows = 6, kPanels = 1;
+constexpr bool kTotalsInRegisters = false;
 
 #include "monolss/nn/detect/winograd_kernels.inc"
 

@@ -18,7 +18,8 @@ struct Simd {
   static V Max(V a, V b) { return a > b ? a : b; }
   static V Fma(V a, V b, V c) { return a * b + c; }
 };
-constexpr int kRows = 1;
+constexpr int kRows = 1, kPanels = 1;
+constexpr bool kTotalsInRegisters = true;
 
 #include "monolss/nn/detect/winograd_kernels.inc"
 
