@@ -5,9 +5,9 @@
 namespace monolss::detect {
 
 enum class ConvolutionAlgorithm {
-  // By a rule measured per instruction set: on AVX2 CPUs the engine's own Winograd (faster than
-  // direct on every layer there); on AVX-512 CPUs oneDNN's Winograd (the engine's
-  // AVX-512 path is not yet measured against it); on older CPUs oneDNN's direct convolutions.
+  // By a rule measured per instruction set: on AVX2 and AVX-512 CPUs the engine's own Winograd
+  // (faster than direct on every layer on both, and on AVX-512 than oneDNN's Winograd: the dense
+  // graph 136 against 159 ms on a Zen 5); on older CPUs oneDNN's direct convolutions.
   kAuto,
   // Per layer, the faster of the engine's own Winograd and oneDNN's convolution (its Winograd
   // where the CPU has AVX-512, else direct), timed on the layer when the detector loads: a few

@@ -37,12 +37,14 @@ Tag BlockedLayout() {
 }
 
 // Where the engine's Winograd takes F(6x6,3x3) by default: the layers where its rounding keeps
-// every parity tap within its tolerance on every oneDNN path (AVX2, AVX, SSE4.1), measured
-// against the official fixture: the heatmap head's 3x3 only (~10 % faster there than F4). F6 on
-// every layer took level 5 to 123 % and the neck feature to 164 % of their tolerances (F4: 81 %
-// and 97 %); on the full-resolution 16-channel layer alone, the neck to 105 % with oneDNN's AVX
-// path.
-bool F6KeepsParity(const std::string& layer) { return layer == "heatmap.0"; }
+// every parity tap well within its tolerance on every oneDNN path (AVX-512, AVX2, AVX,
+// SSE4.1), measured against the official fixture: the heatmap head's 3x3 and the neck's last
+// stage at 96 x 320 (F6 11-22 % faster there than F4). With F4 elsewhere the neck feature uses
+// 69-83 % of its tolerance (F4 everywhere: 71-83 %). F6 on every layer took it to 114 %, F6 on
+// backbone levels 2 and 3 as well to 96-106 %.
+bool F6KeepsParity(const std::string& layer) {
+  return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0;
+}
 
 // The largest scratchpad a Winograd convolution may take; above it the convolution is direct.
 constexpr size_t kWinogradScratchpadBudget = size_t{64} << 20;
@@ -144,8 +146,8 @@ struct Builder {
         k == 3 && stride == 1 && WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
     ConvolutionAlgorithm choice = options.convolutions;
     if (choice == ConvolutionAlgorithm::kAuto) {
-      const bool avx2 = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa) == VectorIsa::kAvx2;
-      choice = avx2 ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
+      const bool vector = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa) != VectorIsa::kPortable;
+      choice = vector ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
     }
     if (own_applies && choice == ConvolutionAlgorithm::kOwnWinograd) {
       Add(OwnWinograd(name, inputs, conv, relu, residual, out));
