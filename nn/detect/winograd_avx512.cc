@@ -1,7 +1,7 @@
 // The AVX-512F Winograd kernels (this file is compiled with -mavx512f; it runs only where the
 // CPU reports it): 16 channels per vector, a 6 x 32 register block in the products (two panels:
-// 8 loads per 12 FMAs, where 12 x 16 took 13 per 12 and ran the layers 24 % slower), its
-// totals in registers beside the partial sums.
+// 8 loads per 12 FMAs, where 12 x 16 took 13 per 12: the network's layers 99 against 128 ms on
+// a Zen 5), its totals in registers beside the partial sums.
 #include <immintrin.h>
 
 #include "monolss/nn/detect/internal/winograd_chunk.h"
