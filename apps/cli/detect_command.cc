@@ -68,9 +68,9 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->check(InRange(32, 8192));
   command->add_option("--convolutions", args->detection.convolutions,
                       "How the 3x3 convolutions run. auto: by a rule measured per CPU kind (the engine's own "
-                      "Winograd on AVX2 and AVX-512, else direct); fastest: per layer, the faster of the engine's Winograd and oneDNN's, "
-                      "timed at load (a few seconds); winograd: the engine's wherever it applies; direct: oneDNN's "
-                      "direct ones only")
+                      "Winograd on AVX2 and AVX-512, else direct); fastest: per layer, the faster of the engine's "
+                      "Winograd and oneDNN's, timed at load (a few seconds); winograd: the engine's wherever it "
+                      "applies; direct: oneDNN's direct ones only")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "fastest", "winograd", "direct"}));
   command->add_option("--max-image-pixels", args->detection.max_image_pixels,

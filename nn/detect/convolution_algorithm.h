@@ -6,8 +6,8 @@ namespace monolss::detect {
 
 enum class ConvolutionAlgorithm {
   // By a rule measured per instruction set: on AVX2 and AVX-512 CPUs the engine's own Winograd
-  // (faster than direct on every layer on both, and on AVX-512 than oneDNN's Winograd: the dense
-  // graph 136 against 159 ms on a Zen 5); on older CPUs oneDNN's direct convolutions.
+  // (on AVX2 faster than direct on every layer; on an AVX-512 Zen 5 the dense graph takes 136 ms
+  // with it, 159 ms with oneDNN's Winograd, 264 ms direct); on older CPUs oneDNN's direct ones.
   kAuto,
   // Per layer, the faster of the engine's own Winograd and oneDNN's convolution (its Winograd
   // where the CPU has AVX-512, else direct), timed on the layer when the detector loads: a few

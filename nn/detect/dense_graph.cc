@@ -40,7 +40,7 @@ Tag BlockedLayout() {
 // every parity tap well within its tolerance on every oneDNN path (AVX-512, AVX2, AVX,
 // SSE4.1), measured against the official fixture: the heatmap head's 3x3 and the neck's last
 // stage at 96 x 320 (F6 11-22 % faster there than F4). With F4 elsewhere the neck feature uses
-// 69-83 % of its tolerance (F4 everywhere: 71-83 %). F6 on every layer took it to 114 %, F6 on
+// 69-83 % of its tolerance (F6 on heatmap.0 only: 71-83 %). F6 on every layer took it to 114 %, F6 on
 // backbone levels 2 and 3 as well to 96-106 %.
 bool F6KeepsParity(const std::string& layer) {
   return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0;

@@ -158,7 +158,7 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
   const float* row[kRows];
   for (int r = 0; r < kRows; ++r) {
     row[r] = transformed + (r < rows ? r : rows - 1) * in_channels;
-    if (kTotalsInRegisters) {
+    if constexpr (kTotalsInRegisters) {
       for (int v = 0; v < kColumns; ++v) total[r][v] = Simd::Zero();
     }
   }
@@ -177,7 +177,7 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
         for (int v = 0; v < kColumns; ++v) part[r][v] = Simd::Fma(a, b[v], part[r][v]);
       }
     }
-    if (kTotalsInRegisters) {
+    if constexpr (kTotalsInRegisters) {
       for (int r = 0; r < kRows; ++r) {
         for (int v = 0; v < kColumns; ++v) total[r][v] = Simd::Add(total[r][v], part[r][v]);
       }
@@ -190,7 +190,7 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
       }
     }
   }
-  if (kTotalsInRegisters) {
+  if constexpr (kTotalsInRegisters) {
     for (int r = 0; r < rows; ++r) {
       for (int v = 0; v < kColumns; ++v) Simd::Store(products + r * row_step + v * L, total[r][v]);
     }
