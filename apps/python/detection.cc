@@ -4,7 +4,7 @@
 #include <tuple>
 #include <utility>
 
-#include <opencv2/imgproc.hpp>
+#include <opencv2/core.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -16,6 +16,7 @@
 #include "monolss/core/error.h"
 #include "monolss/core/image_io.h"
 #include "monolss/nn/detect/detector.h"
+#include "monolss/nn/detect/preprocess.h"
 
 namespace monolss::python {
 namespace py = pybind11;
@@ -151,7 +152,7 @@ void BindDetection(py::module_& m) {
              {
                py::gil_scoped_release release;
                cv::Mat input = bgr;
-               if (rgb) cv::cvtColor(bgr, input, cv::COLOR_RGB2BGR);
+               if (rgb) input = detect::SwapRedBlue(bgr);  // not cvtColor: see SwapRedBlue
                detections = self.detector->Detect(input, camera);
              }
              return AnnotationFromDetections(detections, DimensionOrder::kHwl);

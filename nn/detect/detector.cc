@@ -5,8 +5,6 @@
 #include <cstring>
 #include <mutex>
 
-#include <opencv2/imgproc.hpp>
-
 #include "monolss/core/error.h"
 #include "monolss/nn/detect/decode.h"
 #include "monolss/nn/detect/internal/network.h"
@@ -85,8 +83,7 @@ namespace {
 // heatmap score alone), then decoding.
 std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, const cv::Mat& image,
                                    const CameraView& view, const cv::Mat& sample_map) {
-  cv::Mat rgb;
-  cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  const cv::Mat rgb = SwapRedBlue(image);
   const Preprocessed pre = PreprocessView(rgb, view, o.input_width, o.input_height, sample_map);
   ImageFrame frame;
   const ProjectionMatrix p2 = view.view.P2();

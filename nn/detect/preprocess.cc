@@ -105,6 +105,18 @@ cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map) {
   return out;
 }
 
+cv::Mat SwapRedBlue(const cv::Mat& image) {
+  if (image.type() != CV_8UC3) throw Error("SwapRedBlue: expected an 8-bit 3-channel image");
+  cv::Mat out(image.rows, image.cols, CV_8UC3);
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < image.rows; ++y) {
+    const cv::Vec3b* from = image.ptr<cv::Vec3b>(y);
+    cv::Vec3b* to = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < image.cols; ++x) to[x] = cv::Vec3b(from[x][2], from[x][1], from[x][0]);
+  }
+  return out;
+}
+
 std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8) {
   static const float kMean[3] = {0.485f, 0.456f, 0.406f}, kStd[3] = {0.229f, 0.224f, 0.225f};
   // Each of the 256 values of each channel once, by the same float expression (bit-exact with

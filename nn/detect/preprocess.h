@@ -60,6 +60,12 @@ struct CameraView;
 Preprocessed PreprocessView(const cv::Mat& rgb, const CameraView& view, int out_width, int out_height,
                             const cv::Mat& sample_map = cv::Mat());
 
+// An 8-bit 3-channel image with its first and third channels swapped (BGR to RGB and back),
+// rows in parallel on the calling thread's OpenMP threads. Not cv::cvtColor: OpenCV's own
+// thread pool (TBB in Debian's build) then keeps its workers on the cores that the dense
+// graph's OpenMP threads need next (8-10 ms more per image measured on 2 cores).
+cv::Mat SwapRedBlue(const cv::Mat& image);
+
 // Float normalisation of an RGB uint8 input: ((u8 / 255) - mean) / std per channel, CHW.
 std::vector<float> NormaliseImageNet(const cv::Mat& rgb_u8);
 

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "monolss/core/error.h"
 #include "monolss/nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 
@@ -54,6 +55,17 @@ TEST(Preprocess, NormalisedInputIsBitExact) {
     differing += p.chw[i] != static_cast<float>(torchio::TensorElement(ref, want, i));
   }
   EXPECT_EQ(differing, 0);
+}
+
+TEST(Preprocess, SwapRedBlueIsOpenCvsBgrToRgb) {
+  MONOLSS_REQUIRE_SHARED();
+  const cv::Mat bgr = cv::imread(testing::SharedDir() + "/kitti/training/image_2/000001.png", cv::IMREAD_COLOR);
+  const cv::Mat rgb = detect::SwapRedBlue(bgr);
+  ASSERT_EQ(rgb.size(), bgr.size());
+  ASSERT_EQ(rgb.type(), CV_8UC3);
+  EXPECT_EQ(cv::norm(rgb, ReadRgb("000001"), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(detect::SwapRedBlue(rgb), bgr, cv::NORM_INF), 0);
+  EXPECT_THROW(detect::SwapRedBlue(cv::Mat(4, 4, CV_8UC1)), Error);
 }
 
 TEST(Preprocess, OutsideTheSourceIsBlack) {
