@@ -4,6 +4,7 @@
   /usr/bin/python3 bench/official_speed.py --official DIR --weights CHECKPOINT --image PNG --calib TXT
                                   [--runs 10] [--threads 2] [--rounds 3]
                                   [--monolss-bench build/release/bench/monolss_detect_bench]
+                                  [--monolss-bench-args "--winograd-isa avx2"]
 
 DIR is a checkout of github.com/Traffic-X/MonoLSS (it is read, never copied here). The image is
 preprocessed once as the official tester does (official_model.py); each run then times the
@@ -41,6 +42,9 @@ def main():
     parser.add_argument('--rounds', type=int, default=1,
                         help='rounds of the official timing, each followed by the monolss bench')
     parser.add_argument('--monolss-bench', help='monolss_detect_bench, run after with the same image and threads')
+    parser.add_argument('--monolss-bench-args', default='',
+                        help='more arguments for it, e.g. "--winograd-isa avx2" (with ONEDNN_MAX_CPU_ISA=AVX2 and '
+                             'ATEN_CPU_CAPABILITY=avx2 in the environment, an AVX2 CPU played by an AVX-512 one)')
     args = parser.parse_args()
 
     official = Official(args.official, args.weights, args.threads)
@@ -115,7 +119,8 @@ def main():
         if args.monolss_bench:
             sys.stdout.flush()
             bench = subprocess.run([args.monolss_bench, '--weights', args.weights, '--image', args.image, '--calib',
-                                    args.calib, '--runs', str(args.runs), '--threads', str(args.threads)],
+                                    args.calib, '--runs', str(args.runs), '--threads', str(args.threads)]
+                                   + args.monolss_bench_args.split(),
                                    check=True, capture_output=True, text=True).stdout
             print(bench, end='')
             ours = float(re.search(r'detector \(--convolutions auto\):\s+median ([0-9.]+) s', bench).group(1))

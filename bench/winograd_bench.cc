@@ -1,7 +1,7 @@
 // The engine's Winograd convolution on every stride-1 3x3 layer shape of the network, alone:
 // milliseconds (median of the runs) and direct-equivalent GMAC/s per layer, on random weights
-// and activations. For tuning the kernels; `monolss_detect_bench --layers 1` times them in the
-// whole network.
+// and activations; then its stem convolution (the 7x7 first layer). For tuning the kernels;
+// `monolss_detect_bench --layers 1` times them in the whole network.
 #include <omp.h>
 
 #include <chrono>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bench_timing.h"
+#include "monolss/nn/detect/internal/stem_conv.h"
 #include "monolss/nn/detect/internal/winograd.h"
 
 namespace {
@@ -109,5 +110,20 @@ int main(int argc, char** argv) {
     total[1] += m6 * layer.count;
   }
   std::printf("  all layers of the network: F4 %.1f ms, F6 %.1f ms\n", total[0], total[1]);
+
+  // backbone.base_layer: 7x7, 3 -> 16 channels at 384 x 1280, from the plain image.
+  const int64_t height = 384, width = 1280;
+  const auto weight = Random(16 * 3 * 49, rng), bias = Random(16, rng), image = Random(3 * height * width, rng);
+  std::vector<float> out(16 * height * width);
+  const monolss::detect::StemConv stem(weight, bias, 16, 3, 7, height, width, block, isa);
+  std::vector<double> ms;
+  for (int r = 0; r < runs + 1; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    stem.Run(image.data(), out.data(), true);
+    if (r > 0) ms.push_back(1e3 * monolss::bench::Seconds(start));
+  }
+  const double m = monolss::bench::Median(ms);
+  std::printf("stem convolution (backbone.base_layer, 7x7, 3 -> 16 at 384 x 1280): %.2f ms, %.1f GMAC/s\n", m,
+              16.0 * 3 * 49 * height * width / m / 1e6);
   return 0;
 }

@@ -32,18 +32,20 @@ add_library(monolss_detect
   detect/preprocess.cc
   detect/roi_align.cc
   detect/roi_stage.cc
+  detect/kernels_avx2.cc
+  detect/kernels_avx512.cc
+  detect/kernels_portable.cc
+  detect/stem_conv.cc
+  detect/vector_isa.cc
   detect/winograd.cc
-  detect/winograd_avx2.cc
-  detect/winograd_avx512.cc
-  detect/winograd_portable.cc
 )
 # Each instruction set's kernels in their own file, compiled for it; they run only where the CPU
-# reports it (winograd.cc asks). -O3 in every build: the register blocks of the matrix products
+# reports it (vector_isa.cc asks). -O3 in every build: the register blocks of the matrix products
 # (arrays of vectors in loops of constant bounds) stay in registers only when fully unrolled,
 # 3x faster than at -O2.
-set_source_files_properties(detect/winograd_portable.cc PROPERTIES COMPILE_OPTIONS "-O3")
-set_source_files_properties(detect/winograd_avx2.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
-set_source_files_properties(detect/winograd_avx512.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx512f;-mfma")
+set_source_files_properties(detect/kernels_portable.cc PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(detect/kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
+set_source_files_properties(detect/kernels_avx512.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx512f;-mfma")
 target_include_directories(monolss_detect PUBLIC ${MONOLSS_PUBLIC_INCLUDES} PRIVATE ${DNNL_INCLUDE_DIR})
 target_link_libraries(monolss_detect PUBLIC monolss_core
                       PRIVATE monolss_torchio ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgproc opencv_calib3d)

@@ -67,10 +67,11 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->capture_default_str()
       ->check(InRange(32, 8192));
   command->add_option("--convolutions", args->detection.convolutions,
-                      "How the 3x3 convolutions run. auto: by a rule measured per CPU kind (the engine's own "
-                      "Winograd on AVX2 and AVX-512, else direct); fastest: per layer, the faster of the engine's "
-                      "Winograd and oneDNN's, timed at load (a few seconds); winograd: the engine's wherever it "
-                      "applies; direct: oneDNN's direct ones only")
+                      "How the convolutions run. auto: by a rule measured per CPU kind (on AVX2 and AVX-512 the "
+                      "engine's own kernels: Winograd on the stride-1 3x3 layers, its direct 7x7 first layer; "
+                      "else oneDNN's direct ones); fastest: per layer, the faster of the engine's kernel and "
+                      "oneDNN's, timed at load (a few seconds); winograd: the engine's own kernels wherever they "
+                      "apply; direct: oneDNN's direct ones only")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "fastest", "winograd", "direct"}));
   command->add_option("--max-image-pixels", args->detection.max_image_pixels,

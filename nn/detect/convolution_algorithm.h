@@ -1,21 +1,24 @@
-// How the detector runs its stride-1 3x3 convolutions (88 % of its arithmetic; docs/detection.md,
-// "Convolutions").
+// How the detector runs its convolutions: the stride-1 3x3 ones (88 % of its arithmetic) and
+// the 7x7 first layer (docs/detection.md, "Convolutions").
 #pragma once
 
 namespace monolss::detect {
 
 enum class ConvolutionAlgorithm {
-  // By a rule measured per instruction set: on AVX2 and AVX-512 CPUs the engine's own Winograd
-  // (on AVX2 faster than direct on every layer; on an AVX-512 Zen 5 the dense graph takes 136 ms
-  // with it, 159 ms with oneDNN's Winograd, 264 ms direct); on older CPUs oneDNN's direct ones.
+  // By a rule measured per instruction set: on AVX2 and AVX-512 CPUs the engine's own kernels
+  // (Winograd on AVX2 faster than direct on every layer; on an AVX-512 Zen 5 the dense graph
+  // took 136 ms with it, 159 ms with oneDNN's Winograd, 264 ms direct; its direct 7x7 first
+  // layer 11.6 against oneDNN's 27.7 ms on AVX2, 5.2 against 6.2 ms on AVX-512); on older CPUs
+  // oneDNN's direct ones.
   kAuto,
-  // Per layer, the faster of the engine's own Winograd and oneDNN's convolution (its Winograd
+  // Per layer, the faster of the engine's own kernel and oneDNN's convolution (its Winograd
   // where the CPU has AVX-512, else direct), timed on the layer when the detector loads: a few
   // seconds more at load, and both candidates' weights in memory meanwhile.
   kFastest,
   kDirect,          // oneDNN's direct convolutions only
-  kOwnWinograd,     // the engine's Winograd wherever it applies (16-multiple channels): F(6x6,3x3)
-                    // on the layers where it keeps the parity tolerances, F(4x4,3x3) elsewhere
+  kOwnWinograd,     // the engine's own kernels wherever they apply: Winograd on the stride-1 3x3
+                    // layers of 16-multiple channels (F(6x6,3x3) on the layers where it keeps
+                    // the parity tolerances, F(4x4,3x3) elsewhere), its direct stem on the 7x7
   kOnednnWinograd,  // oneDNN's Winograd wherever it has one (AVX-512 only), else direct
 };
 
@@ -31,7 +34,7 @@ inline constexpr NamedConvolutionAlgorithm kConvolutionAlgorithmNames[] = {
     {"onednn-winograd", ConvolutionAlgorithm::kOnednnWinograd},
     {"direct", ConvolutionAlgorithm::kDirect}};
 
-// The instruction-set paths of the engine's Winograd kernels, narrowest first. As an option:
+// The instruction-set paths of the engine's own kernels, narrowest first. As an option:
 // the widest one it may take; a lower one forces a narrower path (AVX2 on an AVX-512 machine).
 enum class VectorIsa { kPortable, kAvx2, kAvx512 };
 

@@ -11,6 +11,8 @@
 
 #include <oneapi/dnnl/dnnl.hpp>
 
+#include "monolss/nn/detect/internal/stem_conv.h"
+#include "monolss/nn/detect/internal/vector_isa.h"
 #include "monolss/nn/detect/internal/winograd.h"
 
 namespace monolss::detect {
@@ -108,7 +110,9 @@ struct Builder {
 
   template <typename Primitive, typename PrimitiveDesc>
   Step Make(const PrimitiveDesc& pd, Args args, std::string name, double macs = 0) const {
-    Step step{Primitive(pd), std::move(args)};
+    Step step;
+    step.primitive = Primitive(pd);
+    step.args = std::move(args);
     step.scratchpad = pd.scratchpad_desc();
     step.name = std::move(name);
     step.algorithm = pd.impl_info_str();
@@ -142,25 +146,53 @@ struct Builder {
     const memory out = Activation(conv.out_channels, oh, ow);
     std::vector<int64_t> in_channels_of;
     for (const memory& x : inputs) in_channels_of.push_back(x.get_desc().dims()[1]);
-    const bool own_applies =
+    const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
+    const bool winograd_applies =
         k == 3 && stride == 1 && WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
+    const bool stem_applies = inputs.size() == 1 && inputs[0].get() == g.input.get() && !residual &&
+                              StemConvRuns(conv.in_channels, conv.out_channels, k, stride, pad);
     ConvolutionAlgorithm choice = options.convolutions;
     if (choice == ConvolutionAlgorithm::kAuto) {
-      const bool vector = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa) != VectorIsa::kPortable;
-      choice = vector ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
+      choice = isa != VectorIsa::kPortable ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
     }
-    if (own_applies && choice == ConvolutionAlgorithm::kOwnWinograd) {
-      Add(OwnWinograd(name, inputs, conv, relu, residual, out));
-      return out;
+    const auto own = [&]() -> std::vector<Step> {
+      if (winograd_applies) return {OwnWinograd(name, inputs, conv, relu, residual, out)};
+      if (stem_applies) return {OwnStem(name, conv, relu, out)};
+      return {};
+    };
+    if (choice == ConvolutionAlgorithm::kOwnWinograd) {
+      if (std::vector<Step> steps = own(); !steps.empty()) {
+        Add(std::move(steps[0]));
+        return out;
+      }
     }
     const bool onednn_winograd = choice == ConvolutionAlgorithm::kFastest || choice == ConvolutionAlgorithm::kOnednnWinograd;
     std::vector<Step> onednn = OnednnConv(name, inputs, conv, relu, residual, out, onednn_winograd);
-    if (own_applies && choice == ConvolutionAlgorithm::kFastest) {
-      std::vector<Step> own = {OwnWinograd(name, inputs, conv, relu, residual, out)};
-      if (Seconds(own) < Seconds(onednn)) onednn = std::move(own);
+    if (choice == ConvolutionAlgorithm::kFastest) {
+      if (std::vector<Step> steps = own(); !steps.empty() && Seconds(steps) < Seconds(onednn)) onednn = std::move(steps);
     }
     for (Step& step : onednn) Add(std::move(step));
     return out;
+  }
+
+  // The engine's direct stem convolution (stem_conv.h) as one step: the plain image in.
+  Step OwnStem(const std::string& name, const ConvLayer& conv, bool relu, const memory& out) const {
+    const memory::dims d = out.get_desc().dims();
+    const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
+    const auto kernel = std::make_shared<StemConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
+                                                   static_cast<int>(conv.kernel), d[2], d[3],
+                                                   static_cast<int>(Block()), isa);
+    Step step;
+    step.args[DNNL_ARG_SRC] = g.input;
+    step.args[DNNL_ARG_DST] = out;
+    step.own = [kernel, relu](const Args& args) {
+      kernel->Run(static_cast<const float*>(args.at(DNNL_ARG_SRC).get_data_handle()),
+                  static_cast<float*>(args.at(DNNL_ARG_DST).get_data_handle()), relu);
+    };
+    step.name = name;
+    step.algorithm = std::string("stem_direct:") + VectorIsaName(isa) + " (own)";
+    step.macs = static_cast<double>(conv.out_channels) * conv.in_channels * conv.kernel * conv.kernel * d[2] * d[3];
+    return step;
   }
 
   // The engine's own Winograd convolution as one step (winograd.h).

@@ -31,10 +31,10 @@ struct DetectorOptions {
   // depth confidence is multiplied in) reaches the threshold. Only those peaks run the RoI stage.
   double score_threshold = 0.2;
   int top_k = 50;
-  // How the stride-1 3x3 convolutions run (convolution_algorithm.h). The detections agree to
+  // How the convolutions run (convolution_algorithm.h). The detections agree to
   // float rounding whichever runs.
   ConvolutionAlgorithm convolutions = ConvolutionAlgorithm::kAuto;
-  VectorIsa winograd_isa = VectorIsa::kAvx512;  // the widest the engine's Winograd may use
+  VectorIsa winograd_isa = VectorIsa::kAvx512;  // the widest the engine's own kernels may use
   // The official model's fixed configuration; Validate() rejects anything else.
   int input_width = 1280, input_height = 384, downsample = 4, roi_size = 7;
   std::array<std::string, 3> class_names = {"Pedestrian", "Car", "Cyclist"};

@@ -95,36 +95,6 @@ void (*KernelOf(VectorIsa isa))(const WinogradChunk&) {
 
 }  // namespace
 
-bool CpuRuns(VectorIsa isa) {
-  switch (isa) {
-    case VectorIsa::kAvx512:
-      return __builtin_cpu_supports("avx512f");
-    case VectorIsa::kAvx2:
-      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    case VectorIsa::kPortable:
-      break;
-  }
-  return true;
-}
-
-VectorIsa BestVectorIsa(int block, VectorIsa cap) {
-  if (cap >= VectorIsa::kAvx512 && block % 16 == 0 && CpuRuns(VectorIsa::kAvx512)) return VectorIsa::kAvx512;
-  if (cap >= VectorIsa::kAvx2 && CpuRuns(VectorIsa::kAvx2)) return VectorIsa::kAvx2;
-  return VectorIsa::kPortable;
-}
-
-const char* VectorIsaName(VectorIsa isa) {
-  switch (isa) {
-    case VectorIsa::kAvx512:
-      return "avx512";
-    case VectorIsa::kAvx2:
-      return "avx2";
-    case VectorIsa::kPortable:
-      break;
-  }
-  return "portable";
-}
-
 bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_of, int block) {
   bool runs = (block == 8 || block == 16) && out_channels % 16 == 0 && !in_channels_of.empty();
   for (const int64_t c : in_channels_of) runs &= c > 0 && c % 16 == 0 && c % block == 0;
@@ -143,7 +113,7 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       output_tile_(output_tile),
       bias_(bias),
       scratch_(std::move(scratch)) {
-  const int lanes = isa == VectorIsa::kAvx512 ? 16 : isa == VectorIsa::kAvx2 ? 8 : 1;
+  const int lanes = VectorLanes(isa);
   if (!WinogradRuns(out_channels, {in_channels}, block) || block % lanes != 0 || height < 1 || width < 1 ||
       (output_tile != 4 && output_tile != 6)) {
     throw std::invalid_argument("WinogradConv: unsupported shape or layout");

@@ -59,8 +59,7 @@ int64_t At(int64_t channel, int64_t h, int64_t w, int64_t height, int64_t width,
 std::vector<VectorIsa> PathsOfThisCpu(int block) {
   std::vector<VectorIsa> paths;
   for (const VectorIsa isa : {VectorIsa::kPortable, VectorIsa::kAvx2, VectorIsa::kAvx512}) {
-    const int lanes = isa == VectorIsa::kAvx512 ? 16 : 1;
-    if (CpuRuns(isa) && block % lanes == 0) paths.push_back(isa);
+    if (CpuRuns(isa) && block % VectorLanes(isa) == 0) paths.push_back(isa);
   }
   return paths;
 }

@@ -23,17 +23,12 @@
 #include <vector>
 
 #include "monolss/nn/detect/convolution_algorithm.h"
+#include "monolss/nn/detect/internal/vector_isa.h"
 
 namespace monolss::detect {
 
 // Per-thread scratch buffers, shared by convolutions that never run at the same time (a graph's).
 using WinogradScratch = std::vector<std::vector<float>>;
-
-// The best path this CPU runs for a layout of `block` channels (AVX-512 needs 16), at most
-// `cap`.
-VectorIsa BestVectorIsa(int block, VectorIsa cap = VectorIsa::kAvx512);
-bool CpuRuns(VectorIsa isa);
-const char* VectorIsaName(VectorIsa isa);
 
 // Whether WinogradConv runs these channel counts in a layout of `block` channels: the output's
 // and every input's multiples of 16 and of `block` (8 or 16).

@@ -1,13 +1,15 @@
-// The AVX-512F Winograd kernels (this file is compiled with -mavx512f; it runs only where the
-// CPU reports it): 16 channels per vector, a 6 x 32 register block in the products (two panels:
-// 8 loads per 12 FMAs, where 12 x 16 took 13 per 12: the network's layers 99 against 128 ms on
-// a Zen 5), its totals in registers beside the partial sums.
+// The AVX-512F kernels of the engine's own convolutions (this file is compiled with -mavx512f;
+// it runs only where the CPU reports it): 16 channels per vector. Winograd: a 6 x 32 register
+// block in the products (two panels: 8 loads per 12 FMAs, where 12 x 16 took 13 per 12: the
+// network's layers 99 against 128 ms on a Zen 5), its totals in registers beside the partial
+// sums. The stem: 12 pixels x 16 channels.
 #include <immintrin.h>
 
+#include "monolss/nn/detect/internal/stem_rows.h"
 #include "monolss/nn/detect/internal/winograd_chunk.h"
 
 namespace monolss::detect {
-namespace winograd_avx512 {
+namespace kernels_avx512 {
 
 struct Simd {
   using V = __m512;
@@ -24,11 +26,15 @@ struct Simd {
 };
 constexpr int kRows = 6, kPanels = 2;
 constexpr bool kTotalsInRegisters = true;
+constexpr int kStemPixels = 12;
+constexpr bool kStemUnrollTaps = true;
 
 #include "monolss/nn/detect/winograd_kernels.inc"
+#include "monolss/nn/detect/stem_kernels.inc"
 
-}  // namespace winograd_avx512
+}  // namespace kernels_avx512
 
-void RunWinogradChunkAvx512(const WinogradChunk& chunk) { winograd_avx512::RunChunk(chunk); }
+void RunWinogradChunkAvx512(const WinogradChunk& chunk) { kernels_avx512::RunChunk(chunk); }
+void RunStemRowsAvx512(const StemRows& rows) { kernels_avx512::RunStemRows(rows); }
 
 }  // namespace monolss::detect

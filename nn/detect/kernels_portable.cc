@@ -1,9 +1,10 @@
-// The portable Winograd kernels: one float at a time, the reference the vector paths are tested
-// against.
+// The portable kernels of the engine's own convolutions (Winograd, stem): one float at a time,
+// the reference the vector paths are tested against.
+#include "monolss/nn/detect/internal/stem_rows.h"
 #include "monolss/nn/detect/internal/winograd_chunk.h"
 
 namespace monolss::detect {
-namespace winograd_portable {
+namespace kernels_portable {
 
 struct Simd {
   using V = float;
@@ -20,11 +21,15 @@ struct Simd {
 };
 constexpr int kRows = 1, kPanels = 1;
 constexpr bool kTotalsInRegisters = true;
+constexpr int kStemPixels = 4;
+constexpr bool kStemUnrollTaps = false;
 
 #include "monolss/nn/detect/winograd_kernels.inc"
+#include "monolss/nn/detect/stem_kernels.inc"
 
-}  // namespace winograd_portable
+}  // namespace kernels_portable
 
-void RunWinogradChunkPortable(const WinogradChunk& chunk) { winograd_portable::RunChunk(chunk); }
+void RunWinogradChunkPortable(const WinogradChunk& chunk) { kernels_portable::RunChunk(chunk); }
+void RunStemRowsPortable(const StemRows& rows) { kernels_portable::RunStemRows(rows); }
 
 }  // namespace monolss::detect

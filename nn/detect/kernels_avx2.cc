@@ -1,12 +1,14 @@
-// The AVX2+FMA Winograd kernels (this file is compiled with -mavx2 -mfma; it runs only where
-// the CPU reports both): 8 channels per vector, a 6 x 16 register block in the products. Its 16
-// registers hold the partial sums only; the totals are added up in the products (2 % slower).
+// The AVX2+FMA kernels of the engine's own convolutions (this file is compiled with -mavx2
+// -mfma; it runs only where the CPU reports both): 8 channels per vector. Winograd: a 6 x 16
+// register block in the products; its 16 registers hold the partial sums only, the totals are
+// added up in the products (2 % slower). The stem: 6 pixels x 16 channels.
 #include <immintrin.h>
 
+#include "monolss/nn/detect/internal/stem_rows.h"
 #include "monolss/nn/detect/internal/winograd_chunk.h"
 
 namespace monolss::detect {
-namespace winograd_avx2 {
+namespace kernels_avx2 {
 
 struct Simd {
   using V = __m256;
@@ -23,11 +25,15 @@ struct Simd {
 };
 constexpr int kRows = 6, kPanels = 1;
 constexpr bool kTotalsInRegisters = false;
+constexpr int kStemPixels = 5;
+constexpr bool kStemUnrollTaps = false;
 
 #include "monolss/nn/detect/winograd_kernels.inc"
+#include "monolss/nn/detect/stem_kernels.inc"
 
-}  // namespace winograd_avx2
+}  // namespace kernels_avx2
 
-void RunWinogradChunkAvx2(const WinogradChunk& chunk) { winograd_avx2::RunChunk(chunk); }
+void RunWinogradChunkAvx2(const WinogradChunk& chunk) { kernels_avx2::RunChunk(chunk); }
+void RunStemRowsAvx2(const StemRows& rows) { kernels_avx2::RunStemRows(rows); }
 
 }  // namespace monolss::detect

@@ -1,0 +1,82 @@
+#include "monolss/nn/detect/internal/stem_conv.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "monolss/nn/detect/internal/stem_rows.h"
+#include "monolss/nn/detect/internal/vector_isa.h"
+
+namespace monolss::detect {
+namespace {
+
+// Output rows per item of work: each thread's rows in bands, so that the input rows that
+// neighbouring output rows share stay in its cache.
+constexpr int64_t kBandRows = 8;
+
+void (*KernelOf(VectorIsa isa))(const StemRows&) {
+  switch (isa) {
+    case VectorIsa::kAvx512:
+      return RunStemRowsAvx512;
+    case VectorIsa::kAvx2:
+      return RunStemRowsAvx2;
+    case VectorIsa::kPortable:
+      break;
+  }
+  return RunStemRowsPortable;
+}
+
+}  // namespace
+
+bool StemConvRuns(int64_t in_channels, int64_t out_channels, int64_t kernel, int64_t stride, int64_t padding) {
+  return in_channels >= 1 && in_channels <= 4 && out_channels > 0 && out_channels % 16 == 0 &&
+         (kernel == 3 || kernel == 5 || kernel == 7) && stride == 1 && padding == kernel / 2;
+}
+
+StemConv::StemConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
+                   int64_t in_channels, int kernel, int64_t height, int64_t width, int block, VectorIsa isa)
+    : out_channels_(out_channels),
+      in_channels_(in_channels),
+      height_(height),
+      width_(width),
+      kernel_(kernel),
+      block_(block),
+      isa_(isa),
+      bias_(bias) {
+  if (!StemConvRuns(in_channels, out_channels, kernel, 1, kernel / 2) || (block != 8 && block != 16) ||
+      block % VectorLanes(isa) != 0 || height < 1 || width < 1) {
+    throw std::invalid_argument("StemConv: unsupported shape or layout");
+  }
+  if (!CpuRuns(isa)) throw std::invalid_argument(std::string("StemConv: this CPU has no ") + VectorIsaName(isa));
+  const int64_t taps = int64_t{kernel} * kernel;
+  if (weight.size() != static_cast<size_t>(out_channels * in_channels * taps) ||
+      bias.size() != static_cast<size_t>(out_channels)) {
+    throw std::invalid_argument("StemConv: weights of the wrong size");
+  }
+  weights_.resize(weight.size());
+  for (int64_t o = 0; o < out_channels; ++o) {
+    for (int64_t c = 0; c < in_channels; ++c) {
+      for (int64_t t = 0; t < taps; ++t) weights_[(c * taps + t) * out_channels + o] = weight[(o * in_channels + c) * taps + t];
+    }
+  }
+}
+
+void StemConv::Run(const float* input, float* out, bool relu) const {
+  void (*kernel)(const StemRows&) = KernelOf(isa_);
+  StemRows base{};
+  base.input = input, base.in_channels = in_channels_, base.height = height_, base.width = width_;
+  base.kernel = kernel_, base.weights = weights_.data(), base.bias = bias_.data();
+  base.out_channels = out_channels_, base.out = out, base.block = block_, base.relu = relu;
+  const int64_t bands = (height_ + kBandRows - 1) / kBandRows;
+#pragma omp parallel for schedule(static)
+  for (int64_t band = 0; band < bands; ++band) {
+    StemRows rows = base;
+    rows.first_row = band * kBandRows;
+    rows.num_rows = std::min(kBandRows, height_ - rows.first_row);
+    kernel(rows);
+  }
+}
+
+}  // namespace monolss::detect
