@@ -1,3 +1,9 @@
+
+
+
+
+
+
 #include "monolss/nn/detect/internal/winograd.h"
 
 #include <omp.h>
@@ -39,8 +45,7 @@ struct Split {
 constexpr int64_t kL2Floats = int64_t{1} << 17;
 
 // Tiles per chunk: as many as fit kL2Floats with `per_tile` floats each, at least `fewest` and
-// at most 240, a multiple of 12 (twice the rows of the register blocks, 6) and no
-// more than the layer has.
+// at most 240, a multiple of 12 and no more than the layer has.
 int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
   int64_t n = std::clamp<int64_t>(kL2Floats / per_tile, fewest, 240);
   n = std::min(n, (tiles + 11) / 12 * 12);
@@ -51,12 +56,15 @@ int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
 // more tiles share each weight read from memory. Passes of 64 output channels, where the
 // transformed tiles alone fit L2: they are read once per pass (measured on an AVX2 Zen 3 against
 // a single pass: 12 % faster at 256 -> 256 channels, 3 % slower at 512 -> 512, where they do
-// not fit). At least 12 tiles, and where the weights exceed ~1 MB per point (512 x 512
+// not fit). At least 12 tiles, and where the weights reach 256 KB per point (256 x 256
 // channels) at least 48, so that each weight read serves enough tiles (12 tiles 19 ms, 48
-// tiles 10 ms for 512 -> 512 at 12 x 40). Layers with fewer chunks than threads (the deepest,
-// 30 tiles) are also split by output channels.
+// tiles 10 ms for 512 -> 512 at 12 x 40; with 48 from 256 KB instead of 1 MB the 256-channel
+// layers at 24 x 80 took 2.0 against 2.5 ms on an AVX-512 Zen 5, the same on its AVX2 path).
+// A layer of a few chunks gets a multiple of the threads, so that none waits on a last chunk
+// alone (120 tiles in 4 chunks of 30, not 3 of 48). Layers of one chunk (the deepest, 30 tiles)
+// are split by output channels instead, each thread then reading half of the weights.
 Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channels, int threads) {
-  const int64_t fewest = in_channels * out_channels >= (1 << 18) ? 48 : 12;
+  const int64_t fewest = in_channels * out_channels >= (1 << 16) ? 48 : 12;
   int64_t pass = std::min<int64_t>(out_channels, 64);
   int64_t n = TilesPerChunk(tiles, points * (in_channels + pass), fewest);
   if (points * n * in_channels > kL2Floats) {
@@ -64,6 +72,11 @@ Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channe
     n = TilesPerChunk(tiles, points * (in_channels + pass), fewest);
   }
   Split split{n, (tiles + n - 1) / n, 1, out_channels, pass};
+  if (split.chunks > 1 && split.chunks < 4 * threads && split.chunks % threads != 0) {  // even out the threads
+    const int64_t chunks = (split.chunks + threads - 1) / threads * threads;
+    split.tiles_per_chunk = ((tiles + chunks - 1) / chunks + 5) / 6 * 6;
+    split.chunks = (tiles + split.tiles_per_chunk - 1) / split.tiles_per_chunk;
+  }
   while (split.chunks * split.slices < threads && split.out_per_slice % 32 == 0) {
     split.slices *= 2;
     split.out_per_slice /= 2;
