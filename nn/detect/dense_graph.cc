@@ -40,13 +40,12 @@ Tag BlockedLayout() {
 
 // Where the engine's Winograd takes F(6x6,3x3) by default: the layers where its rounding keeps
 // every parity tap well within its tolerance on every oneDNN path (AVX-512, AVX2, AVX,
-// SSE4.1), measured against the official fixture: the heatmap head's 3x3, the neck's last
-// stage at 96 x 320 and the nodes of its middle stage at 48 x 160 (F6 11-22 % faster there than
-// F4; on the middle stage's projections it is not). With F4 elsewhere the neck feature uses
-// 69-74 % of its tolerance on those paths (69-72 % without F6 on the middle stage's nodes).
-// F6 on every layer took it to 114 %, F6 on backbone levels 2 and 3 as well to 97-104 %.
+// SSE4.1), measured against the official fixture: the heatmap head's 3x3 and the neck's last
+// stage at 96 x 320 (F6 11-22 % faster there than F4). With F4 elsewhere the neck feature uses
+// 69-83 % of its tolerance (F6 on heatmap.0 only: 71-83 %). F6 on every layer took it to 114 %, F6 on
+// backbone levels 2 and 3 as well to 96-106 %.
 bool F6KeepsParity(const std::string& layer) {
-  return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0 || layer.rfind("feat_up.ida_1.node_", 0) == 0;
+  return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0;
 }
 
 // The largest scratchpad a Winograd convolution may take; above it the convolution is direct.
