@@ -42,8 +42,10 @@ Tag BlockedLayout() {
 // every parity tap well within its tolerance on every oneDNN path (AVX-512, AVX2, AVX,
 // SSE4.1), measured against the official fixture: the heatmap head's 3x3 and the neck's last
 // stage at 96 x 320 (F6 11-22 % faster there than F4). With F4 elsewhere the neck feature uses
-// 69-83 % of its tolerance (F6 on heatmap.0 only: 71-83 %). F6 on every layer took it to 114 %, F6 on
-// backbone levels 2 and 3 as well to 96-106 %.
+// 69-72 % of its tolerance on those paths. F6 on every layer took it to 114 %, on backbone
+// levels 2 and 3 as well to 97-104 %. On the nodes of the neck's middle stage (ida_1) it kept
+// 69-74 % and was 1 ms faster per node on AVX2, but its 7 MB more weights took `monolss
+// detect` past 450 MB of peak RSS.
 bool F6KeepsParity(const std::string& layer) {
   return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0;
 }
