@@ -15,33 +15,11 @@
 #include "bench_timing.h"
 #include "monolss/nn/detect/internal/stem_conv.h"
 #include "monolss/nn/detect/internal/winograd.h"
+#include "monolss/nn/detect/internal/winograd_layers.h"
 
 namespace {
 
 using monolss::detect::VectorIsa;
-
-struct Layer {
-  std::vector<int64_t> inputs;  // channels of each input
-  int64_t out, height, width;
-  const char* name;
-  int count;  // how many such layers the network has
-};
-
-// At the official 1280x384 input (dense_graph.cc).
-const Layer kLayers[] = {
-    {{16}, 16, 384, 1280, "backbone.level0", 1},
-    {{64}, 64, 96, 320, "backbone.level2 blocks", 3},
-    {{128}, 128, 48, 160, "backbone.level3 blocks", 7},
-    {{256}, 256, 24, 80, "backbone.level4 blocks", 7},
-    {{512}, 512, 12, 40, "backbone.level5 blocks", 3},
-    {{512}, 256, 12, 40, "ida_0.proj_1", 1},
-    {{256, 256}, 256, 24, 80, "ida_0.node_1", 1},
-    {{256}, 128, 24, 80, "ida_1.proj", 2},
-    {{128, 128}, 128, 48, 160, "ida_1.node", 2},
-    {{128}, 64, 48, 160, "ida_2.proj", 3},
-    {{64, 64}, 64, 96, 320, "ida_2.node", 3},
-    {{64}, 256, 96, 320, "heatmap.0", 1},
-};
 
 std::vector<float> Random(size_t n, std::mt19937& rng) {
   std::uniform_real_distribution<float> u(-1.f, 1.f);
@@ -80,7 +58,7 @@ int main(int argc, char** argv) {
   std::printf("  %-24s %5s %9s %9s %9s %9s %7s\n", "layer", "count", "F4 ms", "GMAC/s", "F6 ms", "GMAC/s", "F6/F4");
   std::mt19937 rng(7);
   double total[2] = {0, 0};
-  for (const Layer& layer : kLayers) {
+  for (const monolss::detect::WinogradLayerShape& layer : monolss::detect::NetworkWinogradLayers()) {
     int64_t in = 0;
     for (const int64_t c : layer.inputs) in += c;
     const auto weight = Random(layer.out * in * 9, rng), bias = Random(layer.out, rng);

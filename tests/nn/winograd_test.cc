@@ -13,36 +13,22 @@
 #include <gtest/gtest.h>
 
 #include "monolss/nn/detect/internal/winograd.h"
+#include "monolss/nn/detect/internal/winograd_layers.h"
 
 namespace monolss::detect {
 namespace {
 
-struct Shape {
-  std::vector<int64_t> inputs;  // channels of each input
-  int64_t out, height, width;
-  const char* layer;
-};
+using Shape = WinogradLayerShape;
 
-// Every distinct stride-1 3x3 convolution of the network at the official 1280x384 input
-// (dense_graph.cc), then edge cases.
-const Shape kShapes[] = {
-    {{16}, 16, 384, 1280, "backbone.level0"},
-    {{64}, 64, 96, 320, "backbone.level2 blocks"},
-    {{128}, 128, 48, 160, "backbone.level3 blocks"},
-    {{256}, 256, 24, 80, "backbone.level4 blocks"},
-    {{512}, 512, 12, 40, "backbone.level5 blocks"},
-    {{512}, 256, 12, 40, "ida_0.proj_1"},
-    {{256, 256}, 256, 24, 80, "ida_0.node_1"},
-    {{256}, 128, 24, 80, "ida_1.proj"},
-    {{128, 128}, 128, 48, 160, "ida_1.node"},
-    {{128}, 64, 48, 160, "ida_2.proj"},
-    {{64, 64}, 64, 96, 320, "ida_2.node"},
-    {{64}, 256, 96, 320, "heatmap.0"},
-    {{16}, 32, 13, 37, "odd size"},
-    {{32, 16}, 16, 5, 6, "odd size, two inputs"},
-    {{16}, 16, 1, 1, "one pixel"},
-    {{16}, 48, 3, 9, "smaller than a tile"},
-};
+// Every distinct stride-1 3x3 convolution of the network (winograd_layers.h), then edge cases.
+std::vector<Shape> Shapes() {
+  std::vector<Shape> shapes = NetworkWinogradLayers();
+  shapes.push_back({{16}, 32, 13, 37, "odd size", 0});
+  shapes.push_back({{32, 16}, 16, 5, 6, "odd size, two inputs", 0});
+  shapes.push_back({{16}, 16, 1, 1, "one pixel", 0});
+  shapes.push_back({{16}, 48, 3, 9, "smaller than a tile", 0});
+  return shapes;
+}
 
 std::vector<float> Random(size_t n, std::mt19937& rng, float scale) {
   std::uniform_real_distribution<float> u(-scale, scale);
@@ -126,7 +112,7 @@ void CheckShape(const Shape& s, int block) {
   for (const int tile : {4, 6}) {
     for (const VectorIsa isa : PathsOfThisCpu(block)) {
       for (const bool with_residual : {false, true}) {
-        SCOPED_TRACE(std::string(s.layer) + ", F" + std::to_string(tile) + ", " + VectorIsaName(isa) + ", block " +
+        SCOPED_TRACE(std::string(s.name) + ", F" + std::to_string(tile) + ", " + VectorIsaName(isa) + ", block " +
                      std::to_string(block) + (with_residual ? ", residual + relu" : ""));
         WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa, tile);
         std::vector<float> out(s.out * plane, NAN);
@@ -150,14 +136,14 @@ void CheckShape(const Shape& s, int block) {
           worst = std::max(worst, std::fabs(got - exact) / magnitude);
         }
         std::printf("[ WINOGRAD ] %-24s F%d %-8s block %2d: largest error %.2e of the summed magnitudes\n",
-                    s.layer, tile, VectorIsaName(isa), block, worst);
+                    s.name, tile, VectorIsaName(isa), block, worst);
       }
     }
   }
 }
 
 TEST(Winograd, EveryLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
-  for (const Shape& s : kShapes) {
+  for (const Shape& s : Shapes()) {
 #if defined(__SANITIZE_ADDRESS__)
     // The sanitizer build looks for memory errors, which the smaller shapes reach as well (the
     // same code, edges, several inputs and channel slices included); the largest layers take it
