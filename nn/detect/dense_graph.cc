@@ -103,6 +103,8 @@ struct Builder {
   Tag layout = BlockedLayout();
 
   int64_t Block() const { return layout == Tag::nChw16c ? 16 : 8; }
+  // The path of the engine's own kernels for this layout.
+  VectorIsa Isa() const { return BestVectorIsa(static_cast<int>(Block()), options.winograd_isa); }
 
   memory Activation(int64_t channels, int64_t height, int64_t width) const {
     const memory m({{1, channels, height, width}, kF32, layout}, g.engine, DNNL_MEMORY_NONE);
@@ -148,14 +150,13 @@ struct Builder {
     const memory out = Activation(conv.out_channels, oh, ow);
     std::vector<int64_t> in_channels_of;
     for (const memory& x : inputs) in_channels_of.push_back(x.get_desc().dims()[1]);
-    const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
     const bool winograd_applies =
         k == 3 && stride == 1 && WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
     const bool stem_applies = inputs.size() == 1 && inputs[0].get() == g.input.get() && !residual &&
                               StemConvRuns(conv.in_channels, conv.out_channels, k, stride, pad);
     ConvolutionAlgorithm choice = options.convolutions;
     if (choice == ConvolutionAlgorithm::kAuto) {
-      choice = isa != VectorIsa::kPortable ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
+      choice = Isa() != VectorIsa::kPortable ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
     }
     const auto own = [&]() -> std::vector<Step> {
       if (winograd_applies) return {OwnWinograd(name, inputs, conv, relu, residual, out)};
@@ -180,7 +181,7 @@ struct Builder {
   // The engine's direct stem convolution (stem_conv.h) as one step: the plain image in.
   Step OwnStem(const std::string& name, const ConvLayer& conv, bool relu, const memory& out) const {
     const memory::dims d = out.get_desc().dims();
-    const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
+    const VectorIsa isa = Isa();
     const auto kernel = std::make_shared<StemConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
                                                    static_cast<int>(conv.kernel), d[2], d[3],
                                                    static_cast<int>(Block()), isa);
@@ -201,7 +202,7 @@ struct Builder {
   Step OwnWinograd(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
                    const memory* residual, const memory& out) const {
     const memory::dims d = out.get_desc().dims();
-    const VectorIsa isa = BestVectorIsa(static_cast<int>(Block()), options.winograd_isa);
+    const VectorIsa isa = Isa();
     const int tile = options.winograd_tile != 0 ? options.winograd_tile : F6KeepsParity(name) ? 6 : 4;
     const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
                                                        d[2], d[3], static_cast<int>(Block()), isa, tile,

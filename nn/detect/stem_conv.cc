@@ -1,7 +1,5 @@
 #include "monolss/nn/detect/internal/stem_conv.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -15,18 +13,6 @@ namespace {
 // Output rows per item of work: each thread's rows in bands, so that the input rows that
 // neighbouring output rows share stay in its cache.
 constexpr int64_t kBandRows = 8;
-
-void (*KernelOf(VectorIsa isa))(const StemRows&) {
-  switch (isa) {
-    case VectorIsa::kAvx512:
-      return RunStemRowsAvx512;
-    case VectorIsa::kAvx2:
-      return RunStemRowsAvx2;
-    case VectorIsa::kPortable:
-      break;
-  }
-  return RunStemRowsPortable;
-}
 
 }  // namespace
 
@@ -64,7 +50,7 @@ StemConv::StemConv(const std::vector<float>& weight, const std::vector<float>& b
 }
 
 void StemConv::Run(const float* input, float* out, bool relu) const {
-  void (*kernel)(const StemRows&) = KernelOf(isa_);
+  void (*kernel)(const StemRows&) = ForVectorIsa(isa_, RunStemRowsPortable, RunStemRowsAvx2, RunStemRowsAvx512);
   StemRows base{};
   base.input = input, base.in_channels = in_channels_, base.height = height_, base.width = width_;
   base.kernel = kernel_, base.weights = weights_.data(), base.bias = bias_.data();

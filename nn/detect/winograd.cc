@@ -1,9 +1,3 @@
-
-
-
-
-
-
 #include "monolss/nn/detect/internal/winograd.h"
 
 #include <omp.h>
@@ -94,18 +88,6 @@ int64_t PointStride(int64_t per_point) {
   return (lines % 2 == 0 ? lines + 1 : lines) * 16;
 }
 
-void (*KernelOf(VectorIsa isa))(const WinogradChunk&) {
-  switch (isa) {
-    case VectorIsa::kAvx512:
-      return RunWinogradChunkAvx512;
-    case VectorIsa::kAvx2:
-      return RunWinogradChunkAvx2;
-    case VectorIsa::kPortable:
-      break;
-  }
-  return RunWinogradChunkPortable;
-}
-
 }  // namespace
 
 bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_of, int block) {
@@ -175,7 +157,8 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   WinogradScratch& scratch_of = *scratch_;
   if (scratch_of.size() < static_cast<size_t>(threads)) scratch_of.resize(threads);
   for (auto& s : scratch_of) s.resize(std::max(s.size(), scratch_floats));
-  void (*kernel)(const WinogradChunk&) = KernelOf(isa_);
+  void (*kernel)(const WinogradChunk&) =
+      ForVectorIsa(isa_, RunWinogradChunkPortable, RunWinogradChunkAvx2, RunWinogradChunkAvx512);
   WinogradChunk base{};
   base.height = height_, base.width = width_, base.tiles_wide = tiles_wide, base.block = block_;
   base.output_tile = m;

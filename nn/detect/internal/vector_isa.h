@@ -14,4 +14,10 @@ const char* VectorIsaName(VectorIsa isa);
 // Floats per vector of the path: 16, 8 or 1.
 int VectorLanes(VectorIsa isa);
 
+// Of one kernel's three builds (kernels_<isa>.cc), the one of `isa`.
+template <typename Kernel>
+Kernel ForVectorIsa(VectorIsa isa, Kernel portable, Kernel avx2, Kernel avx512) {
+  return isa == VectorIsa::kAvx512 ? avx512 : isa == VectorIsa::kAvx2 ? avx2 : portable;
+}
+
 }  // namespace monolss::detect
