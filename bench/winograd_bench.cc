@@ -1,6 +1,6 @@
 // The engine's Winograd convolution on every stride-1 3x3 layer shape of the network, alone:
 // milliseconds (median of the runs) and direct-equivalent GMAC/s per layer, on random weights
-// and activations; then its stem convolution (the 7x7 first layer). For tuning the kernels;
+// and activations; then its direct convolution of the two full-resolution layers. For tuning the kernels;
 // `monolss_detect_bench --layers 1` times them in the whole network.
 #include <omp.h>
 
@@ -89,19 +89,30 @@ int main(int argc, char** argv) {
   }
   std::printf("  all layers of the network: F4 %.1f ms, F6 %.1f ms\n", total[0], total[1]);
 
-  // backbone.base_layer: 7x7, 3 -> 16 channels at 384 x 1280, from the plain image.
+  // The direct convolution of the full-resolution layers: backbone.base_layer (7x7, 3 -> 16
+  // from the plain image) and backbone.level0 (3x3, 16 -> 16 in the blocked layout), 384 x 1280.
+  struct Direct {
+    const char* what;
+    int64_t in;
+    int kernel, input_block;
+  };
   const int64_t height = 384, width = 1280;
-  const auto weight = Random(16 * 3 * 49, rng), bias = Random(16, rng), image = Random(3 * height * width, rng);
-  std::vector<float> out(16 * height * width);
-  const monolss::detect::StemConv stem(weight, bias, 16, 3, 7, height, width, block, isa);
-  std::vector<double> ms;
-  for (int r = 0; r < runs + 1; ++r) {
-    const auto start = std::chrono::steady_clock::now();
-    stem.Run(image.data(), out.data(), true);
-    if (r > 0) ms.push_back(1e3 * monolss::bench::Seconds(start));
+  for (const Direct& d : {Direct{"backbone.base_layer, 7x7, 3 -> 16", 3, 7, 1},
+                          Direct{"backbone.level0, 3x3, 16 -> 16", 16, 3, block}}) {
+    const int64_t taps = int64_t{d.kernel} * d.kernel;
+    const auto weight = Random(16 * d.in * taps, rng), bias = Random(16, rng);
+    const auto input = Random(d.in * height * width, rng);
+    std::vector<float> out(16 * height * width);
+    const monolss::detect::StemConv conv(weight, bias, 16, d.in, d.kernel, height, width, block, isa, d.input_block);
+    std::vector<double> ms;
+    for (int r = 0; r < runs + 1; ++r) {
+      const auto start = std::chrono::steady_clock::now();
+      conv.Run(input.data(), out.data(), true);
+      if (r > 0) ms.push_back(1e3 * monolss::bench::Seconds(start));
+    }
+    const double m = monolss::bench::Median(ms);
+    std::printf("direct convolution (%s at 384 x 1280): %.2f ms, %.1f GMAC/s\n", d.what, m,
+                16.0 * d.in * taps * height * width / m / 1e6);
   }
-  const double m = monolss::bench::Median(ms);
-  std::printf("stem convolution (backbone.base_layer, 7x7, 3 -> 16 at 384 x 1280): %.2f ms, %.1f GMAC/s\n", m,
-              16.0 * 3 * 49 * height * width / m / 1e6);
   return 0;
 }

@@ -73,6 +73,7 @@ add_executable(monolss_nn_tests
   nn/isa.cc
   nn/near_ties.cc
   nn/preprocess_test.cc
+  nn/aligned_vector_test.cc
   nn/stem_conv_test.cc
   nn/torch_file_test.cc
   nn/training_parts_test.cc

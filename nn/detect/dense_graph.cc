@@ -152,15 +152,18 @@ struct Builder {
     for (const memory& x : inputs) in_channels_of.push_back(x.get_desc().dims()[1]);
     const bool winograd_applies =
         k == 3 && stride == 1 && WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
-    const bool stem_applies = inputs.size() == 1 && inputs[0].get() == g.input.get() && !residual &&
-                              StemConvRuns(conv.in_channels, conv.out_channels, k, stride, pad);
+    const int64_t input_block = inputs[0].get() == g.input.get() ? 1 : Block();  // the image is plain
+    const bool direct_applies = inputs.size() == 1 && !residual &&
+                                StemConvRuns(conv.in_channels, conv.out_channels, k, stride, pad, input_block);
     ConvolutionAlgorithm choice = options.convolutions;
     if (choice == ConvolutionAlgorithm::kAuto) {
       choice = Isa() != VectorIsa::kPortable ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
     }
     const auto own = [&]() -> std::vector<Step> {
+      if (direct_applies && (!winograd_applies || DirectBeatsWinograd(conv.in_channels))) {
+        return {OwnDirect(name, inputs[0], input_block, conv, relu, out)};
+      }
       if (winograd_applies) return {OwnWinograd(name, inputs, conv, relu, residual, out)};
-      if (stem_applies) return {OwnStem(name, conv, relu, out)};
       return {};
     };
     if (choice == ConvolutionAlgorithm::kOwnWinograd) {
@@ -178,22 +181,30 @@ struct Builder {
     return out;
   }
 
-  // The engine's direct stem convolution (stem_conv.h) as one step: the plain image in.
-  Step OwnStem(const std::string& name, const ConvLayer& conv, bool relu, const memory& out) const {
+  // Whether the engine's direct convolution beats its Winograd on a 3x3 of `in_channels`, by
+  // the kernels' measurements (monolss_winograd_bench): backbone.level0 (16 -> 16 at 384 x 1280)
+  // took 5.5 against 6.6-8.5 ms on AVX-512 (its Winograd transforms of 16 channels cost as much
+  // as the products), 11.0 against 9.1 ms on the AVX2 path (a Zen 5).
+  bool DirectBeatsWinograd(int64_t in_channels) const { return Isa() == VectorIsa::kAvx512 && in_channels <= 16; }
+
+  // The engine's direct convolution (stem_conv.h) as one step: the plain image in, or a blocked
+  // activation.
+  Step OwnDirect(const std::string& name, const memory& input, int64_t input_block, const ConvLayer& conv, bool relu,
+                 const memory& out) const {
     const memory::dims d = out.get_desc().dims();
     const VectorIsa isa = Isa();
     const auto kernel = std::make_shared<StemConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
                                                    static_cast<int>(conv.kernel), d[2], d[3],
-                                                   static_cast<int>(Block()), isa);
+                                                   static_cast<int>(Block()), isa, static_cast<int>(input_block));
     Step step;
-    step.args[DNNL_ARG_SRC] = g.input;
+    step.args[DNNL_ARG_SRC] = input;
     step.args[DNNL_ARG_DST] = out;
     step.own = [kernel, relu](const Args& args) {
       kernel->Run(static_cast<const float*>(args.at(DNNL_ARG_SRC).get_data_handle()),
                   static_cast<float*>(args.at(DNNL_ARG_DST).get_data_handle()), relu);
     };
     step.name = name;
-    step.algorithm = std::string("stem_direct:") + VectorIsaName(isa) + " (own)";
+    step.algorithm = std::string("direct:") + VectorIsaName(isa) + " (own)";
     step.macs = static_cast<double>(conv.out_channels) * conv.in_channels * conv.kernel * conv.kernel * d[2] * d[3];
     return step;
   }

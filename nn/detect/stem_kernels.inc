@@ -9,42 +9,49 @@
 
 constexpr int kStemVectors = 16 / L;
 
-// One tap (a column of the kernel) for the block: acc[r] += row[x + r] * w, with `x` the
-// block's first input column of the tap (outside the image: 0, when `Edge`).
-template <bool Edge>
+// One tap (a column of the kernel) for the block: acc[r] += row[(x + r) * IB] * w, with `x`
+// the block's first input column of the tap (outside the image: 0, when `Edge`) and IB the
+// input's channels per block (1: plain).
+template <int IB, bool Edge>
 inline void StemTap(const float* row, int64_t x, int64_t width, const float* w, V (&acc)[kStemPixels][kStemVectors]) {
   V b[kStemVectors];
   for (int v = 0; v < kStemVectors; ++v) b[v] = Simd::Load(w + v * L);
   for (int r = 0; r < kStemPixels; ++r) {
     const int64_t ix = x + r;
-    const V a = Simd::Set1(!Edge || (ix >= 0 && ix < width) ? row[ix] : 0.f);
+    const V a = Simd::Set1(!Edge || (ix >= 0 && ix < width) ? row[ix * IB] : 0.f);
     for (int v = 0; v < kStemVectors; ++v) acc[r][v] = Simd::Fma(a, b[v], acc[r][v]);
   }
 }
 
 // kStemPixels pixels from (y, x0) of output channels first_out..first_out + 15 of a K x K
-// kernel; `to[v]`: where vector v of the block's first pixel goes. `Edge`: some of the
-// block's taps fall outside the image (read as 0) or some pixels past its right side (not
-// stored). K is a constant: with a variable one GCC unrolled the tap loop by 3, into spills.
-template <int K, bool Edge>
+// kernel over an input of IB channels per block; `to[v]`: where vector v of the block's first
+// pixel goes. `Edge`: some of the block's taps fall outside the image (read as 0) or some
+// pixels past its right side (not stored). K is a constant: with a variable one GCC unrolled
+// the tap loop by 3, into spills.
+template <int K, int IB, bool Edge>
 inline void StemBlock(const StemRows& s, int64_t y, int64_t x0, int64_t first_out, float* const* to) {
   constexpr int pad = K / 2;
   V acc[kStemPixels][kStemVectors];
   for (int r = 0; r < kStemPixels; ++r) {
     for (int v = 0; v < kStemVectors; ++v) acc[r][v] = Simd::Load(s.bias + first_out + v * L);
   }
+  // The kernel rows inside the image. Blocked input: fixed before the loops (tested inside,
+  // GCC stored AVX-512's accumulators to the stack on every row: 1.4x slower). Plain: tested
+  // inside (fixed before, AVX2's 7x7 spilled: 1.3x slower).
+  const int first_i = IB > 1 && y < pad ? static_cast<int>(pad - y) : 0;
+  const int end_i = IB > 1 && y + K - pad > s.height ? static_cast<int>(s.height - y + pad) : K;
   for (int64_t c = 0; c < s.in_channels; ++c) {
-    for (int i = 0; i < K; ++i) {
+    for (int i = first_i; i < end_i; ++i) {
       const int64_t iy = y + i - pad;
-      if (iy < 0 || iy >= s.height) continue;
-      const float* row = s.input + (c * s.height + iy) * s.width;
+      if (IB == 1 && (iy < 0 || iy >= s.height)) continue;
+      const float* row = s.input + ((c / IB * s.height + iy) * s.width) * IB + c % IB;
       const float* w = s.weights + (c * K + i) * K * s.out_channels + first_out;
       if constexpr (kStemUnrollTaps) {
 #pragma GCC unroll 7
-        for (int j = 0; j < K; ++j) StemTap<Edge>(row, x0 + j - pad, s.width, w + j * s.out_channels, acc);
+        for (int j = 0; j < K; ++j) StemTap<IB, Edge>(row, x0 + j - pad, s.width, w + j * s.out_channels, acc);
       } else {
 #pragma GCC unroll 1
-        for (int j = 0; j < K; ++j) StemTap<Edge>(row, x0 + j - pad, s.width, w + j * s.out_channels, acc);
+        for (int j = 0; j < K; ++j) StemTap<IB, Edge>(row, x0 + j - pad, s.width, w + j * s.out_channels, acc);
       }
     }
   }
@@ -56,7 +63,7 @@ inline void StemBlock(const StemRows& s, int64_t y, int64_t x0, int64_t first_ou
   }
 }
 
-template <int K>
+template <int K, int IB>
 inline void RunStemRowsOf(const StemRows& s) {
   constexpr int pad = K / 2;
   const int64_t plane = s.height * s.width * s.block;
@@ -71,9 +78,9 @@ inline void RunStemRowsOf(const StemRows& s) {
         float* at[kStemVectors];
         for (int v = 0; v < kStemVectors; ++v) at[v] = to[v] + x0 * s.block;
         if (x0 >= pad && x0 + kStemPixels + pad <= s.width) {
-          StemBlock<K, false>(s, y, x0, first_out, at);
+          StemBlock<K, IB, false>(s, y, x0, first_out, at);
         } else {
-          StemBlock<K, true>(s, y, x0, first_out, at);
+          StemBlock<K, IB, true>(s, y, x0, first_out, at);
         }
       }
     }
@@ -81,12 +88,14 @@ inline void RunStemRowsOf(const StemRows& s) {
 }
 
 inline void RunStemRows(const StemRows& s) {
+  if (s.input_block == 16) return RunStemRowsOf<3, 16>(s);
+  if (s.input_block == 8) return RunStemRowsOf<3, 8>(s);
   switch (s.kernel) {
     case 3:
-      return RunStemRowsOf<3>(s);
+      return RunStemRowsOf<3, 1>(s);
     case 5:
-      return RunStemRowsOf<5>(s);
+      return RunStemRowsOf<5, 1>(s);
     default:
-      return RunStemRowsOf<7>(s);
+      return RunStemRowsOf<7, 1>(s);
   }
 }

@@ -1,7 +1,8 @@
-// The engine's stem convolution (the network's 7x7 of 3 to 16 channels at the full input)
-// against an exact (double) direct convolution: the network's shape and sizes that are not
-// multiples of the register blocks, kernels of 3, 5 and 7, ReLU on and off, both layouts, on
-// every instruction-set path this CPU runs (the portable one everywhere, AVX2 also on AVX-512
+// The engine's direct convolution of the full-resolution layers (the network's 7x7 of 3 to 16
+// channels on the image, the 3x3 of 16 to 16 after it) against an exact (double) direct
+// convolution: the network's shapes and sizes that are not multiples of the register blocks,
+// kernels of 3, 5 and 7, plain and blocked inputs, ReLU on and off, both layouts, on every
+// instruction-set path this CPU runs (the portable one everywhere, AVX2 also on AVX-512
 // machines).
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,7 @@ struct Shape {
   int kernel;
   int64_t height, width;
   const char* what;
+  bool blocked_input = false;  // in the output's layout, as in the network; else plain CHW
 };
 
 const Shape kShapes[] = {
@@ -31,6 +33,9 @@ const Shape kShapes[] = {
     {3, 32, 5, 9, 31, "5x5, two groups of 16 outputs"},
     {1, 16, 3, 4, 3, "3x3, narrower than a block"},
     {4, 16, 7, 2, 2, "smaller than the kernel"},
+    {16, 16, 3, 384, 1280, "backbone.level0 (the network's)", true},
+    {32, 32, 3, 13, 29, "3x3 blocked, two input blocks", true},
+    {16, 16, 3, 2, 1, "3x3 blocked, smaller than the kernel", true},
 };
 
 std::vector<float> Random(size_t n, std::mt19937& rng, float scale) {
@@ -46,6 +51,14 @@ void CheckShape(const Shape& s, int block) {
   // The magnitudes of the folded network: |w| ~ 0.1, the normalised image |x| ~ 2.
   const std::vector<float> weight = Random(s.out * s.in * k * k, rng, 0.1f), bias = Random(s.out, rng, 0.5f);
   const std::vector<float> image = Random(s.in * s.height * s.width, rng, 2.f);
+  const int input_block = s.blocked_input ? block : 1;
+  std::vector<float> input(image.size());  // `image` in the layout of `input_block` channels
+  for (int64_t c = 0; c < s.in; ++c) {
+    for (int64_t at = 0; at < s.height * s.width; ++at) {
+      input[(c / input_block * s.height * s.width + at) * input_block + c % input_block] =
+          image[c * s.height * s.width + at];
+    }
+  }
   // Every pixel of the first and last pad + 1 rows and columns (the padding) and of a few rows
   // between, each with every output channel.
   std::vector<int64_t> rows, columns;
@@ -58,9 +71,9 @@ void CheckShape(const Shape& s, int block) {
     for (const bool relu : {false, true}) {
       SCOPED_TRACE(std::string(s.what) + ", " + VectorIsaName(isa) + ", block " + std::to_string(block) +
                    (relu ? ", relu" : ""));
-      const StemConv conv(weight, bias, s.out, s.in, k, s.height, s.width, block, isa);
+      const StemConv conv(weight, bias, s.out, s.in, k, s.height, s.width, block, isa, input_block);
       std::vector<float> out(s.out * s.height * s.width, NAN);
-      conv.Run(image.data(), out.data(), relu);
+      conv.Run(input.data(), out.data(), relu);
       double worst = 0;
       for (const int64_t y : rows) {
         for (const int64_t x : columns) {
@@ -104,7 +117,11 @@ TEST(StemConv, LayersItCannotRunAreRefused) {
   EXPECT_TRUE(StemConvRuns(3, 16, 7, 1, 3));
   EXPECT_FALSE(StemConvRuns(3, 16, 7, 2, 3));   // stride
   EXPECT_FALSE(StemConvRuns(3, 16, 7, 1, 2));   // padding
-  EXPECT_FALSE(StemConvRuns(16, 16, 3, 1, 1));  // a 16-channel input: Winograd's
+  EXPECT_FALSE(StemConvRuns(16, 16, 3, 1, 1));  // 16 channels in plain CHW
+  EXPECT_TRUE(StemConvRuns(16, 16, 3, 1, 1, 16));
+  EXPECT_TRUE(StemConvRuns(16, 16, 3, 1, 1, 8));
+  EXPECT_FALSE(StemConvRuns(8, 16, 3, 1, 1, 16));  // part of a block
+  EXPECT_FALSE(StemConvRuns(16, 16, 5, 2, 2, 16));  // a blocked 5x5
   EXPECT_FALSE(StemConvRuns(3, 24, 7, 1, 3));   // 24 outputs
   EXPECT_FALSE(StemConvRuns(3, 16, 9, 1, 4));   // 9x9
   const std::vector<float> w(16 * 3 * 49), b(16);

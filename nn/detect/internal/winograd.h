@@ -23,12 +23,13 @@
 #include <vector>
 
 #include "monolss/nn/detect/convolution_algorithm.h"
+#include "monolss/nn/detect/internal/aligned_vector.h"
 #include "monolss/nn/detect/internal/vector_isa.h"
 
 namespace monolss::detect {
 
 // Per-thread scratch buffers, shared by convolutions that never run at the same time (a graph's).
-using WinogradScratch = std::vector<std::vector<float>>;
+using WinogradScratch = std::vector<AlignedVector<float>>;
 
 // Whether WinogradConv runs these channel counts in a layout of `block` channels: the output's
 // and every input's multiples of 16 and of `block` (8 or 16).
@@ -59,7 +60,7 @@ class WinogradConv {
   int block_;
   VectorIsa isa_;
   int output_tile_;
-  std::vector<float> weights_;  // [points][out/16][in][16]
+  AlignedVector<float> weights_;  // [points][out/16][in][16]
   std::vector<float> bias_;
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products
 };
