@@ -20,7 +20,6 @@ find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
 find_library(DNNL_LIBRARY dnnl REQUIRED)
 
 add_library(monolss_detect
-  detect/aligned_vector.cc
   detect/camera_view.cc
   detect/decode.cc
   detect/dense_graph.cc

@@ -1,5 +1,5 @@
-// AlignedVector: small buffers start on a 64-byte cache line, buffers of 4 MB and more on a
-// 2 MB page, and both keep their contents through growth and copies.
+// AlignedVector: its data starts on a 64-byte cache line at every size, also after growing
+// and copying, with its contents kept.
 #include <cstdint>
 #include <numeric>
 
@@ -12,25 +12,18 @@ namespace {
 
 uintptr_t Address(const float* p) { return reinterpret_cast<uintptr_t>(p); }
 
-TEST(AlignedVector, SmallBuffersStartOnACacheLine) {
-  for (const size_t n : {1, 3, 17, 1000, 100000}) {
+TEST(AlignedVector, DataStartsOnACacheLine) {
+  for (const size_t n : {size_t{1}, size_t{3}, size_t{17}, size_t{1000}, size_t{100000}, size_t{5} << 20}) {
     AlignedVector<float> v(n);
     EXPECT_EQ(Address(v.data()) % 64, 0u) << n << " floats";
   }
 }
 
-TEST(AlignedVector, LargeBuffersStartOnAHugePage) {
-  AlignedVector<float> v(size_t{5} << 20);  // 20 MB
-  EXPECT_EQ(Address(v.data()) % (size_t{2} << 20), 0u);
-  std::iota(v.begin(), v.end(), 0.f);
-  EXPECT_EQ(v[12345], 12345.f);
-}
-
 TEST(AlignedVector, GrowingAndCopyingKeepTheContents) {
   AlignedVector<float> v(10);
   std::iota(v.begin(), v.end(), 1.f);
-  v.resize(size_t{2} << 20);  // 8 MB: from the small allocation to the large one
-  EXPECT_EQ(Address(v.data()) % (size_t{2} << 20), 0u);
+  v.resize(size_t{2} << 20);  // 8 MB: from a small allocation to one malloc would map
+  EXPECT_EQ(Address(v.data()) % 64, 0u);
   EXPECT_EQ(v[9], 10.f);
   EXPECT_EQ(v[10], 0.f);
   const AlignedVector<float> copy = v;
