@@ -58,7 +58,8 @@ StemConv::StemConv(const std::vector<float>& weight, const std::vector<float>& b
 void StemConv::Run(const float* input, float* out, bool relu) const {
   void (*kernel)(const StemRows&) = ForVectorIsa(isa_, RunStemRowsPortable, RunStemRowsAvx2, RunStemRowsAvx512);
   StemRows base{};
-  base.input = input, base.input_block = input_block_, base.in_channels = in_channels_, base.height = height_, base.width = width_;
+  base.input = input, base.input_block = input_block_, base.in_channels = in_channels_;
+  base.height = height_, base.width = width_;
   base.kernel = kernel_, base.weights = weights_.data(), base.bias = bias_.data();
   base.out_channels = out_channels_, base.out = out, base.block = block_, base.relu = relu;
   const int64_t bands = (height_ + kBandRows - 1) / kBandRows;

@@ -11,7 +11,8 @@ struct StemRows {
   const float* input;  // in_channels x height x width in a layout of `input_block` channels
   int64_t input_block;  // 1: plain (NCHW of one image); 8 or 16: blocked (nChw8c, nChw16c)
   int64_t in_channels, height, width;
-  int kernel;             // 3, 5 or 7 (3 only for a blocked input); stride 1, padding kernel / 2: the output is height x width
+  int kernel;             // 3, 5 or 7 (blocked input: 3); stride 1, padding kernel / 2: the
+                          // output is height x width
   const float* weights;   // [in_channels][kernel][kernel][out_channels]
   const float* bias;      // [out_channels]
   int64_t out_channels;   // a multiple of 16
