@@ -1,7 +1,7 @@
 // The engine's Winograd convolution on every stride-1 3x3 layer shape of the network, alone:
 // milliseconds (median of the runs) and direct-equivalent GMAC/s per layer, on random weights
-// and activations; then its direct convolution of the two full-resolution layers. For tuning the kernels;
-// `monolss_detect_bench --layers 1` times them in the whole network.
+// and activations; then its direct convolution of the two full-resolution layers. For tuning
+// the kernels; `monolss_detect_bench --layers 1` times them in the whole network.
 #include <omp.h>
 
 #include <chrono>

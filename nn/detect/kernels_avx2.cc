@@ -1,7 +1,7 @@
 // The AVX2+FMA kernels of the engine's own convolutions (this file is compiled with -mavx2
 // -mfma; it runs only where the CPU reports both): 8 channels per vector. Winograd: a 6 x 16
 // register block in the products; its 16 registers hold the partial sums only, the totals are
-// added up in the products (2 % slower). The stem: 6 pixels x 16 channels.
+// added up in the products (2 % slower). The direct kernel: 5 pixels x 16 channels.
 #include <immintrin.h>
 
 #include "monolss/nn/detect/internal/stem_rows.h"

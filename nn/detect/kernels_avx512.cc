@@ -2,7 +2,7 @@
 // it runs only where the CPU reports it): 16 channels per vector. Winograd: a 6 x 32 register
 // block in the products (two panels: 8 loads per 12 FMAs, where 12 x 16 took 13 per 12: the
 // network's layers 99 against 128 ms on a Zen 5), its totals in registers beside the partial
-// sums. The stem: 12 pixels x 16 channels.
+// sums. The direct kernel: 12 pixels x 16 channels.
 #include <immintrin.h>
 
 #include "monolss/nn/detect/internal/stem_rows.h"

@@ -1,4 +1,4 @@
-// The portable kernels of the engine's own convolutions (Winograd, stem): one float at a time,
+// The portable kernels of the engine's own convolutions (Winograd, direct): one float at a time,
 // the reference the vector paths are tested against.
 #include "monolss/nn/detect/internal/stem_rows.h"
 #include "monolss/nn/detect/internal/winograd_chunk.h"
