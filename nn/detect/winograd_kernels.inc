@@ -85,6 +85,11 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
   const int64_t row_step = c.width * c.block;
   if (top >= 0 && left >= 0 && top + n <= c.height && left + n <= c.width) {  // most tiles
     const float* corner = plane + top * row_step + left * c.block;
+    // The columns the next tile of the row adds, fetched ahead: 2-3 % off the AVX2 path's
+    // Winograd layers (no change with AVX-512).
+    for (int i = 0; i < n; ++i) {
+      for (int j = n; j < n + T::kOut; ++j) __builtin_prefetch(corner + i * row_step + j * c.block);
+    }
     for (int j = 0; j < n; ++j) {
       V x[n], y[n];
       for (int i = 0; i < n; ++i) x[i] = Simd::Load(corner + i * row_step + j * c.block);
@@ -202,18 +207,20 @@ inline void RunChunkOf(const WinogradChunk& c) {
   constexpr int m = T::kOut, points = T::kIn * T::kIn;
   const int64_t nt = c.num_tiles, plane = c.height * c.width * c.block;
   // 1. Every input channel's tiles, the inputs side by side: transformed[point][tile][channel].
-  // Channel group by channel group, as the output transform below.
-  int64_t first_channel = 0;
-  for (int i = 0; i < c.num_inputs; ++i) {
-    for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
-      const float* at = c.inputs[i] + ch / c.block * plane + ch % c.block;
-      for (int64_t t = 0; t < nt; ++t) {
-        const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m - 1, left = tile % c.tiles_wide * m - 1;
+  // Tile by tile, its channel groups one after the other, so that each point's stores fill
+  // whole cache lines at once (AVX2's groups of 8 are half a line; channel group by channel
+  // group, the 16-channel level 0 took 8.1-9.4 against 6.7-8.0 ms on that path).
+  for (int64_t t = 0; t < nt; ++t) {
+    const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m - 1, left = tile % c.tiles_wide * m - 1;
+    int64_t first_channel = 0;
+    for (int i = 0; i < c.num_inputs; ++i) {
+      for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
+        const float* at = c.inputs[i] + ch / c.block * plane + ch % c.block;
         TransformInputTile<T>(c, at, top, left, c.transformed + t * c.in_channels + first_channel + ch,
                               c.transformed_stride);
       }
+      first_channel += c.input_channels[i];
     }
-    first_channel += c.input_channels[i];
   }
   // Then pass by pass over the chunk's output channels, a few panels of 16 at a time:
   // 2. one product per point: products[point] = transformed[point] x weights[point][pass];
