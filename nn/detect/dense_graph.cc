@@ -155,10 +155,7 @@ struct Builder {
     const int64_t input_block = inputs[0].get() == g.input.get() ? 1 : Block();  // the image is plain
     const bool direct_applies = inputs.size() == 1 && !residual &&
                                 StemConvRuns(conv.in_channels, conv.out_channels, k, stride, pad, input_block);
-    ConvolutionAlgorithm choice = options.convolutions;
-    if (choice == ConvolutionAlgorithm::kAuto) {
-      choice = Isa() != VectorIsa::kPortable ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
-    }
+    const ConvolutionAlgorithm choice = Choice();
     const auto own = [&]() -> std::vector<Step> {
       if (direct_applies && (!winograd_applies || DirectBeatsWinograd(conv.in_channels))) {
         return {OwnDirect(name, inputs[0], input_block, conv, relu, out)};
@@ -178,6 +175,32 @@ struct Builder {
       if (std::vector<Step> steps = own(); !steps.empty() && Seconds(steps) < Seconds(onednn)) onednn = std::move(steps);
     }
     for (Step& step : onednn) Add(std::move(step));
+    return out;
+  }
+
+  // The algorithm the options ask for, `auto` resolved for this CPU.
+  ConvolutionAlgorithm Choice() const {
+    if (options.convolutions != ConvolutionAlgorithm::kAuto) return options.convolutions;
+    return Isa() != VectorIsa::kPortable ? ConvolutionAlgorithm::kOwnWinograd : ConvolutionAlgorithm::kOnednnWinograd;
+  }
+
+  // relu(conv(inputs) + bias), then the 1x1 `pointwise` (no ReLU): where the engine's Winograd
+  // runs the 3x3, one step with the 1x1 fused into it, so that the 3x3's output is never
+  // stored (the heatmap head: 31 MB of it, and 1.2-1.6 ms of the 1x1 on its own); else two.
+  memory ConvThenPointwise(const std::string& name, const memory& input, const ConvLayer& conv,
+                           const std::string& pointwise_name, const ConvLayer& pointwise) const {
+    const memory::dims in = input.get_desc().dims();
+    const bool fuses = Choice() == ConvolutionAlgorithm::kOwnWinograd && conv.kernel == 3 && conv.stride == 1 &&
+                       conv.padding == 1 && WinogradRuns(conv.out_channels, {conv.in_channels}, static_cast<int>(Block())) &&
+                       !DirectBeatsWinograd(conv.in_channels) && pointwise.kernel == 1 &&
+                       pointwise.in_channels == conv.out_channels && pointwise.out_channels <= Block();
+    if (!fuses) return Conv(pointwise_name, {Conv(name, {input}, conv, true)}, pointwise, false);
+    const memory out = Activation(pointwise.out_channels, in[2], in[3]);
+    Step step = OwnWinograd(name, {input}, conv, true, nullptr, out, &pointwise);
+    step.name += " + " + pointwise_name;
+    step.algorithm += " + 1x1";
+    step.macs += static_cast<double>(pointwise.out_channels) * pointwise.in_channels * in[2] * in[3];
+    Add(std::move(step));
     return out;
   }
 
@@ -209,15 +232,17 @@ struct Builder {
     return step;
   }
 
-  // The engine's own Winograd convolution as one step (winograd.h).
+  // The engine's own Winograd convolution as one step (winograd.h), `pointwise` (may be null)
+  // fused into it.
   Step OwnWinograd(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
-                   const memory* residual, const memory& out) const {
+                   const memory* residual, const memory& out, const ConvLayer* pointwise = nullptr) const {
     const memory::dims d = out.get_desc().dims();
     const VectorIsa isa = Isa();
     const int tile = options.winograd_tile != 0 ? options.winograd_tile : F6KeepsParity(name) ? 6 : 4;
     const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
                                                        d[2], d[3], static_cast<int>(Block()), isa, tile,
                                                        g.winograd_scratch);
+    if (pointwise) kernel->FusePointwise(pointwise->weight, pointwise->bias, pointwise->out_channels);
     Step step;
     std::vector<int64_t> channels;
     for (size_t i = 0; i < inputs.size(); ++i) {
@@ -514,8 +539,9 @@ DenseGraph::DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, c
   g.input = memory({{1, 3, height, width}, kF32, Tag::nchw}, g.engine, DNNL_MEMORY_NONE);
   const std::vector<memory> levels = b.Backbone(g.input);
   const memory feature = b.Neck(std::vector<memory>(levels.begin() + 2, levels.end()));
-  const memory hidden = b.Conv("heatmap.0", {feature}, weights.Conv("heatmap.0", "", 256, 64, 3, 1, true), true);
-  const memory heat = b.Conv("heatmap.2", {hidden}, weights.Conv("heatmap.2", "", 3, 256, 1, 1, true), false);
+  const ConvLayer hidden = weights.Conv("heatmap.0", "", 256, 64, 3, 1, true);
+  const memory heat =
+      b.ConvThenPointwise("heatmap.0", feature, hidden, "heatmap.2", weights.Conv("heatmap.2", "", 3, 256, 1, 1, true));
   g.level5 = b.Output(levels[5]);
   g.feature = b.Output(feature);
   g.heatmap = b.Output(heat);

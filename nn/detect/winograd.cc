@@ -56,13 +56,14 @@ int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
 // layers at 24 x 80 took 2.0 against 2.5 ms on an AVX-512 Zen 5, the same on its AVX2 path).
 // A layer of a few chunks gets a multiple of the threads, so that none waits on a last chunk
 // alone (120 tiles in 4 chunks of 30, not 3 of 48). Layers of one chunk (the deepest, 30 tiles)
-// are split by output channels instead, each thread then reading half of the weights. So is a
+// are split by output channels instead (`may_slice`), each thread then reading half of the
+// weights. So is a
 // layer of such weights with at most 128 tiles and 256 input channels (backbone level 4: 120
 // tiles, 256 -> 256), in passes of 64: each weight is read once, where 4 chunks of 30 tiles
 // read it 4 times (on an AVX-512 Zen 5 1.9 against 2.1 ms; the same on its AVX2 path, where
 // the products bound it). Its tiles do not fit L2, but the weights were the larger stream. With
 // 512 input channels (ida_0's node) the same took 11 MB of scratch per thread for no gain.
-Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channels, int threads) {
+Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channels, int threads, bool may_slice) {
   const int64_t fewest = in_channels * out_channels >= (1 << 16) ? 48 : 12;
   int64_t pass = std::min<int64_t>(out_channels, 64);
   int64_t n = TilesPerChunk(tiles, points * (in_channels + pass), fewest);
@@ -77,7 +78,7 @@ Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channe
     split.tiles_per_chunk = ((tiles + chunks - 1) / chunks + 5) / 6 * 6;
     split.chunks = (tiles + split.tiles_per_chunk - 1) / split.tiles_per_chunk;
   }
-  while (split.chunks * split.slices < threads && split.out_per_slice % 32 == 0) {
+  while (may_slice && split.chunks * split.slices < threads && split.out_per_slice % 32 == 0) {
     split.slices *= 2;
     split.out_per_slice /= 2;
   }
@@ -145,6 +146,16 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
   }
 }
 
+void WinogradConv::FusePointwise(const std::vector<float>& weight, const std::vector<float>& bias, int64_t channels) {
+  if (channels < 1 || channels > block_ || weight.size() != static_cast<size_t>(channels * out_channels_) ||
+      bias.size() != static_cast<size_t>(channels)) {
+    throw std::invalid_argument("WinogradConv: a 1x1 convolution it cannot fuse");
+  }
+  heads_ = channels;
+  head_weights_ = weight;
+  head_bias_ = bias;
+}
+
 void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
                        const float* residual, float* out, bool relu) {
   int64_t total = 0;
@@ -156,10 +167,12 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   const int m = output_tile_, points = (m + 2) * (m + 2);
   const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height_ + m - 1) / m * tiles_wide;
   const int threads = omp_get_max_threads();
-  const Split split = SplitOf(tiles, points, in_channels_, out_channels_, threads);
+  // A fused 1x1 sums over all output channels: one slice, whose chunk adds them up alone.
+  const Split split = SplitOf(tiles, points, in_channels_, out_channels_, threads, heads_ == 0);
   const int64_t transformed_stride = PointStride(split.tiles_per_chunk * in_channels_);
   const int64_t products_stride = PointStride(split.tiles_per_chunk * split.pass_channels);
-  const size_t scratch_floats = points * (transformed_stride + products_stride);
+  const size_t head_floats = split.tiles_per_chunk * m * m * heads_ * VectorLanes(isa_);
+  const size_t scratch_floats = points * (transformed_stride + products_stride) + head_floats;
   WinogradScratch& scratch_of = *scratch_;
   if (scratch_of.size() < static_cast<size_t>(threads)) scratch_of.resize(threads);
   for (auto& s : scratch_of) s.resize(std::max(s.size(), scratch_floats));
@@ -173,6 +186,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   base.in_channels = in_channels_, base.out_channels = out_channels_;
   base.weights = weights_.data(), base.bias = bias_.data(), base.residual = residual, base.out = out;
   base.relu = relu;
+  base.heads = static_cast<int>(heads_), base.head_weights = head_weights_.data(), base.head_bias = head_bias_.data();
   base.transformed_stride = transformed_stride, base.products_stride = products_stride;
   base.num_out = split.out_per_slice;
   base.pass_channels = split.pass_channels;
@@ -185,6 +199,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
     float* scratch = scratch_of[omp_get_thread_num()].data();
     c.transformed = scratch;
     c.products = scratch + points * transformed_stride;
+    c.head_sums = c.products + points * products_stride;
     kernel(c);
   }
 }

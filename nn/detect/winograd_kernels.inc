@@ -118,10 +118,13 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
 }
 
 // One tile's L output channels from `src` (src[point * point_stride]): the kOut x kOut outputs
-// plus bias and residual, ReLU, stored where they lie inside the image.
+// plus bias and residual, ReLU, stored where they lie inside the image; with heads, multiplied
+// instead by the heads' weights of these channels (`head_weights`) into the tile's lanes of
+// their sums (`head_sums`; `first`: the first channels, which start them).
 template <class T>
 inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
-                                int64_t left, int64_t plane_offset, V bias) {
+                                int64_t left, int64_t plane_offset, V bias, const float* head_weights,
+                                float* head_sums, bool first) {
   constexpr int n = T::kIn, m = T::kOut;
   alignas(64) float half[m * n * L];  // A^T m
   for (int j = 0; j < n; ++j) {
@@ -143,7 +146,39 @@ inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_
       V v = Simd::Add(y[j], bias);
       if (c.residual) v = Simd::Add(v, Simd::Load(c.residual + at));
       if (c.relu) v = Simd::Max(v, Simd::Zero());
-      Simd::Store(c.out + at, v);
+      if (c.heads == 0) {
+        Simd::Store(c.out + at, v);
+        continue;
+      }
+      float* sums = head_sums + (i * m + j) * c.heads * L;
+      for (int q = 0; q < c.heads; ++q) {
+        const V w = Simd::Load(head_weights + q * c.out_channels);
+        Simd::Store(sums + q * L, first ? Simd::Mul(v, w) : Simd::Fma(v, w, Simd::Load(sums + q * L)));
+      }
+    }
+  }
+}
+
+// With heads: each output position's sums of its lanes plus the heads' bias, into out's first
+// block.
+template <class T>
+inline void StoreHeads(const WinogradChunk& c) {
+  constexpr int m = T::kOut;
+  for (int64_t t = 0; t < c.num_tiles; ++t) {
+    const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m, left = tile % c.tiles_wide * m;
+    for (int i = 0; i < m && top + i < c.height; ++i) {
+      for (int j = 0; j < m && left + j < c.width; ++j) {
+        const float* sums = c.head_sums + ((t * m + i) * m + j) * c.heads * L;
+        float* to = c.out + ((top + i) * c.width + left + j) * c.block;
+        for (int q = 0; q < c.block; ++q) {
+          float sum = 0.f;
+          if (q < c.heads) {
+            sum = c.head_bias[q];
+            for (int lane = 0; lane < L; ++lane) sum += sums[q * L + lane];
+          }
+          to[q] = sum;
+        }
+      }
     }
   }
 }
@@ -248,15 +283,24 @@ inline void RunChunkOf(const WinogradChunk& c) {
         }
       }
     }
-    for (int64_t k = first; k < first + width; k += L) {
-      const V bias = Simd::Load(c.bias + k);
+    const auto output_tile = [&](int64_t t, int64_t k) {
+      const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m, left = tile % c.tiles_wide * m;
+      TransformOutputTile<T>(c, c.products + t * step + (k - first), c.products_stride, top, left,
+                             k / c.block * plane + k % c.block, Simd::Load(c.bias + k),
+                             c.heads > 0 ? c.head_weights + k : nullptr,
+                             c.heads > 0 ? c.head_sums + t * m * m * c.heads * L : nullptr, k == 0);
+    };
+    if (c.heads == 0) {
+      for (int64_t k = first; k < first + width; k += L) {
+        for (int64_t t = 0; t < nt; ++t) output_tile(t, k);
+      }
+    } else {  // tile by tile: its sums stay in L1 through the pass
       for (int64_t t = 0; t < nt; ++t) {
-        const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m, left = tile % c.tiles_wide * m;
-        TransformOutputTile<T>(c, c.products + t * step + (k - first), c.products_stride, top, left,
-                               k / c.block * plane + k % c.block, bias);
+        for (int64_t k = first; k < first + width; k += L) output_tile(t, k);
       }
     }
   }
+  if (c.heads > 0) StoreHeads<T>(c);
 }
 
 inline void RunChunk(const WinogradChunk& c) {

@@ -2,7 +2,8 @@
 // convolution, for every stride-1 3x3 layer shape of the network and sizes that are not multiples
 // of either tile, on every instruction-set path this CPU runs (the portable one everywhere, AVX2
 // also on AVX-512 machines). Bias, residual, ReLU and several inputs (a convolution of their
-// concatenation) included.
+// concatenation) included; a 1x1 convolution fused into it against the two apart.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -12,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "monolss/nn/detect/internal/thread_scope.h"
 #include "monolss/nn/detect/internal/winograd.h"
 #include "monolss/nn/detect/internal/winograd_layers.h"
 
@@ -156,6 +158,67 @@ TEST(Winograd, EveryLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
   }
 }
 
+// A 1x1 convolution fused into the Winograd one (the heatmap head's 256 -> 3) against the same
+// Winograd convolution stored, then that 1x1 in double. Four threads, so that a layer of one
+// chunk, which is otherwise split by output channels among them, is seen too.
+void CheckFusedPointwise(const Shape& s, int64_t heads, int block) {
+  std::mt19937 rng(11);
+  const int64_t in = s.inputs[0], plane = s.height * s.width;
+  const std::vector<float> weight = Random(s.out * in * 9, rng, 0.05f), bias = Random(s.out, rng, 0.5f);
+  const std::vector<float> head_weight = Random(heads * s.out, rng, 0.1f), head_bias = Random(heads, rng, 0.5f);
+  const std::vector<float> input = Random(in * plane, rng, 1.f);
+  const ThreadScope threads(4);
+  for (const int tile : {4, 6}) {
+    for (const VectorIsa isa : PathsOfThisCpu(block)) {
+      SCOPED_TRACE(std::string(s.name) + ", F" + std::to_string(tile) + ", " + VectorIsaName(isa) + ", block " +
+                   std::to_string(block) + ", " + std::to_string(heads) + " channels fused");
+      WinogradConv conv(weight, bias, s.out, in, s.height, s.width, block, isa, tile);
+      std::vector<float> hidden(s.out * plane);
+      conv.Run({input.data()}, {in}, nullptr, hidden.data(), true);
+      conv.FusePointwise(head_weight, head_bias, heads);
+      std::vector<float> fused(block * plane, NAN);
+      conv.Run({input.data()}, {in}, nullptr, fused.data(), true);
+      double worst = 0;
+      for (int64_t h = 0; h < s.height; ++h) {
+        for (int64_t w = 0; w < s.width; ++w) {
+          for (int64_t q = 0; q < block; ++q) {
+            const double got = fused[At(q, h, w, s.height, s.width, block)];
+            if (q >= heads) {
+              ASSERT_EQ(got, 0.0) << "padding channel " << q << " at (" << h << ", " << w << ")";
+              continue;
+            }
+            double want = head_bias[q], magnitude = std::fabs(head_bias[q]);
+            for (int64_t k = 0; k < s.out; ++k) {
+              const double term = head_weight[q * s.out + k] * hidden[At(k, h, w, s.height, s.width, block)];
+              want += term;
+              magnitude += std::fabs(term);
+            }
+            ASSERT_LE(std::fabs(got - want), 1e-6 * magnitude + 1e-7)
+                << "channel " << q << " at (" << h << ", " << w << "): " << got << " != " << want;
+            worst = std::max(worst, std::fabs(got - want) / (magnitude + 1e-30));
+          }
+        }
+      }
+      std::printf("[ WINOGRAD ] %-24s F%d %-8s block %2d, %2d fused: largest error %.2e of the summed magnitudes\n",
+                  s.name, tile, VectorIsaName(isa), block, static_cast<int>(heads), worst);
+    }
+  }
+}
+
+TEST(Winograd, AFusedPointwiseConvolutionMatchesItsOwnStep) {
+  const std::vector<Shape> shapes = {{{64}, 256, 96, 320, "the heatmap head", 1},
+                                     {{16}, 32, 13, 37, "odd size", 0},
+                                     {{16}, 64, 5, 6, "one chunk", 0}};
+  for (const Shape& s : shapes) {
+#if defined(__SANITIZE_ADDRESS__)
+    if (s.height * s.width > 32 * 32) continue;  // as above: the small shapes reach the same code
+#endif
+    for (const int block : {8, 16}) {
+      for (const int64_t heads : {int64_t{3}, int64_t{block}}) CheckFusedPointwise(s, heads, block);
+    }
+  }
+}
+
 TEST(Winograd, ShapesItCannotRunAreRefused) {
   const std::vector<float> w(16 * 24 * 9), b(16);
   EXPECT_THROW(WinogradConv(w, b, 16, 24, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // 24 channels
@@ -164,6 +227,9 @@ TEST(Winograd, ShapesItCannotRunAreRefused) {
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kAvx512), std::invalid_argument);  // 8 < 16 lanes
   EXPECT_THROW(WinogradConv(w, b, 16, 16, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // weights' size
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 5), std::invalid_argument);  // tile
+  WinogradConv conv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable);
+  EXPECT_THROW(conv.FusePointwise(std::vector<float>(9 * 16), std::vector<float>(9), 9), std::invalid_argument);
+  EXPECT_THROW(conv.FusePointwise(std::vector<float>(3 * 15), std::vector<float>(3), 3), std::invalid_argument);
   if (!CpuRuns(VectorIsa::kAvx512)) {
     EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 16, VectorIsa::kAvx512), std::invalid_argument);
   }

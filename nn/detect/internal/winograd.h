@@ -45,8 +45,14 @@ class WinogradConv {
                int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa, int output_tile = 4,
                std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
 
+  // From now on Run stores, instead of the convolution's output, a 1x1 convolution of it:
+  // `weight` (channels, out_channels), `bias` (channels), `channels` no more than the layout's
+  // block. The 3x3's output (31 MB for the heatmap head's hidden layer) is then never written.
+  void FusePointwise(const std::vector<float>& weight, const std::vector<float>& bias, int64_t channels);
+
   // out = relu?(conv(concat(inputs)) + bias [+ residual]); inputs[i] has in_channels_of[i]
-  // channels (summing to in_channels); `residual` (may be null) and `out` have out_channels.
+  // channels (summing to in_channels); `residual` (may be null) and `out` have out_channels
+  // (with FusePointwise, `out` has its channels: out's first block, the rest of it zero).
   // `out` must not alias an input or the residual.
   void Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
            const float* residual, float* out, bool relu);
@@ -62,6 +68,8 @@ class WinogradConv {
   int output_tile_;
   AlignedVector<float> weights_;  // [points][out/16][in][16]
   std::vector<float> bias_;
+  int64_t heads_ = 0;  // FusePointwise's channels, or 0
+  std::vector<float> head_weights_, head_bias_;
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products
 };
 

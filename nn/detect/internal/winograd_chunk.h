@@ -21,6 +21,11 @@ struct WinogradChunk {
   const float* residual;  // like out, or null
   float* out;
   bool relu;
+  // With `heads` > 0, a 1x1 convolution of the output (after ReLU) is what is stored instead:
+  // its `heads` channels (no more than `block`) in out's first block, the rest zero.
+  int heads;
+  const float* head_weights;  // [heads][out_channels]
+  const float* head_bias;     // [heads]
   int64_t first_tile, num_tiles;  // the chunk's tiles, row-major over the output
   int64_t first_out, num_out;     // the chunk's output channels (multiples of 16)
   int64_t pass_channels;          // output channels per pass (a multiple of 16)
@@ -29,6 +34,7 @@ struct WinogradChunk {
   // off multiples of 4 KB, where the points would fall into one set of the L1 cache.
   float* transformed;
   float* products;
+  float* head_sums;  // with heads: [tile][position in the tile][head][vector lanes]
   int64_t transformed_stride, products_stride;
 };
 
