@@ -7,7 +7,8 @@
 //
 //   1. input transform: every input tile of every input channel, B^T d B;
 //   2. one matrix product (tiles x C) x (C x K) per point of the transformed tile;
-//   3. output transform: A^T m A, plus the bias, the residual, then ReLU, into the output.
+//   3. output transform: A^T m A, plus the bias, the residual, then ReLU, into the output (or,
+//      with FusePointwise, multiplied by a 1x1 convolution's weights, whose output is stored).
 //
 // Tiles are processed in chunks small enough for a core's cache, one chunk per OpenMP thread at
 // a time. Activations are in the engine's blocked layout (nChw8c or nChw16c). Several inputs are
