@@ -190,10 +190,11 @@ struct Builder {
   memory ConvThenPointwise(const std::string& name, const memory& input, const ConvLayer& conv,
                            const std::string& pointwise_name, const ConvLayer& pointwise) const {
     const memory::dims in = input.get_desc().dims();
-    const bool fuses = Choice() == ConvolutionAlgorithm::kOwnWinograd && conv.kernel == 3 && conv.stride == 1 &&
-                       conv.padding == 1 && WinogradRuns(conv.out_channels, {conv.in_channels}, static_cast<int>(Block())) &&
-                       !DirectBeatsWinograd(conv.in_channels) && pointwise.kernel == 1 &&
-                       pointwise.in_channels == conv.out_channels && pointwise.out_channels <= Block();
+    const bool winograd = Choice() == ConvolutionAlgorithm::kOwnWinograd && conv.kernel == 3 && conv.stride == 1 &&
+                          conv.padding == 1 && !DirectBeatsWinograd(conv.in_channels) &&
+                          WinogradRuns(conv.out_channels, {conv.in_channels}, static_cast<int>(Block()));
+    const bool fuses = winograd && pointwise.kernel == 1 && pointwise.in_channels == conv.out_channels &&
+                       pointwise.out_channels <= Block();
     if (!fuses) return Conv(pointwise_name, {Conv(name, {input}, conv, true)}, pointwise, false);
     const memory out = Activation(pointwise.out_channels, in[2], in[3]);
     Step step = OwnWinograd(name, {input}, conv, true, nullptr, out, &pointwise);

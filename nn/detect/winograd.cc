@@ -57,12 +57,12 @@ int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
 // A layer of a few chunks gets a multiple of the threads, so that none waits on a last chunk
 // alone (120 tiles in 4 chunks of 30, not 3 of 48). Layers of one chunk (the deepest, 30 tiles)
 // are split by output channels instead (`may_slice`), each thread then reading half of the
-// weights. So is a
-// layer of such weights with at most 128 tiles and 256 input channels (backbone level 4: 120
-// tiles, 256 -> 256), in passes of 64: each weight is read once, where 4 chunks of 30 tiles
-// read it 4 times (on an AVX-512 Zen 5 1.9 against 2.1 ms; the same on its AVX2 path, where
-// the products bound it). Its tiles do not fit L2, but the weights were the larger stream. With
-// 512 input channels (ida_0's node) the same took 11 MB of scratch per thread for no gain.
+// weights. So is a layer of such weights with at most 128 tiles and 256 input channels
+// (backbone level 4: 120 tiles, 256 -> 256), in passes of 64: each weight is read once, where
+// 4 chunks of 30 tiles read it 4 times (on an AVX-512 Zen 5 1.9 against 2.1 ms; the same on its
+// AVX2 path, where the products bound it). Its tiles do not fit L2, but the weights were the
+// larger stream. With 512 input channels (ida_0's node) the same took 11 MB of scratch per
+// thread for no gain.
 Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channels, int threads, bool may_slice) {
   const int64_t fewest = in_channels * out_channels >= (1 << 16) ? 48 : 12;
   int64_t pass = std::min<int64_t>(out_channels, 64);
