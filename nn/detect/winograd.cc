@@ -38,6 +38,10 @@ struct Split {
 // The floats of a chunk's scratch that the L2 cache of the core working on it holds (~512 KB).
 constexpr int64_t kL2Floats = int64_t{1} << 17;
 
+// The most floats of transformed tiles that all threads together hold for a layer run as one
+// chunk split by output channels (SplitOf).
+constexpr int64_t kOneChunkFloats = int64_t{1} << 22;
+
 // Tiles per chunk: as many as fit kL2Floats with `per_tile` floats each, at least `fewest` and
 // at most 240, a multiple of 12 and no more than the layer has.
 int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
@@ -61,8 +65,10 @@ int64_t TilesPerChunk(int64_t tiles, int64_t per_tile, int64_t fewest) {
 // (backbone level 4: 120 tiles, 256 -> 256), in passes of 64: each weight is read once, where
 // 4 chunks of 30 tiles read it 4 times (on an AVX-512 Zen 5 1.9 against 2.1 ms; the same on its
 // AVX2 path, where the products bound it). Its tiles do not fit L2, but the weights were the
-// larger stream. With 512 input channels (ida_0's node) the same took 11 MB of scratch per
-// thread for no gain.
+// larger stream. Every thread then holds all the layer's transformed tiles, so the rule stops
+// where those copies would pass 16 MB together (measured with 2 threads; level 4 with 4 or more
+// threads keeps its chunks). With 512 input channels (ida_0's node) the same took 11 MB of
+// scratch per thread for no gain.
 Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channels, int threads, bool may_slice) {
   const int64_t fewest = in_channels * out_channels >= (1 << 16) ? 48 : 12;
   int64_t pass = std::min<int64_t>(out_channels, 64);
@@ -72,7 +78,9 @@ Split SplitOf(int64_t tiles, int points, int64_t in_channels, int64_t out_channe
     n = TilesPerChunk(tiles, points * (in_channels + pass), fewest);
   }
   Split split{n, (tiles + n - 1) / n, 1, out_channels, pass};
-  if (fewest == 48 && tiles <= 128 && in_channels <= 256) split = {tiles, 1, 1, out_channels, 64};
+  const bool one_chunk = fewest == 48 && tiles <= 128 && in_channels <= 256 &&
+                         threads * tiles * in_channels * points <= kOneChunkFloats;
+  if (one_chunk) split = {tiles, 1, 1, out_channels, 64};
   if (split.chunks > 1 && split.chunks < 4 * threads && split.chunks % threads != 0) {  // even out the threads
     const int64_t chunks = (split.chunks + threads - 1) / threads * threads;
     split.tiles_per_chunk = ((tiles + chunks - 1) / chunks + 5) / 6 * 6;
