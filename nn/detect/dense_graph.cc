@@ -150,17 +150,12 @@ struct Builder {
     const memory out = Activation(conv.out_channels, oh, ow);
     std::vector<int64_t> in_channels_of;
     for (const memory& x : inputs) in_channels_of.push_back(x.get_desc().dims()[1]);
-    const bool winograd_applies =
-        k == 3 && stride == 1 && WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
     const int64_t input_block = inputs[0].get() == g.input.get() ? 1 : Block();  // the image is plain
-    const bool direct_applies = inputs.size() == 1 && !residual &&
-                                StemConvRuns(conv.in_channels, conv.out_channels, k, stride, pad, input_block);
+    const OwnKernel own_kernel = OwnKernelFor(conv, in_channels_of, input_block, residual != nullptr);
     const ConvolutionAlgorithm choice = Choice();
     const auto own = [&]() -> std::vector<Step> {
-      if (direct_applies && (!winograd_applies || DirectBeatsWinograd(conv.in_channels))) {
-        return {OwnDirect(name, inputs[0], input_block, conv, relu, out)};
-      }
-      if (winograd_applies) return {OwnWinograd(name, inputs, conv, relu, residual, out)};
+      if (own_kernel == OwnKernel::kDirect) return {OwnDirect(name, inputs[0], input_block, conv, relu, out)};
+      if (own_kernel == OwnKernel::kWinograd) return {OwnWinograd(name, inputs, conv, relu, residual, out)};
       return {};
     };
     if (choice == ConvolutionAlgorithm::kOwnWinograd) {
@@ -178,6 +173,21 @@ struct Builder {
     return out;
   }
 
+  // Which of the engine's own kernels runs a layer: its direct one where that applies and its
+  // Winograd does not or is slower, else its Winograd where that applies (stride-1, padding-1
+  // 3x3), else neither.
+  enum class OwnKernel { kNone, kDirect, kWinograd };
+  OwnKernel OwnKernelFor(const ConvLayer& conv, const std::vector<int64_t>& in_channels_of, int64_t input_block,
+                         bool residual) const {
+    const bool winograd = conv.kernel == 3 && conv.stride == 1 && conv.padding == 1 &&
+                          WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
+    const bool direct = in_channels_of.size() == 1 && !residual &&
+                        StemConvRuns(conv.in_channels, conv.out_channels, conv.kernel, conv.stride, conv.padding,
+                                     input_block);
+    if (direct && (!winograd || DirectBeatsWinograd(conv.in_channels))) return OwnKernel::kDirect;
+    return winograd ? OwnKernel::kWinograd : OwnKernel::kNone;
+  }
+
   // The algorithm the options ask for, `auto` resolved for this CPU.
   ConvolutionAlgorithm Choice() const {
     if (options.convolutions != ConvolutionAlgorithm::kAuto) return options.convolutions;
@@ -190,10 +200,9 @@ struct Builder {
   memory ConvThenPointwise(const std::string& name, const memory& input, const ConvLayer& conv,
                            const std::string& pointwise_name, const ConvLayer& pointwise) const {
     const memory::dims in = input.get_desc().dims();
-    const bool winograd = Choice() == ConvolutionAlgorithm::kOwnWinograd && conv.kernel == 3 && conv.stride == 1 &&
-                          conv.padding == 1 && !DirectBeatsWinograd(conv.in_channels) &&
-                          WinogradRuns(conv.out_channels, {conv.in_channels}, static_cast<int>(Block()));
-    const bool fuses = winograd && pointwise.kernel == 1 && pointwise.in_channels == conv.out_channels &&
+    const bool fuses = Choice() == ConvolutionAlgorithm::kOwnWinograd &&
+                       OwnKernelFor(conv, {conv.in_channels}, Block(), false) == OwnKernel::kWinograd &&
+                       pointwise.kernel == 1 && pointwise.in_channels == conv.out_channels &&
                        pointwise.out_channels <= Block();
     if (!fuses) return Conv(pointwise_name, {Conv(name, {input}, conv, true)}, pointwise, false);
     const memory out = Activation(pointwise.out_channels, in[2], in[3]);

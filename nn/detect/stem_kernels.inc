@@ -1,6 +1,6 @@
 // The direct convolution's kernel (stem_conv.h: the 7x7 on the image, the 16-channel 3x3 after
-// it) for one band of output rows (stem_rows.h), written once for any vector width. Included by each instruction-set translation unit after winograd_kernels.inc
-// (its Simd, V and L), with
+// it) for one band of output rows (stem_rows.h), written once for any vector width. Included by
+// each instruction-set translation unit after winograd_kernels.inc (its Simd, V and L), with
 //   constexpr int kStemPixels;       // output pixels of the register block (each 16 channels)
 //   constexpr bool kStemUnrollTaps;  // whether a kernel row's taps are unrolled (measured per
 //                                    // path: unrolled, AVX2's 16 registers spill)

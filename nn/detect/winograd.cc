@@ -159,7 +159,6 @@ void WinogradConv::FusePointwise(const std::vector<float>& weight, const std::ve
       bias.size() != static_cast<size_t>(channels)) {
     throw std::invalid_argument("WinogradConv: a 1x1 convolution it cannot fuse");
   }
-  heads_ = channels;
   head_weights_ = weight;
   head_bias_ = bias;
 }
@@ -176,10 +175,11 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height_ + m - 1) / m * tiles_wide;
   const int threads = omp_get_max_threads();
   // A fused 1x1 sums over all output channels: one slice, whose chunk adds them up alone.
-  const Split split = SplitOf(tiles, points, in_channels_, out_channels_, threads, heads_ == 0);
+  const int64_t heads = static_cast<int64_t>(head_bias_.size());
+  const Split split = SplitOf(tiles, points, in_channels_, out_channels_, threads, heads == 0);
   const int64_t transformed_stride = PointStride(split.tiles_per_chunk * in_channels_);
   const int64_t products_stride = PointStride(split.tiles_per_chunk * split.pass_channels);
-  const size_t head_floats = split.tiles_per_chunk * m * m * heads_ * VectorLanes(isa_);
+  const size_t head_floats = split.tiles_per_chunk * m * m * heads * VectorLanes(isa_);
   const size_t scratch_floats = points * (transformed_stride + products_stride) + head_floats;
   WinogradScratch& scratch_of = *scratch_;
   if (scratch_of.size() < static_cast<size_t>(threads)) scratch_of.resize(threads);
@@ -194,7 +194,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   base.in_channels = in_channels_, base.out_channels = out_channels_;
   base.weights = weights_.data(), base.bias = bias_.data(), base.residual = residual, base.out = out;
   base.relu = relu;
-  base.heads = static_cast<int>(heads_), base.head_weights = head_weights_.data(), base.head_bias = head_bias_.data();
+  base.heads = static_cast<int>(heads), base.head_weights = head_weights_.data(), base.head_bias = head_bias_.data();
   base.transformed_stride = transformed_stride, base.products_stride = products_stride;
   base.num_out = split.out_per_slice;
   base.pass_channels = split.pass_channels;

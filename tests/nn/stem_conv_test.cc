@@ -121,7 +121,7 @@ TEST(StemConv, LayersItCannotRunAreRefused) {
   EXPECT_TRUE(StemConvRuns(16, 16, 3, 1, 1, 16));
   EXPECT_TRUE(StemConvRuns(16, 16, 3, 1, 1, 8));
   EXPECT_FALSE(StemConvRuns(8, 16, 3, 1, 1, 16));  // part of a block
-  EXPECT_FALSE(StemConvRuns(16, 16, 5, 2, 2, 16));  // a blocked 5x5
+  EXPECT_FALSE(StemConvRuns(16, 16, 5, 1, 2, 16));  // a blocked 5x5
   EXPECT_FALSE(StemConvRuns(3, 24, 7, 1, 3));   // 24 outputs
   EXPECT_FALSE(StemConvRuns(3, 16, 9, 1, 4));   // 9x9
   const std::vector<float> w(16 * 3 * 49), b(16);

@@ -69,8 +69,7 @@ class WinogradConv {
   int output_tile_;
   AlignedVector<float> weights_;  // [points][out/16][in][16]
   std::vector<float> bias_;
-  int64_t heads_ = 0;  // FusePointwise's channels, or 0
-  std::vector<float> head_weights_, head_bias_;
+  std::vector<float> head_weights_, head_bias_;  // FusePointwise's (empty without)
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products
 };
 
