@@ -1,4 +1,4 @@
-// The engine's Winograd convolution on every stride-1 3x3 layer shape of the network, alone:
+// The engine's Winograd convolution on every 3x3 layer shape of the network, alone:
 // milliseconds (median of the runs) and direct-equivalent GMAC/s per layer, on random weights
 // and activations; then its direct convolution of the two full-resolution layers. For tuning
 // the kernels; `monolss_detect_bench --layers 1` times them in the whole network.
@@ -88,6 +88,26 @@ int main(int argc, char** argv) {
     total[1] += m6 * layer.count;
   }
   std::printf("  all layers of the network: F4 %.1f ms, F6 %.1f ms\n", total[0], total[1]);
+
+  // The stride-2 Winograd (F(4,2) on the four phases) on the network's stride-2 3x3 layers
+  // (oneDNN's direct convolution is timed beside it in `monolss_detect_bench --layers 1`).
+  std::printf("stride-2 Winograd, %s path\n  %-24s %9s %9s\n", monolss::detect::VectorIsaName(isa), "layer", "ms",
+              "GMAC/s");
+  for (const monolss::detect::WinogradLayerShape& layer : monolss::detect::NetworkStrideTwoLayers()) {
+    const int64_t in = layer.inputs[0], oh = layer.height / 2, ow = layer.width / 2;
+    const auto weight = Random(layer.out * in * 9, rng), bias = Random(layer.out, rng);
+    const auto input = Random(in * layer.height * layer.width, rng);
+    std::vector<float> out(layer.out * oh * ow);
+    monolss::detect::WinogradConv conv(weight, bias, layer.out, in, layer.height, layer.width, block, isa, 4, 2);
+    std::vector<double> ms;
+    for (int r = 0; r < runs + 1; ++r) {
+      const auto start = std::chrono::steady_clock::now();
+      conv.Run({input.data()}, layer.inputs, nullptr, out.data(), true);
+      if (r > 0) ms.push_back(1e3 * monolss::bench::Seconds(start));
+    }
+    const double m = monolss::bench::Median(ms), macs = static_cast<double>(layer.out) * in * 9 * oh * ow;
+    std::printf("  %-24s %9.2f %9.1f\n", layer.name, m, macs / m / 1e6);
+  }
 
   // The direct convolution of the full-resolution layers: backbone.base_layer (7x7, 3 -> 16
   // from the plain image) and backbone.level0 (3x3, 16 -> 16 in the blocked layout), 384 x 1280.

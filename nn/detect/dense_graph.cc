@@ -179,7 +179,8 @@ struct Builder {
   enum class OwnKernel { kNone, kDirect, kWinograd };
   OwnKernel OwnKernelFor(const ConvLayer& conv, const std::vector<int64_t>& in_channels_of, int64_t input_block,
                          bool residual) const {
-    const bool winograd = conv.kernel == 3 && conv.stride == 1 && conv.padding == 1 &&
+    const bool winograd = conv.kernel == 3 && conv.padding == 1 &&
+                          (conv.stride == 1 || (conv.stride == 2 && StrideTwoWinogradPays(conv.in_channels))) &&
                           WinogradRuns(conv.out_channels, in_channels_of, static_cast<int>(Block()));
     const bool direct = in_channels_of.size() == 1 && !residual &&
                         StemConvRuns(conv.in_channels, conv.out_channels, conv.kernel, conv.stride, conv.padding,
@@ -220,6 +221,16 @@ struct Builder {
   // as the products), 11.0 against 9.1 ms on the AVX2 path (a Zen 5).
   bool DirectBeatsWinograd(int64_t in_channels) const { return Isa() == VectorIsa::kAvx512 && in_channels <= 16; }
 
+  // Whether the engine's stride-2 Winograd runs a stride-2 3x3 of `in_channels` (measured in the
+  // network, `monolss_detect_bench --layers 1`, against oneDNN's direct convolution on a Zen 5):
+  // backbone levels 2 to 4 (32 -> 64, 64 -> 128, 128 -> 256) took 4.7, 4.0 and 3.9 against 5.4,
+  // 5.3 and 5.1 ms on the AVX2 path, 3.0, 2.4 and 2.5 against 3.1, 2.9 and 2.8 ms with AVX-512.
+  // Not level 1 (16 -> 32 at 192 x 640: 6.2 against 5.5 and 4.2 against 3.4 ms), where the
+  // transforms of 16 channels cost more than the products they save; not level 5 (256 -> 512:
+  // 3.7 against 5.2 and 2.3 against 3.0 ms), whose 19 MB of transformed weights would take
+  // `monolss detect` past 450 MB of peak RSS.
+  static bool StrideTwoWinogradPays(int64_t in_channels) { return in_channels >= 32 && in_channels <= 128; }
+
   // The engine's direct convolution (stem_conv.h) as one step: the plain image in, or a blocked
   // activation.
   Step OwnDirect(const std::string& name, const memory& input, int64_t input_block, const ConvLayer& conv, bool relu,
@@ -246,11 +257,15 @@ struct Builder {
   // fused into it.
   Step OwnWinograd(const std::string& name, const std::vector<memory>& inputs, const ConvLayer& conv, bool relu,
                    const memory* residual, const memory& out, const ConvLayer* pointwise = nullptr) const {
-    const memory::dims d = out.get_desc().dims();
+    const memory::dims d = out.get_desc().dims(), in = inputs[0].get_desc().dims();
     const VectorIsa isa = Isa();
-    const int tile = options.winograd_tile != 0 ? options.winograd_tile : F6KeepsParity(name) ? 6 : 4;
+    const int stride = static_cast<int>(conv.stride);
+    const int tile = stride == 2                    ? 4
+                     : options.winograd_tile != 0 ? options.winograd_tile
+                     : F6KeepsParity(name)        ? 6
+                                                  : 4;
     const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
-                                                       d[2], d[3], static_cast<int>(Block()), isa, tile,
+                                                       in[2], in[3], static_cast<int>(Block()), isa, tile, stride,
                                                        g.winograd_scratch);
     if (pointwise) kernel->FusePointwise(pointwise->weight, pointwise->bias, pointwise->out_channels);
     Step step;
@@ -271,7 +286,8 @@ struct Builder {
       kernel->Run(x, channels, r, static_cast<float*>(args.at(DNNL_ARG_DST).get_data_handle()), relu);
     };
     step.name = name;
-    step.algorithm = std::string(tile == 6 ? "winograd_6x3:" : "winograd_4x3:") + VectorIsaName(isa) + " (own)";
+    step.algorithm = std::string(stride == 2 ? "winograd_4x3s2:" : tile == 6 ? "winograd_6x3:" : "winograd_4x3:") +
+                     VectorIsaName(isa) + " (own)";
     step.macs = static_cast<double>(conv.out_channels) * conv.in_channels * 9 * d[2] * d[3];
     return step;
   }

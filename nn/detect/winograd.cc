@@ -28,6 +28,8 @@ constexpr double kG6[8][3] = {{1, 0, 0},
                               {1.0 / 90, 1.0 / 45, 2.0 / 45},
                               {1.0 / 90, -1.0 / 45, 2.0 / 45},
                               {0, 0, 1}};
+// G of F(4,2) (points 0, +-1, 2, infinity), along the 2-tap directions of a stride-2 kernel.
+constexpr double kG2[5][2] = {{1.0 / 2, 0}, {-1.0 / 2, -1.0 / 2}, {-1.0 / 6, 1.0 / 6}, {1.0 / 6, 1.0 / 3}, {0, 1}};
 
 // How a convolution is split into chunks, each one thread's at a time: tiles per chunk, slices
 // of the output channels, and output channels per pass within a chunk.
@@ -113,19 +115,22 @@ bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_
 
 WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
                            int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa,
-                           int output_tile, std::shared_ptr<WinogradScratch> scratch)
+                           int output_tile, int stride, std::shared_ptr<WinogradScratch> scratch)
     : out_channels_(out_channels),
       in_channels_(in_channels),
-      height_(height),
-      width_(width),
+      in_height_(height),
+      in_width_(width),
+      height_(stride == 2 ? (height - 1) / 2 + 1 : height),
+      width_(stride == 2 ? (width - 1) / 2 + 1 : width),
       block_(block),
       isa_(isa),
       output_tile_(output_tile),
+      stride_(stride),
       bias_(bias),
       scratch_(std::move(scratch)) {
   const int lanes = VectorLanes(isa);
   if (!WinogradRuns(out_channels, {in_channels}, block) || block % lanes != 0 || height < 1 || width < 1 ||
-      (output_tile != 4 && output_tile != 6)) {
+      (output_tile != 4 && output_tile != 6) || (stride != 1 && stride != 2) || (stride == 2 && output_tile != 4)) {
     throw std::invalid_argument("WinogradConv: unsupported shape or layout");
   }
   if (!CpuRuns(isa)) throw std::invalid_argument(std::string("WinogradConv: this CPU has no ") + VectorIsaName(isa));
@@ -133,9 +138,36 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       bias.size() != static_cast<size_t>(out_channels)) {
     throw std::invalid_argument("WinogradConv: weights of the wrong size");
   }
+  const int64_t panels = out_channels / 16;
+  // Point (or matrix, at stride 2) p's weight of (o, c).
+  const auto weight_at = [&](int p, int64_t o, int64_t c) -> float& {
+    return weights_[((p * panels + o / 16) * in_channels + c) * 16 + o % 16];
+  };
+  if (stride == 2) {
+    weights_.resize(36 * out_channels * in_channels);
+    for (int64_t o = 0; o < out_channels; ++o) {
+      for (int64_t c = 0; c < in_channels; ++c) {
+        const float* g = weight.data() + (o * in_channels + c) * 9;  // g[a * 3 + b]
+        for (int u = 0; u < 5; ++u) {  // the corner taps: G [g00 g02; g20 g22] G^T
+          for (int v = 0; v < 5; ++v) {
+            double x = 0;
+            for (int a = 0; a < 2; ++a) {
+              for (int b2 = 0; b2 < 2; ++b2) x += kG2[u][a] * kG2[v][b2] * g[a * 6 + b2 * 2];
+            }
+            weight_at(u * 5 + v, o, c) = static_cast<float>(x);
+          }
+        }
+        for (int u = 0; u < 5; ++u) {  // the middle column G [g01 g21], the middle row [g10 g12] G^T
+          weight_at(25 + u, o, c) = static_cast<float>(kG2[u][0] * g[1] + kG2[u][1] * g[7]);
+          weight_at(30 + u, o, c) = static_cast<float>(kG2[u][0] * g[3] + kG2[u][1] * g[5]);
+        }
+        weight_at(35, o, c) = g[4];
+      }
+    }
+    return;
+  }
   const int n = output_tile + 2;
   const double(*g_of)[3] = output_tile == 6 ? kG6 : kG4;
-  const int64_t panels = out_channels / 16;
   weights_.resize(n * n * out_channels * in_channels);
   for (int64_t o = 0; o < out_channels; ++o) {
     for (int64_t c = 0; c < in_channels; ++c) {
@@ -147,7 +179,7 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       for (int i = 0; i < n; ++i) {
         for (int j = 0; j < n; ++j) {
           const double u = gg[i][0] * g_of[j][0] + gg[i][1] * g_of[j][1] + gg[i][2] * g_of[j][2];
-          weights_[(((i * n + j) * panels + o / 16) * in_channels + c) * 16 + o % 16] = static_cast<float>(u);
+          weight_at(i * n + j, o, c) = static_cast<float>(u);
         }
       }
     }
@@ -171,7 +203,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
       !WinogradRuns(out_channels_, in_channels_of, block_)) {
     throw std::invalid_argument("WinogradConv: inputs do not match the weights");
   }
-  const int m = output_tile_, points = (m + 2) * (m + 2);
+  const int m = output_tile_, points = stride_ == 2 ? 81 : (m + 2) * (m + 2);
   const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height_ + m - 1) / m * tiles_wide;
   const int threads = omp_get_max_threads();
   // A fused 1x1 sums over all output channels: one slice, whose chunk adds them up alone.
@@ -188,7 +220,8 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
       ForVectorIsa(isa_, RunWinogradChunkPortable, RunWinogradChunkAvx2, RunWinogradChunkAvx512);
   WinogradChunk base{};
   base.height = height_, base.width = width_, base.tiles_wide = tiles_wide, base.block = block_;
-  base.output_tile = m;
+  base.in_height = in_height_, base.in_width = in_width_;
+  base.output_tile = m, base.stride = stride_;
   base.num_inputs = static_cast<int>(inputs.size());
   base.inputs = inputs.data(), base.input_channels = in_channels_of.data();
   base.in_channels = in_channels_, base.out_channels = out_channels_;

@@ -15,7 +15,8 @@ constexpr int L = Simd::L;
 // The two tile sizes, F(4x4,3x3) and F(6x6,3x3): kOut x kOut outputs from a kIn x kIn input
 // tile, kIn = kOut + 2. Their points: 0, +-1, +-2, infinity; 0, +-1, +-1/2, +-2, infinity.
 struct F4 {
-  static constexpr int kOut = 4, kIn = 6;
+  static constexpr int kOut = 4, kIn = 6, kStride = 1, kPoints = kIn * kIn;
+  static int Matrix(int point) { return point; }  // the weights of each point
   // B^T x for one column (or row) of an input tile.
   static void InputColumn(const V x[kIn], V y[kIn]) {
     const V four = Simd::Set1(4.f), minus_four = Simd::Set1(-4.f), minus_five = Simd::Set1(-5.f);
@@ -39,7 +40,8 @@ struct F4 {
 };
 
 struct F6 {
-  static constexpr int kOut = 6, kIn = 8;
+  static constexpr int kOut = 6, kIn = 8, kStride = 1, kPoints = kIn * kIn;
+  static int Matrix(int point) { return point; }
   // B^T x. Its rows pair up by the points +-a: y = p + q and p - q.
   static void InputColumn(const V x[kIn], V y[kIn]) {
     const V c21 = Simd::Set1(5.25f), c17 = Simd::Set1(-4.25f);
@@ -73,6 +75,42 @@ struct F6 {
   }
 };
 
+// A 3x3 convolution at stride 2, 4x4 outputs from a 9x9 input tile, by its four phases: the
+// input's even rows and columns meet the kernel's corner taps (a 2-tap kernel each way), the odd
+// ones its middle row and column (1 tap). F(4,2) along each 2-tap direction, points 0, +-1, 2,
+// infinity: 25 + 20 + 20 + 16 = 81 products per tile instead of 144, on 36 distinct weight
+// matrices (the 1-tap directions repeat theirs).
+struct S2 {
+  static constexpr int kOut = 4, kIn = 9, kStride = 2, kPoints = 81;
+  // Where each phase's points start: even rows x even columns (5 x 5), even x odd (5 x 4),
+  // odd x even (4 x 5), odd x odd (4 x 4).
+  static constexpr int kEvenOdd = 25, kOddEven = 45, kOddOdd = 65;
+  static int Matrix(int point) {
+    if (point < kEvenOdd) return point;
+    if (point < kOddEven) return 25 + (point - kEvenOdd) / 4;
+    if (point < kOddOdd) return 30 + (point - kOddEven) % 5;
+    return 35;
+  }
+  // B^T x of F(4,2) for the five even samples of one column (or row).
+  static void InputColumn(const V x[5], V y[5]) {
+    const V two = Simd::Set1(2.f), minus_two = Simd::Set1(-2.f);
+    const V d31 = Simd::Sub(x[3], x[1]);
+    y[0] = Simd::Fma(two, Simd::Sub(x[0], x[2]), d31);
+    y[1] = Simd::Fma(minus_two, x[1], Simd::Sub(x[3], x[2]));
+    y[2] = Simd::Fma(two, x[1], Simd::Fma(Simd::Set1(-3.f), x[2], x[3]));
+    y[3] = d31;
+    y[4] = Simd::Fma(minus_two, d31, Simd::Sub(x[4], x[2]));
+  }
+  // A^T x of F(4,2).
+  static void OutputColumn(const V x[5], V y[4]) {
+    const V s12 = Simd::Add(x[1], x[2]), d12 = Simd::Sub(x[1], x[2]);
+    y[0] = Simd::Add(Simd::Add(x[0], s12), x[3]);
+    y[1] = Simd::Fma(Simd::Set1(2.f), x[3], d12);
+    y[2] = Simd::Fma(Simd::Set1(4.f), x[3], s12);
+    y[3] = Simd::Add(Simd::Fma(Simd::Set1(8.f), x[3], d12), x[4]);
+  }
+};
+
 // One kIn x kIn tile at (top, left) of L channels (`plane` points at the first, a position's L
 // values at plane + (h * width + w) * block), zero outside the image, into
 // dst[point * point_stride]. Column by column, then row by row through a small buffer in L1:
@@ -82,8 +120,8 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
                                int64_t point_stride) {
   constexpr int n = T::kIn;
   alignas(64) float half[n * n * L];  // B^T d
-  const int64_t row_step = c.width * c.block;
-  if (top >= 0 && left >= 0 && top + n <= c.height && left + n <= c.width) {  // most tiles
+  const int64_t row_step = c.in_width * c.block;
+  if (top >= 0 && left >= 0 && top + n <= c.in_height && left + n <= c.in_width) {  // most tiles
     const float* corner = plane + top * row_step + left * c.block;
     // The columns the next tile of the row adds, fetched ahead: 2-3 % off the AVX2 path's
     // Winograd layers (no change with AVX-512).
@@ -102,7 +140,7 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
       V x[n], y[n];
       for (int i = 0; i < n; ++i) {
         const int64_t h = top + i;
-        x[i] = h >= 0 && h < c.height && w >= 0 && w < c.width ? Simd::Load(plane + h * row_step + w * c.block)
+        x[i] = h >= 0 && h < c.in_height && w >= 0 && w < c.in_width ? Simd::Load(plane + h * row_step + w * c.block)
                                                                 : Simd::Zero();
       }
       T::InputColumn(x, y);
@@ -117,10 +155,84 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
   }
 }
 
-// One tile's L output channels from `src` (src[point * point_stride]): the kOut x kOut outputs
-// plus bias and residual, ReLU, stored where they lie inside the image; with heads, multiplied
-// instead by the heads' weights of these channels (`head_weights`) into the tile's lanes of
-// their sums (`head_sums`; `first`: the first channels, which start them).
+// S2's 81 points of one 9 x 9 input tile at (top, left), as TransformInputTile: column by
+// column, each column's even samples transformed (into `even` for the even columns, straight to
+// their points for the odd ones) and its odd samples kept; then the rows of both halves.
+inline void TransformInputTileS2(const WinogradChunk& c, const float* plane, int64_t top, int64_t left, float* dst,
+                                 int64_t point_stride) {
+  constexpr int n = S2::kIn;
+  alignas(64) float even[5 * 5 * L];      // B^T of the even rows, at the even columns
+  alignas(64) float odd_rows[4 * 5 * L];  // the odd rows at the even columns
+  const int64_t row_step = c.in_width * c.block;
+  const bool inside = top >= 0 && left >= 0 && top + n <= c.in_height && left + n <= c.in_width;
+  if (inside) {  // the columns the next tile of the row adds
+    const float* corner = plane + top * row_step + left * c.block;
+    for (int i = 0; i < n; ++i) {
+      for (int j = n; j < n + 8; j += static_cast<int>(16 / c.block)) __builtin_prefetch(corner + i * row_step + j * c.block);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const int64_t w = left + j;
+    V x[n];
+    for (int i = 0; i < n; ++i) {
+      const int64_t h = top + i;
+      x[i] = inside || (h >= 0 && h < c.in_height && w >= 0 && w < c.in_width)
+                 ? Simd::Load(plane + h * row_step + w * c.block)
+                 : Simd::Zero();
+    }
+    const V e[5] = {x[0], x[2], x[4], x[6], x[8]};
+    V y[5];
+    S2::InputColumn(e, y);
+    if (j % 2 == 0) {
+      for (int u = 0; u < 5; ++u) Simd::Store(even + (u * 5 + j / 2) * L, y[u]);
+      for (int i = 0; i < 4; ++i) Simd::Store(odd_rows + (i * 5 + j / 2) * L, x[2 * i + 1]);
+    } else {
+      for (int u = 0; u < 5; ++u) Simd::Store(dst + (S2::kEvenOdd + u * 4 + j / 2) * point_stride, y[u]);
+      for (int i = 0; i < 4; ++i) Simd::Store(dst + (S2::kOddOdd + i * 4 + j / 2) * point_stride, x[2 * i + 1]);
+    }
+  }
+  for (int u = 0; u < 5; ++u) {
+    V x[5], y[5];
+    for (int v = 0; v < 5; ++v) x[v] = Simd::Load(even + (u * 5 + v) * L);
+    S2::InputColumn(x, y);
+    for (int v = 0; v < 5; ++v) Simd::Store(dst + (u * 5 + v) * point_stride, y[v]);
+  }
+  for (int i = 0; i < 4; ++i) {
+    V x[5], y[5];
+    for (int v = 0; v < 5; ++v) x[v] = Simd::Load(odd_rows + (i * 5 + v) * L);
+    S2::InputColumn(x, y);
+    for (int v = 0; v < 5; ++v) Simd::Store(dst + (S2::kOddEven + i * 5 + v) * point_stride, y[v]);
+  }
+}
+
+// Row `i` of a tile's L output channels, y[0..m) at (h, left): plus bias and residual, ReLU,
+// stored where they lie inside the image; with heads, multiplied instead by the heads' weights
+// of these channels (`head_weights`) into the tile's lanes of their sums (`head_sums`; `first`:
+// the first channels, which start them).
+template <int m>
+inline void StoreOutputRow(const WinogradChunk& c, const V y[m], int i, int64_t h, int64_t left,
+                           int64_t plane_offset, V bias, const float* head_weights, float* head_sums, bool first) {
+  for (int j = 0; j < m; ++j) {
+    const int64_t w = left + j;
+    if (w >= c.width) break;
+    const int64_t at = plane_offset + (h * c.width + w) * c.block;
+    V v = Simd::Add(y[j], bias);
+    if (c.residual) v = Simd::Add(v, Simd::Load(c.residual + at));
+    if (c.relu) v = Simd::Max(v, Simd::Zero());
+    if (c.heads == 0) {
+      Simd::Store(c.out + at, v);
+      continue;
+    }
+    float* sums = head_sums + (i * m + j) * c.heads * L;
+    for (int q = 0; q < c.heads; ++q) {
+      const V hw = Simd::Load(head_weights + q * c.out_channels);
+      Simd::Store(sums + q * L, first ? Simd::Mul(v, hw) : Simd::Fma(v, hw, Simd::Load(sums + q * L)));
+    }
+  }
+}
+
+// One tile's L output channels from `src` (src[point * point_stride]): A^T m A, then
+// StoreOutputRow for each row inside the image.
 template <class T>
 inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
                                 int64_t left, int64_t plane_offset, V bias, const float* head_weights,
@@ -134,28 +246,46 @@ inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_
     for (int i = 0; i < m; ++i) Simd::Store(half + (i * n + j) * L, y[i]);
   }
   for (int i = 0; i < m; ++i) {
-    const int64_t h = top + i;
-    if (h >= c.height) break;
+    if (top + i >= c.height) break;
     V x[n], y[m];
     for (int j = 0; j < n; ++j) x[j] = Simd::Load(half + (i * n + j) * L);
     T::OutputColumn(x, y);
-    for (int j = 0; j < m; ++j) {
-      const int64_t w = left + j;
-      if (w >= c.width) break;
-      const int64_t at = plane_offset + (h * c.width + w) * c.block;
-      V v = Simd::Add(y[j], bias);
-      if (c.residual) v = Simd::Add(v, Simd::Load(c.residual + at));
-      if (c.relu) v = Simd::Max(v, Simd::Zero());
-      if (c.heads == 0) {
-        Simd::Store(c.out + at, v);
-        continue;
-      }
-      float* sums = head_sums + (i * m + j) * c.heads * L;
-      for (int q = 0; q < c.heads; ++q) {
-        const V w = Simd::Load(head_weights + q * c.out_channels);
-        Simd::Store(sums + q * L, first ? Simd::Mul(v, w) : Simd::Fma(v, w, Simd::Load(sums + q * L)));
-      }
+    StoreOutputRow<m>(c, y, i, top + i, left, plane_offset, bias, head_weights, head_sums, first);
+  }
+}
+
+// S2's 4 x 4 outputs from its four phases' products (ee, eo, oe, oo: even or odd rows, then
+// columns): A^T ee A + A^T eo + oe A + oo, oe added before the rows' A^T, eo after the columns'.
+inline void TransformOutputTileS2(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
+                                  int64_t left, int64_t plane_offset, V bias, const float* head_weights,
+                                  float* head_sums, bool first) {
+  alignas(64) float half[4 * 5 * L];  // A^T ee + oe
+  alignas(64) float odd[4 * 4 * L];   // A^T eo + oo
+  for (int v = 0; v < 5; ++v) {
+    V x[5], y[4];
+    for (int u = 0; u < 5; ++u) x[u] = Simd::Load(src + (u * 5 + v) * point_stride);
+    S2::OutputColumn(x, y);
+    for (int i = 0; i < 4; ++i) {
+      const V p = Simd::Load(src + (S2::kOddEven + i * 5 + v) * point_stride);
+      Simd::Store(half + (i * 5 + v) * L, Simd::Add(y[i], p));
     }
+  }
+  for (int j = 0; j < 4; ++j) {
+    V x[5], y[4];
+    for (int u = 0; u < 5; ++u) x[u] = Simd::Load(src + (S2::kEvenOdd + u * 4 + j) * point_stride);
+    S2::OutputColumn(x, y);
+    for (int i = 0; i < 4; ++i) {
+      const V p = Simd::Load(src + (S2::kOddOdd + i * 4 + j) * point_stride);
+      Simd::Store(odd + (i * 4 + j) * L, Simd::Add(y[i], p));
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (top + i >= c.height) break;
+    V x[5], y[4];
+    for (int v = 0; v < 5; ++v) x[v] = Simd::Load(half + (i * 5 + v) * L);
+    S2::OutputColumn(x, y);
+    for (int j = 0; j < 4; ++j) y[j] = Simd::Add(y[j], Simd::Load(odd + (i * 4 + j) * L));
+    StoreOutputRow<4>(c, y, i, top + i, left, plane_offset, bias, head_weights, head_sums, first);
   }
 }
 
@@ -239,20 +369,25 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
 
 template <class T>
 inline void RunChunkOf(const WinogradChunk& c) {
-  constexpr int m = T::kOut, points = T::kIn * T::kIn;
-  const int64_t nt = c.num_tiles, plane = c.height * c.width * c.block;
+  constexpr int m = T::kOut, points = T::kPoints;
+  const int64_t nt = c.num_tiles, plane = c.height * c.width * c.block, in_plane = c.in_height * c.in_width * c.block;
   // 1. Every input channel's tiles, the inputs side by side: transformed[point][tile][channel].
   // Tile by tile, its channel groups one after the other, so that each point's stores fill
   // whole cache lines at once (AVX2's groups of 8 are half a line; channel group by channel
   // group, the 16-channel level 0 took 8.1-9.4 against 6.7-8.0 ms on that path).
   for (int64_t t = 0; t < nt; ++t) {
-    const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m - 1, left = tile % c.tiles_wide * m - 1;
+    const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m * T::kStride - 1,
+                  left = tile % c.tiles_wide * m * T::kStride - 1;
     int64_t first_channel = 0;
     for (int i = 0; i < c.num_inputs; ++i) {
       for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
-        const float* at = c.inputs[i] + ch / c.block * plane + ch % c.block;
-        TransformInputTile<T>(c, at, top, left, c.transformed + t * c.in_channels + first_channel + ch,
-                              c.transformed_stride);
+        const float* at = c.inputs[i] + ch / c.block * in_plane + ch % c.block;
+        float* to = c.transformed + t * c.in_channels + first_channel + ch;
+        if constexpr (T::kStride == 2) {
+          TransformInputTileS2(c, at, top, left, to, c.transformed_stride);
+        } else {
+          TransformInputTile<T>(c, at, top, left, to, c.transformed_stride);
+        }
       }
       first_channel += c.input_channels[i];
     }
@@ -271,7 +406,7 @@ inline void RunChunkOf(const WinogradChunk& c) {
       float* prod = c.products + p * c.products_stride;
       const int64_t panel_step = c.in_channels * 16, last = (first + width) / 16;
       for (int64_t panel = first / 16; panel < last; panel += kPanels) {
-        const float* b = c.weights + (p * panels + panel) * panel_step;
+        const float* b = c.weights + (T::Matrix(p) * panels + panel) * panel_step;
         for (int64_t t = 0; t < nt; t += kRows) {
           const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
           float* to = prod + t * step + (panel * 16 - first);
@@ -285,10 +420,17 @@ inline void RunChunkOf(const WinogradChunk& c) {
     }
     const auto output_tile = [&](int64_t t, int64_t k) {
       const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m, left = tile % c.tiles_wide * m;
-      TransformOutputTile<T>(c, c.products + t * step + (k - first), c.products_stride, top, left,
-                             k / c.block * plane + k % c.block, Simd::Load(c.bias + k),
-                             c.heads > 0 ? c.head_weights + k : nullptr,
-                             c.heads > 0 ? c.head_sums + t * m * m * c.heads * L : nullptr, k == 0);
+      const float* src = c.products + t * step + (k - first);
+      const int64_t plane_offset = k / c.block * plane + k % c.block;
+      const float* head_weights = c.heads > 0 ? c.head_weights + k : nullptr;
+      float* head_sums = c.heads > 0 ? c.head_sums + t * m * m * c.heads * L : nullptr;
+      if constexpr (T::kStride == 2) {
+        TransformOutputTileS2(c, src, c.products_stride, top, left, plane_offset, Simd::Load(c.bias + k),
+                              head_weights, head_sums, k == 0);
+      } else {
+        TransformOutputTile<T>(c, src, c.products_stride, top, left, plane_offset, Simd::Load(c.bias + k),
+                               head_weights, head_sums, k == 0);
+      }
     };
     if (c.heads == 0) {
       for (int64_t k = first; k < first + width; k += L) {
@@ -304,7 +446,9 @@ inline void RunChunkOf(const WinogradChunk& c) {
 }
 
 inline void RunChunk(const WinogradChunk& c) {
-  if (c.output_tile == 6) {
+  if (c.stride == 2) {
+    RunChunkOf<S2>(c);
+  } else if (c.output_tile == 6) {
     RunChunkOf<F6>(c);
   } else {
     RunChunkOf<F4>(c);

@@ -1,6 +1,6 @@
-// The engine's Winograd F(4x4,3x3) and F(6x6,3x3) convolutions against an exact (double) direct
-// convolution, for every stride-1 3x3 layer shape of the network and sizes that are not multiples
-// of either tile, on every instruction-set path this CPU runs (the portable one everywhere, AVX2
+// The engine's Winograd F(4x4,3x3) and F(6x6,3x3) convolutions, and its stride-2 one, against an
+// exact (double) direct convolution, for every 3x3 layer shape of the network and sizes that are
+// not multiples of the tiles, on every instruction-set path this CPU runs (the portable one everywhere, AVX2
 // also on AVX-512 machines). Bias, residual, ReLU and several inputs (a convolution of their
 // concatenation) included; a 1x1 convolution fused into it against the two apart.
 #include <algorithm>
@@ -32,6 +32,17 @@ std::vector<Shape> Shapes() {
   return shapes;
 }
 
+// Every stride-2 3x3 convolution of the network, then inputs of odd and even sizes that are not
+// multiples of the 8 input rows and columns a tile advances by.
+std::vector<Shape> StrideTwoShapes() {
+  std::vector<Shape> shapes = NetworkStrideTwoLayers();
+  shapes.push_back({{16}, 32, 13, 37, "odd size", 0});
+  shapes.push_back({{32, 16}, 16, 10, 18, "even size, two inputs", 0});
+  shapes.push_back({{16}, 16, 1, 1, "one pixel", 0});
+  shapes.push_back({{16}, 48, 2, 9, "smaller than a tile", 0});
+  return shapes;
+}
+
 std::vector<float> Random(size_t n, std::mt19937& rng, float scale) {
   std::uniform_real_distribution<float> u(-scale, scale);
   std::vector<float> v(n);
@@ -52,16 +63,17 @@ std::vector<VectorIsa> PathsOfThisCpu(int block) {
   return paths;
 }
 
-void CheckShape(const Shape& s, int block) {
+void CheckShape(const Shape& s, int block, int stride) {
   std::mt19937 rng(7);
   int64_t in_channels = 0;
   for (const int64_t c : s.inputs) in_channels += c;
   const int64_t plane = s.height * s.width;
+  const int64_t oh = (s.height - 1) / stride + 1, ow = (s.width - 1) / stride + 1, out_plane = oh * ow;
   // Weights and activations of the magnitudes of the folded network (|w| ~ 0.05, |x| ~ 1).
   const std::vector<float> weight = Random(s.out * in_channels * 9, rng, 0.05f), bias = Random(s.out, rng, 0.5f);
   std::vector<std::vector<float>> inputs;
   for (const int64_t c : s.inputs) inputs.push_back(Random(c * plane, rng, 1.f));
-  const std::vector<float> residual = Random(s.out * plane, rng, 1.f);
+  const std::vector<float> residual = Random(s.out * out_plane, rng, 1.f);
   const auto input_value = [&](int64_t channel, int64_t h, int64_t w) -> double {
     for (size_t i = 0; i < s.inputs.size(); ++i) {
       if (channel < s.inputs[i]) return inputs[i][At(channel, h, w, s.height, s.width, block)];
@@ -75,15 +87,15 @@ void CheckShape(const Shape& s, int block) {
     int64_t k, h, w;
   };
   std::vector<Sample> samples;
-  std::uniform_int_distribution<int64_t> k_of(0, s.out - 1), h_of(0, s.height - 1), w_of(0, s.width - 1);
-  for (int64_t h = 0; h < s.height; ++h) {
-    for (const int64_t w : {int64_t{0}, int64_t{1}, s.width - 2, s.width - 1}) {
-      if (w >= 0 && w < s.width) samples.push_back({k_of(rng), h, w});
+  std::uniform_int_distribution<int64_t> k_of(0, s.out - 1), h_of(0, oh - 1), w_of(0, ow - 1);
+  for (int64_t h = 0; h < oh; ++h) {
+    for (const int64_t w : {int64_t{0}, int64_t{1}, ow - 2, ow - 1}) {
+      if (w >= 0 && w < ow) samples.push_back({k_of(rng), h, w});
     }
   }
-  for (int64_t w = 0; w < s.width; ++w) {
-    for (const int64_t h : {int64_t{0}, int64_t{1}, s.height - 2, s.height - 1}) {
-      if (h >= 0 && h < s.height) samples.push_back({k_of(rng), h, w});
+  for (int64_t w = 0; w < ow; ++w) {
+    for (const int64_t h : {int64_t{0}, int64_t{1}, oh - 2, oh - 1}) {
+      if (h >= 0 && h < oh) samples.push_back({k_of(rng), h, w});
     }
   }
   for (int i = 0; i < 3000; ++i) samples.push_back({k_of(rng), h_of(rng), w_of(rng)});
@@ -97,7 +109,7 @@ void CheckShape(const Shape& s, int block) {
     for (int64_t c = 0; c < in_channels; ++c) {
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
-          const int64_t h = p.h + i - 1, w = p.w + j - 1;
+          const int64_t h = p.h * stride + i - 1, w = p.w * stride + j - 1;
           if (h < 0 || h >= s.height || w < 0 || w >= s.width) continue;
           const double term = weight[((p.k * in_channels + c) * 3 + i) * 3 + j] * input_value(c, h, w);
           exact += term;
@@ -111,24 +123,26 @@ void CheckShape(const Shape& s, int block) {
 
   std::vector<const float*> pointers;
   for (const auto& x : inputs) pointers.push_back(x.data());
-  for (const int tile : {4, 6}) {
+  const std::vector<int> tiles = stride == 2 ? std::vector<int>{4} : std::vector<int>{4, 6};
+  for (const int tile : tiles) {
     for (const VectorIsa isa : PathsOfThisCpu(block)) {
       for (const bool with_residual : {false, true}) {
-        SCOPED_TRACE(std::string(s.name) + ", F" + std::to_string(tile) + ", " + VectorIsaName(isa) + ", block " +
+        const std::string algorithm = stride == 2 ? "F4 s2" : "F" + std::to_string(tile);
+        SCOPED_TRACE(std::string(s.name) + ", " + algorithm + ", " + VectorIsaName(isa) + ", block " +
                      std::to_string(block) + (with_residual ? ", residual + relu" : ""));
-        WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa, tile);
-        std::vector<float> out(s.out * plane, NAN);
+        WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa, tile, stride);
+        std::vector<float> out(s.out * out_plane, NAN);
         conv.Run(pointers, s.inputs, with_residual ? residual.data() : nullptr, out.data(), with_residual);
         double worst = 0;
         for (size_t n = 0; n < samples.size(); ++n) {
           const Sample& p = samples[n];
           double exact = exact_of[n], magnitude = magnitude_of[n];
           if (with_residual) {
-            const double r = residual[At(p.k, p.h, p.w, s.height, s.width, block)];
+            const double r = residual[At(p.k, p.h, p.w, oh, ow, block)];
             exact = std::max(0.0, exact + r);
             magnitude += std::fabs(r);
           }
-          const double got = out[At(p.k, p.h, p.w, s.height, s.width, block)];
+          const double got = out[At(p.k, p.h, p.w, oh, ow, block)];
           // In float32 the transforms' coefficients (F4: up to 8 x 5 in B, 8 in A; F6: 5.25 and
           // 4.25 in B, 32 in A) grow the rounding to a few 1e-6 of the summed magnitudes
           // (measured over these shapes: <= 2.7e-6 with F4, <= 3.6e-6 with F6).
@@ -137,24 +151,38 @@ void CheckShape(const Shape& s, int block) {
               << "k " << p.k << " at (" << p.h << ", " << p.w << "): " << got << " != " << exact;
           worst = std::max(worst, std::fabs(got - exact) / magnitude);
         }
-        std::printf("[ WINOGRAD ] %-24s F%d %-8s block %2d: largest error %.2e of the summed magnitudes\n",
-                    s.name, tile, VectorIsaName(isa), block, worst);
+        std::printf("[ WINOGRAD ] %-24s %-5s %-8s block %2d: largest error %.2e of the summed magnitudes\n",
+                    s.name, algorithm.c_str(), VectorIsaName(isa), block, worst);
       }
     }
   }
 }
 
+// The sanitizer build looks for memory errors, which the smaller shapes reach as well (the same
+// code, edges, several inputs and channel slices included); the largest layers take it a minute
+// (the release build runs them all).
+bool TooLargeForTheSanitizer(const Shape& s) {
+#if defined(__SANITIZE_ADDRESS__)
+  int64_t in_channels = 0;
+  for (const int64_t c : s.inputs) in_channels += c;
+  return s.height * s.width > 96 * 320 || s.out * in_channels * s.height * s.width > (int64_t{1} << 27);
+#else
+  (void)s;
+  return false;
+#endif
+}
+
 TEST(Winograd, EveryLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
   for (const Shape& s : Shapes()) {
-#if defined(__SANITIZE_ADDRESS__)
-    // The sanitizer build looks for memory errors, which the smaller shapes reach as well (the
-    // same code, edges, several inputs and channel slices included); the largest layers take it
-    // a minute (the release build runs them all).
-    int64_t in_channels = 0;
-    for (const int64_t c : s.inputs) in_channels += c;
-    if (s.height * s.width > 96 * 320 || s.out * in_channels * s.height * s.width > (int64_t{1} << 27)) continue;
-#endif
-    for (const int block : {8, 16}) CheckShape(s, block);
+    if (TooLargeForTheSanitizer(s)) continue;
+    for (const int block : {8, 16}) CheckShape(s, block, 1);
+  }
+}
+
+TEST(Winograd, EveryStrideTwoLayerShapeMatchesTheDirectConvolutionOnEveryPath) {
+  for (const Shape& s : StrideTwoShapes()) {
+    if (TooLargeForTheSanitizer(s)) continue;
+    for (const int block : {8, 16}) CheckShape(s, block, 2);
   }
 }
 
@@ -227,6 +255,8 @@ TEST(Winograd, ShapesItCannotRunAreRefused) {
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kAvx512), std::invalid_argument);  // 8 < 16 lanes
   EXPECT_THROW(WinogradConv(w, b, 16, 16, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // weights' size
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 5), std::invalid_argument);  // tile
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 4, 3), std::invalid_argument);  // stride
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 6, 2), std::invalid_argument);  // F6 s2
   WinogradConv conv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable);
   EXPECT_THROW(conv.FusePointwise(std::vector<float>(9 * 16), std::vector<float>(9), 9), std::invalid_argument);
   EXPECT_THROW(conv.FusePointwise(std::vector<float>(3 * 15), std::vector<float>(3), 3), std::invalid_argument);

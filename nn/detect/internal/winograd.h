@@ -1,9 +1,11 @@
-// Internal: the engine's own Winograd convolutions for stride-1, padding-1 3x3 layers (oneDNN 2.6
-// has Winograd only for AVX-512). F(4x4,3x3): each 4x4 output tile comes from a 6x6 input tile,
-// 36 multiplications per output channel and input channel instead of 144. F(6x6,3x3): 6x6 from
-// 8x8, 64 instead of 324 (1.27x fewer than F4), but its larger transform coefficients round
-// more (on the network's parity taps 1.5-2x F4's deviation), and its weights are 7.1x the
-// kernel's (F4's 4x).
+// Internal: the engine's own Winograd convolutions for padding-1 3x3 layers (oneDNN 2.6 has
+// Winograd only for AVX-512, and only at stride 1). F(4x4,3x3): each 4x4 output tile comes from
+// a 6x6 input tile, 36 multiplications per output channel and input channel instead of 144.
+// F(6x6,3x3): 6x6 from 8x8, 64 instead of 324 (1.27x fewer than F4), but its larger transform
+// coefficients round more (on the network's parity taps 1.5-2x F4's deviation), and its weights
+// are 7.1x the kernel's (F4's 4x). At stride 2, 4x4 outputs from a 9x9 input tile by its four
+// phases (even and odd rows and columns, which meet 2 or 1 of the kernel's taps each way) with
+// F(4,2) along the 2-tap directions: 81 multiplications instead of 144, on weights 4x the kernel's.
 //
 //   1. input transform: every input tile of every input channel, B^T d B;
 //   2. one matrix product (tiles x C) x (C x K) per point of the transformed tile;
@@ -38,13 +40,14 @@ bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_
 
 class WinogradConv {
  public:
-  // `weight` OIHW (out_channels, in_channels, 3, 3), `bias` (out_channels); the activations are
-  // `height` x `width` in a layout of `block` channels (8 or 16); `output_tile` 4 (F(4x4,3x3))
-  // or 6 (F(6x6,3x3)). The channels must be ones WinogradRuns accepts and `isa` must run on this
-  // CPU (std::invalid_argument otherwise).
+  // `weight` OIHW (out_channels, in_channels, 3, 3), `bias` (out_channels); the inputs are
+  // `height` x `width` in a layout of `block` channels (8 or 16), the output as large at stride 1
+  // and (height - 1) / 2 + 1 x (width - 1) / 2 + 1 at `stride` 2; `output_tile` 4 (F(4x4,3x3))
+  // or 6 (F(6x6,3x3), stride 1 only). The channels must be ones WinogradRuns accepts and `isa`
+  // must run on this CPU (std::invalid_argument otherwise).
   WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
                int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa, int output_tile = 4,
-               std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
+               int stride = 1, std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
 
   // From now on Run stores, instead of the convolution's output, a 1x1 convolution of it:
   // `weight` (channels, out_channels), `bias` (channels), `channels` no more than the layout's
@@ -60,14 +63,15 @@ class WinogradConv {
 
   VectorIsa isa() const { return isa_; }
   int output_tile() const { return output_tile_; }
+  int stride() const { return stride_; }
   size_t weight_bytes() const { return weights_.size() * sizeof(float); }
 
  private:
-  int64_t out_channels_, in_channels_, height_, width_;
+  int64_t out_channels_, in_channels_, in_height_, in_width_, height_, width_;  // height_, width_: the output's
   int block_;
   VectorIsa isa_;
-  int output_tile_;
-  AlignedVector<float> weights_;  // [points][out/16][in][16]
+  int output_tile_, stride_;
+  AlignedVector<float> weights_;  // [points, or matrices at stride 2][out/16][in][16]
   std::vector<float> bias_;
   std::vector<float> head_weights_, head_bias_;  // FusePointwise's (empty without)
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products

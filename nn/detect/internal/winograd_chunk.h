@@ -8,15 +8,17 @@
 namespace monolss::detect {
 
 struct WinogradChunk {
-  int64_t height, width, tiles_wide;  // the activations' size; tiles per row of the output
+  int64_t height, width, tiles_wide;  // the output's size; tiles per row of it
+  int64_t in_height, in_width;        // the inputs' size (the output's at stride 1)
   int64_t block;                      // channels per block of the layout (8 or 16)
   int output_tile;                    // 4: F(4x4,3x3), 36 points; 6: F(6x6,3x3), 64 points
+  int stride;                         // 2: output_tile 4, by phases (S2 in the kernels), 81 points
   int num_inputs;
   const float* const* inputs;     // num_inputs tensors, concatenated along channels
   const int64_t* input_channels;  // of each input
   int64_t in_channels;            // their sum
   int64_t out_channels;
-  const float* weights;   // [points][out_channels / 16][in_channels][16]
+  const float* weights;   // [matrices][out_channels / 16][in_channels][16] (one per point but at stride 2)
   const float* bias;      // [out_channels]
   const float* residual;  // like out, or null
   float* out;
