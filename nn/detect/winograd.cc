@@ -120,7 +120,7 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       in_channels_(in_channels),
       in_height_(height),
       in_width_(width),
-      height_(stride == 2 ? (height - 1) / 2 + 1 : height),
+      height_(stride == 2 ? (height - 1) / 2 + 1 : height),  // any other stride is refused below
       width_(stride == 2 ? (width - 1) / 2 + 1 : width),
       block_(block),
       isa_(isa),
@@ -152,7 +152,7 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
           for (int v = 0; v < 5; ++v) {
             double x = 0;
             for (int a = 0; a < 2; ++a) {
-              for (int b2 = 0; b2 < 2; ++b2) x += kG2[u][a] * kG2[v][b2] * g[a * 6 + b2 * 2];
+              for (int b = 0; b < 2; ++b) x += kG2[u][a] * kG2[v][b] * g[a * 6 + b * 2];
             }
             weight_at(u * 5 + v, o, c) = static_cast<float>(x);
           }
