@@ -143,8 +143,8 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
   const auto weight_at = [&](int p, int64_t o, int64_t c) -> float& {
     return weights_[((p * panels + o / 16) * in_channels + c) * 16 + o % 16];
   };
-  if (stride == 2) {
-    weights_.resize(36 * out_channels * in_channels);
+  if (stride == 2) {  // the matrices in the order of S2::Matrix in winograd_kernels.inc
+    weights_.resize(kStrideTwoMatrices * out_channels * in_channels);
     for (int64_t o = 0; o < out_channels; ++o) {
       for (int64_t c = 0; c < in_channels; ++c) {
         const float* g = weight.data() + (o * in_channels + c) * 9;  // g[a * 3 + b]
@@ -203,7 +203,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
       !WinogradRuns(out_channels_, in_channels_of, block_)) {
     throw std::invalid_argument("WinogradConv: inputs do not match the weights");
   }
-  const int m = output_tile_, points = stride_ == 2 ? 81 : (m + 2) * (m + 2);
+  const int m = output_tile_, points = stride_ == 2 ? kStrideTwoPoints : (m + 2) * (m + 2);
   const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height_ + m - 1) / m * tiles_wide;
   const int threads = omp_get_max_threads();
   // A fused 1x1 sums over all output channels: one slice, whose chunk adds them up alone.

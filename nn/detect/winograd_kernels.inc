@@ -81,10 +81,13 @@ struct F6 {
 // infinity: 25 + 20 + 20 + 16 = 81 products per tile instead of 144, on 36 distinct weight
 // matrices (the 1-tap directions repeat theirs).
 struct S2 {
-  static constexpr int kOut = 4, kIn = 9, kStride = 2, kPoints = 81;
+  static constexpr int kOut = 4, kIn = 9, kStride = 2, kPoints = kStrideTwoPoints;
   // Where each phase's points start: even rows x even columns (5 x 5), even x odd (5 x 4),
   // odd x even (4 x 5), odd x odd (4 x 4).
   static constexpr int kEvenOdd = 25, kOddEven = 45, kOddOdd = 65;
+  // The weights of each point, as WinogradConv lays them out: the even-even points' own 25
+  // matrices, then one per row of the even-odd phase (25-29), one per column of the odd-even
+  // phase (30-34), one for the odd-odd phase (35).
   static int Matrix(int point) {
     if (point < kEvenOdd) return point;
     if (point < kOddEven) return 25 + (point - kEvenOdd) / 4;
@@ -111,9 +114,9 @@ struct S2 {
   }
 };
 
-// One kIn x kIn tile at (top, left) of L channels (`plane` points at the first, a position's L
-// values at plane + (h * width + w) * block), zero outside the image, into
-// dst[point * point_stride]. Column by column, then row by row through a small buffer in L1:
+// One kIn x kIn tile (F4, F6; S2 has its own below) at (top, left) of L channels (`plane`
+// points at the first, a position's L values at plane + (h * width + w) * block), zero outside
+// the image, into dst[point * point_stride]. Column by column, then row by row through a small buffer in L1:
 // with the whole tile in variables, the compiler spills most of it (3x slower).
 template <class T>
 inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64_t top, int64_t left, float* dst,
@@ -155,11 +158,12 @@ inline void TransformInputTile(const WinogradChunk& c, const float* plane, int64
   }
 }
 
-// S2's 81 points of one 9 x 9 input tile at (top, left), as TransformInputTile: column by
-// column, each column's even samples transformed (into `even` for the even columns, straight to
-// their points for the odd ones) and its odd samples kept; then the rows of both halves.
-inline void TransformInputTileS2(const WinogradChunk& c, const float* plane, int64_t top, int64_t left, float* dst,
-                                 int64_t point_stride) {
+// S2's 81 points of one 9 x 9 input tile at (top, left): column by column, each column's even
+// samples transformed (into `even` for the even columns, straight to their points for the odd
+// ones) and its odd samples kept; then the rows of both halves.
+template <>
+inline void TransformInputTile<S2>(const WinogradChunk& c, const float* plane, int64_t top, int64_t left,
+                                   float* dst, int64_t point_stride) {
   constexpr int n = S2::kIn;
   alignas(64) float even[5 * 5 * L];      // B^T of the even rows, at the even columns
   alignas(64) float odd_rows[4 * 5 * L];  // the odd rows at the even columns
@@ -168,7 +172,9 @@ inline void TransformInputTileS2(const WinogradChunk& c, const float* plane, int
   if (inside) {  // the columns the next tile of the row adds
     const float* corner = plane + top * row_step + left * c.block;
     for (int i = 0; i < n; ++i) {
-      for (int j = n; j < n + 8; j += static_cast<int>(16 / c.block)) __builtin_prefetch(corner + i * row_step + j * c.block);
+      for (int j = n; j < n + 8; j += static_cast<int>(16 / c.block)) {
+        __builtin_prefetch(corner + i * row_step + j * c.block);
+      }
     }
   }
   for (int j = 0; j < n; ++j) {
@@ -231,8 +237,8 @@ inline void StoreOutputRow(const WinogradChunk& c, const V y[m], int i, int64_t 
   }
 }
 
-// One tile's L output channels from `src` (src[point * point_stride]): A^T m A, then
-// StoreOutputRow for each row inside the image.
+// One tile's L output channels (F4, F6; S2 has its own below) from `src`
+// (src[point * point_stride]): A^T m A, then StoreOutputRow for each row inside the image.
 template <class T>
 inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
                                 int64_t left, int64_t plane_offset, V bias, const float* head_weights,
@@ -256,9 +262,10 @@ inline void TransformOutputTile(const WinogradChunk& c, const float* src, int64_
 
 // S2's 4 x 4 outputs from its four phases' products (ee, eo, oe, oo: even or odd rows, then
 // columns): A^T ee A + A^T eo + oe A + oo, oe added before the rows' A^T, eo after the columns'.
-inline void TransformOutputTileS2(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
-                                  int64_t left, int64_t plane_offset, V bias, const float* head_weights,
-                                  float* head_sums, bool first) {
+template <>
+inline void TransformOutputTile<S2>(const WinogradChunk& c, const float* src, int64_t point_stride, int64_t top,
+                                    int64_t left, int64_t plane_offset, V bias, const float* head_weights,
+                                    float* head_sums, bool first) {
   alignas(64) float half[4 * 5 * L];  // A^T ee + oe
   alignas(64) float odd[4 * 4 * L];   // A^T eo + oo
   for (int v = 0; v < 5; ++v) {
@@ -383,11 +390,7 @@ inline void RunChunkOf(const WinogradChunk& c) {
       for (int64_t ch = 0; ch < c.input_channels[i]; ch += L) {
         const float* at = c.inputs[i] + ch / c.block * in_plane + ch % c.block;
         float* to = c.transformed + t * c.in_channels + first_channel + ch;
-        if constexpr (T::kStride == 2) {
-          TransformInputTileS2(c, at, top, left, to, c.transformed_stride);
-        } else {
-          TransformInputTile<T>(c, at, top, left, to, c.transformed_stride);
-        }
+        TransformInputTile<T>(c, at, top, left, to, c.transformed_stride);
       }
       first_channel += c.input_channels[i];
     }
@@ -424,13 +427,8 @@ inline void RunChunkOf(const WinogradChunk& c) {
       const int64_t plane_offset = k / c.block * plane + k % c.block;
       const float* head_weights = c.heads > 0 ? c.head_weights + k : nullptr;
       float* head_sums = c.heads > 0 ? c.head_sums + t * m * m * c.heads * L : nullptr;
-      if constexpr (T::kStride == 2) {
-        TransformOutputTileS2(c, src, c.products_stride, top, left, plane_offset, Simd::Load(c.bias + k),
-                              head_weights, head_sums, k == 0);
-      } else {
-        TransformOutputTile<T>(c, src, c.products_stride, top, left, plane_offset, Simd::Load(c.bias + k),
-                               head_weights, head_sums, k == 0);
-      }
+      TransformOutputTile<T>(c, src, c.products_stride, top, left, plane_offset, Simd::Load(c.bias + k),
+                             head_weights, head_sums, k == 0);
     };
     if (c.heads == 0) {
       for (int64_t k = first; k < first + width; k += L) {

@@ -7,6 +7,10 @@
 
 namespace monolss::detect {
 
+// The stride-2 tile (S2 in the kernels): products per tile, and the distinct weight matrices
+// they use.
+constexpr int kStrideTwoPoints = 81, kStrideTwoMatrices = 36;
+
 struct WinogradChunk {
   int64_t height, width, tiles_wide;  // the output's size; tiles per row of it
   int64_t in_height, in_width;        // the inputs' size (the output's at stride 1)
