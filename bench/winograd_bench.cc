@@ -1,6 +1,7 @@
 // The engine's Winograd convolution on every 3x3 layer shape of the network, alone:
 // milliseconds (median of the runs) and direct-equivalent GMAC/s per layer, on random weights
-// and activations; then its direct convolution of the two full-resolution layers. For tuning
+// and activations, with F4, F6 and F4 with its 3x3 kernels kept (WinogradWeights::kKernels);
+// then its direct convolution of the two full-resolution layers. For tuning
 // the kernels; `monolss_detect_bench --layers 1` times them in the whole network.
 #include <omp.h>
 
@@ -53,11 +54,13 @@ int main(int argc, char** argv) {
   omp_set_num_threads(threads);  // a benchmark's own process
   const VectorIsa isa = monolss::detect::BestVectorIsa(16, cap);
   const int block = isa == VectorIsa::kAvx512 ? 16 : 8;
-  std::printf("Winograd F(4x4,3x3) and F(6x6,3x3) in turn, %s path, %d threads, median of %d runs each\n",
+  std::printf("Winograd F(4x4,3x3), F(6x6,3x3) and F4 with its kernels kept in turn, %s path, %d threads, median of %d "
+              "runs each\n",
               monolss::detect::VectorIsaName(isa), threads, runs);
-  std::printf("  %-24s %5s %9s %9s %9s %9s %7s\n", "layer", "count", "F4 ms", "GMAC/s", "F6 ms", "GMAC/s", "F6/F4");
+  std::printf("  %-24s %5s %9s %9s %9s %9s %7s %9s %7s\n", "layer", "count", "F4 ms", "GMAC/s", "F6 ms", "GMAC/s",
+              "F6/F4", "kept ms", "kept/F4");
   std::mt19937 rng(7);
-  double total[2] = {0, 0};
+  double total[3] = {0, 0, 0}, weight_bytes[3] = {0, 0, 0};
   for (const monolss::detect::WinogradLayerShape& layer : monolss::detect::NetworkWinogradLayers()) {
     int64_t in = 0;
     for (const int64_t c : layer.inputs) in += c;
@@ -71,10 +74,12 @@ int main(int argc, char** argv) {
     std::vector<float> out(layer.out * layer.height * layer.width);
     monolss::detect::WinogradConv f4(weight, bias, layer.out, in, layer.height, layer.width, block, isa, 4);
     monolss::detect::WinogradConv f6(weight, bias, layer.out, in, layer.height, layer.width, block, isa, 6);
-    monolss::detect::WinogradConv* convs[2] = {&f4, &f6};
-    std::vector<double> ms[2];
+    monolss::detect::WinogradConv kept(weight, bias, layer.out, in, layer.height, layer.width, block, isa, 4, 1,
+                                       monolss::detect::WinogradWeights::kKernels);
+    monolss::detect::WinogradConv* convs[3] = {&f4, &f6, &kept};
+    std::vector<double> ms[3];
     for (int r = 0; r < runs + 1; ++r) {  // the first round warms up
-      for (int t = 0; t < 2; ++t) {
+      for (int t = 0; t < 3; ++t) {
         const auto start = std::chrono::steady_clock::now();
         convs[t]->Run(pointers, layer.inputs, nullptr, out.data(), true);
         if (r > 0) ms[t].push_back(1e3 * monolss::bench::Seconds(start));
@@ -82,12 +87,16 @@ int main(int argc, char** argv) {
     }
     const double macs = static_cast<double>(layer.out) * in * 9 * layer.height * layer.width;
     const double m4 = monolss::bench::Median(ms[0]), m6 = monolss::bench::Median(ms[1]);
-    std::printf("  %-24s %5d %9.2f %9.1f %9.2f %9.1f %7.2f\n", layer.name, layer.count, m4, macs / m4 / 1e6, m6,
-                macs / m6 / 1e6, m6 / m4);
-    total[0] += m4 * layer.count;
-    total[1] += m6 * layer.count;
+    const double mk = monolss::bench::Median(ms[2]);
+    std::printf("  %-24s %5d %9.2f %9.1f %9.2f %9.1f %7.2f %9.2f %7.2f\n", layer.name, layer.count, m4,
+                macs / m4 / 1e6, m6, macs / m6 / 1e6, m6 / m4, mk, mk / m4);
+    for (int t = 0; t < 3; ++t) {
+      total[t] += monolss::bench::Median(ms[t]) * layer.count;
+      weight_bytes[t] += static_cast<double>(convs[t]->weight_bytes()) * layer.count;
+    }
   }
-  std::printf("  all layers of the network: F4 %.1f ms, F6 %.1f ms\n", total[0], total[1]);
+  std::printf("  all layers of the network: F4 %.1f ms, F6 %.1f ms, F4 kept %.1f ms; weights %.0f, %.0f, %.0f MB\n",
+              total[0], total[1], total[2], weight_bytes[0] / 1e6, weight_bytes[1] / 1e6, weight_bytes[2] / 1e6);
 
   // The stride-2 Winograd (F(4,2) on the four phases) on the network's stride-2 3x3 layers
   // (oneDNN's direct convolution is timed beside it in `monolss_detect_bench --layers 1`).

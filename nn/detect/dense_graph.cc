@@ -40,14 +40,26 @@ Tag BlockedLayout() {
 
 // Where the engine's Winograd takes F(6x6,3x3) by default: the layers where its rounding keeps
 // every parity tap well within its tolerance on every oneDNN path (AVX-512, AVX2, AVX,
-// SSE4.1), measured against the official fixture: the heatmap head's 3x3 and the neck's last
-// stage at 96 x 320 (F6 11-22 % faster there than F4). With F4 elsewhere the neck feature uses
-// 69-72 % of its tolerance on those paths. F6 on every layer took it to 114 %, on backbone
-// levels 2 and 3 as well to 97-104 %. On the nodes of the neck's middle stage (ida_1) it kept
-// 69-74 % and was 1 ms faster per node on AVX2, but its 7 MB more weights took `monolss
-// detect` past 450 MB of peak RSS.
+// SSE4.1), measured against the official fixture: the heatmap head's 3x3, the neck's last
+// stage at 96 x 320 (F6 11-22 % faster there than F4) and the nodes of its middle stage at
+// 48 x 160 (ida_1: per node 1.0 ms faster on the AVX2 path and 0.4 ms with AVX-512 of a Zen 5,
+// 7 MB more weights). With these the neck feature uses 69-72 % of its tolerance on those paths.
+// F6 on every layer took it to 114 %, on backbone levels 2 and 3 as well to 97-104 %.
 bool F6KeepsParity(const std::string& layer) {
-  return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0;
+  return layer == "heatmap.0" || layer.rfind("feat_up.ida_2.", 0) == 0 || layer.rfind("feat_up.ida_1.node_", 0) == 0;
+}
+
+// Whether a stride-1 Winograd layer keeps its 3x3 kernels (WinogradWeights::kKernels) rather
+// than every point's transformed weights: where those come to 144 KB or more per output tile at
+// F4 (in x out >= 1024 x tiles). Each run reads such weights from memory for few products, and
+// transforming the kernels costs less than that reading. Measured in the network on a Zen 5
+// (`monolss_detect_bench --layers 1`), kept against transformed: backbone level 5's blocks (30
+// tiles, 37 MB each) 2.0-2.1 against 2.1-2.3 ms with AVX-512 and 3.5-3.7 against 3.6-3.9 ms on
+// the AVX2 path; ida_0's projection and node 0.1-0.5 ms faster. Backbone level 4's blocks (120
+// tiles, 256 -> 256, 9 MB each, read once per run) took 6 % longer kept, so they are not. The
+// kept layers hold 38 MB instead of 151 MB.
+bool KernelsKeptPay(int64_t in_channels, int64_t out_channels, int64_t tiles) {
+  return in_channels * out_channels >= 1024 * tiles;
 }
 
 // The largest scratchpad a Winograd convolution may take; above it the convolution is direct.
@@ -225,11 +237,11 @@ struct Builder {
   // network, `monolss_detect_bench --layers 1`, against oneDNN's direct convolution on a Zen 5):
   // backbone levels 2 to 4 (32 -> 64, 64 -> 128, 128 -> 256) took 4.7, 4.0 and 3.9 against 5.4,
   // 5.3 and 5.1 ms on the AVX2 path, 3.0, 2.4 and 2.5 against 3.1, 2.9 and 2.8 ms with AVX-512.
-  // Not level 1 (16 -> 32 at 192 x 640: 6.2 against 5.5 and 4.2 against 3.4 ms), where the
-  // transforms of 16 channels cost more than the products they save; not level 5 (256 -> 512:
-  // 3.7 against 5.2 and 2.3 against 3.0 ms), whose 19 MB of transformed weights would take
-  // `monolss detect` past 450 MB of peak RSS.
-  static bool StrideTwoWinogradPays(int64_t in_channels) { return in_channels >= 32 && in_channels <= 128; }
+  // Level 5 (256 -> 512): 3.7 against 5.2 and 2.3 against 3.0 ms, for 19 MB of transformed
+  // weights (room made by KernelsKeptPay). Not level 1 (16 -> 32 at 192 x 640: 6.2 against 5.5
+  // and 4.2 against 3.4 ms), where the transforms of 16 channels cost more than the products
+  // they save.
+  static bool StrideTwoWinogradPays(int64_t in_channels) { return in_channels >= 32; }
 
   // The engine's direct convolution (stem_conv.h) as one step: the plain image in, or a blocked
   // activation.
@@ -264,9 +276,13 @@ struct Builder {
                      : options.winograd_tile != 0 ? options.winograd_tile
                      : F6KeepsParity(name)        ? 6
                                                   : 4;
+    const int64_t tiles = (d[2] + 3) / 4 * ((d[3] + 3) / 4);  // at F4
+    const WinogradWeights kept = stride == 1 && KernelsKeptPay(conv.in_channels, conv.out_channels, tiles)
+                                     ? WinogradWeights::kKernels
+                                     : WinogradWeights::kTransformed;
     const auto kernel = std::make_shared<WinogradConv>(conv.weight, conv.bias, conv.out_channels, conv.in_channels,
                                                        in[2], in[3], static_cast<int>(Block()), isa, tile, stride,
-                                                       g.winograd_scratch);
+                                                       kept, g.winograd_scratch);
     if (pointwise) kernel->FusePointwise(pointwise->weight, pointwise->bias, pointwise->out_channels);
     Step step;
     std::vector<int64_t> channels;

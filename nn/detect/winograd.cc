@@ -115,7 +115,8 @@ bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_
 
 WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
                            int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa,
-                           int output_tile, int stride, std::shared_ptr<WinogradScratch> scratch)
+                           int output_tile, int stride, WinogradWeights kept,
+                           std::shared_ptr<WinogradScratch> scratch)
     : out_channels_(out_channels),
       in_channels_(in_channels),
       in_height_(height),
@@ -126,11 +127,13 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
       isa_(isa),
       output_tile_(output_tile),
       stride_(stride),
+      kept_(kept),
       bias_(bias),
       scratch_(std::move(scratch)) {
   const int lanes = VectorLanes(isa);
   if (!WinogradRuns(out_channels, {in_channels}, block) || block % lanes != 0 || height < 1 || width < 1 ||
-      (output_tile != 4 && output_tile != 6) || (stride != 1 && stride != 2) || (stride == 2 && output_tile != 4)) {
+      (output_tile != 4 && output_tile != 6) || (stride != 1 && stride != 2) || (stride == 2 && output_tile != 4) ||
+      (stride == 2 && kept == WinogradWeights::kKernels)) {
     throw std::invalid_argument("WinogradConv: unsupported shape or layout");
   }
   if (!CpuRuns(isa)) throw std::invalid_argument(std::string("WinogradConv: this CPU has no ") + VectorIsaName(isa));
@@ -139,6 +142,17 @@ WinogradConv::WinogradConv(const std::vector<float>& weight, const std::vector<f
     throw std::invalid_argument("WinogradConv: weights of the wrong size");
   }
   const int64_t panels = out_channels / 16;
+  if (kept == WinogradWeights::kKernels) {  // [out/16][in][tap][16], each tap's 16 channels a vector
+    weights_.resize(out_channels * in_channels * 9);
+    for (int64_t o = 0; o < out_channels; ++o) {
+      for (int64_t c = 0; c < in_channels; ++c) {
+        for (int t = 0; t < 9; ++t) {
+          weights_[((o / 16 * in_channels + c) * 9 + t) * 16 + o % 16] = weight[(o * in_channels + c) * 9 + t];
+        }
+      }
+    }
+    return;
+  }
   // Point (or matrix, at stride 2) p's weight of (o, c).
   const auto weight_at = [&](int p, int64_t o, int64_t c) -> float& {
     return weights_[((p * panels + o / 16) * in_channels + c) * 16 + o % 16];
@@ -212,7 +226,11 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   const int64_t transformed_stride = PointStride(split.tiles_per_chunk * in_channels_);
   const int64_t products_stride = PointStride(split.tiles_per_chunk * split.pass_channels);
   const size_t head_floats = split.tiles_per_chunk * m * m * heads * VectorLanes(isa_);
-  const size_t scratch_floats = points * (transformed_stride + products_stride) + head_floats;
+  // With the kernels kept, one block of them transformed (winograd_chunk.h).
+  const size_t weight_block_floats =
+      kept_ == WinogradWeights::kKernels ? points * WeightBlockPointStep(kWeightBlockPanels, kWeightBlockChannels)
+                                         : 0;
+  const size_t scratch_floats = points * (transformed_stride + products_stride) + head_floats + weight_block_floats;
   WinogradScratch& scratch_of = *scratch_;
   if (scratch_of.size() < static_cast<size_t>(threads)) scratch_of.resize(threads);
   for (auto& s : scratch_of) s.resize(std::max(s.size(), scratch_floats));
@@ -225,7 +243,8 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   base.num_inputs = static_cast<int>(inputs.size());
   base.inputs = inputs.data(), base.input_channels = in_channels_of.data();
   base.in_channels = in_channels_, base.out_channels = out_channels_;
-  base.weights = weights_.data(), base.bias = bias_.data(), base.residual = residual, base.out = out;
+  base.weights = weights_.data(), base.kernels_kept = kept_ == WinogradWeights::kKernels;
+  base.bias = bias_.data(), base.residual = residual, base.out = out;
   base.relu = relu;
   base.heads = static_cast<int>(heads), base.head_weights = head_weights_.data(), base.head_bias = head_bias_.data();
   base.transformed_stride = transformed_stride, base.products_stride = products_stride;
@@ -241,6 +260,7 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
     c.transformed = scratch;
     c.products = scratch + points * transformed_stride;
     c.head_sums = c.products + points * products_stride;
+    c.weight_block = c.head_sums + head_floats;
     kernel(c);
   }
 }

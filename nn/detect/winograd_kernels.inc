@@ -28,6 +28,19 @@ struct F4 {
     y[4] = Simd::Fma(two, Simd::Sub(x[1], x[3]), Simd::Sub(x[4], x[2]));
     y[5] = Simd::Fma(four, x[1], Simd::Fma(minus_five, x[3], x[5]));
   }
+  // G x: the points of one column (or row) of a 3x3 kernel (WinogradWeights::kKernels; the
+  // same G as winograd.cc's kG4, in float).
+  static void WeightColumn(const V x[3], V y[kIn]) {
+    const V sum = Simd::Add(x[0], x[2]), sixth = Simd::Set1(-1.f / 6);
+    const V p = Simd::Fma(Simd::Set1(1.f / 24), x[0], Simd::Mul(Simd::Set1(1.f / 6), x[2]));
+    const V q = Simd::Mul(Simd::Set1(1.f / 12), x[1]);
+    y[0] = Simd::Mul(Simd::Set1(0.25f), x[0]);
+    y[1] = Simd::Mul(sixth, Simd::Add(sum, x[1]));
+    y[2] = Simd::Mul(sixth, Simd::Sub(sum, x[1]));
+    y[3] = Simd::Add(p, q);
+    y[4] = Simd::Sub(p, q);
+    y[5] = x[2];
+  }
   // A^T x: the outputs of one column (or row) of a product tile.
   static void OutputColumn(const V x[kIn], V y[kOut]) {
     const V s12 = Simd::Add(x[1], x[2]), d12 = Simd::Sub(x[1], x[2]);
@@ -61,6 +74,22 @@ struct F6 {
         Simd::Fma(Simd::Set1(0.5f), x[1], Simd::Fma(Simd::Set1(-2.5f), x[3], Simd::Mul(Simd::Set1(2.f), x[5])));
     y[5] = Simd::Add(p3, q3);
     y[6] = Simd::Sub(p3, q3);
+  }
+  // G x (winograd.cc's kG6, in float).
+  static void WeightColumn(const V x[3], V y[kIn]) {
+    const V sum = Simd::Add(x[0], x[2]), ninths = Simd::Set1(-2.f / 9);
+    const V p2 = Simd::Fma(Simd::Set1(32.f / 45), x[0], Simd::Mul(Simd::Set1(8.f / 45), x[2]));
+    const V q2 = Simd::Mul(Simd::Set1(16.f / 45), x[1]);
+    const V p3 = Simd::Fma(Simd::Set1(1.f / 90), x[0], Simd::Mul(Simd::Set1(2.f / 45), x[2]));
+    const V q3 = Simd::Mul(Simd::Set1(1.f / 45), x[1]);
+    y[0] = x[0];
+    y[1] = Simd::Mul(ninths, Simd::Add(sum, x[1]));
+    y[2] = Simd::Mul(ninths, Simd::Sub(sum, x[1]));
+    y[3] = Simd::Add(p2, q2);
+    y[4] = Simd::Sub(p2, q2);
+    y[5] = Simd::Add(p3, q3);
+    y[6] = Simd::Sub(p3, q3);
+    y[7] = x[2];
   }
   static void OutputColumn(const V x[kIn], V y[kOut]) {
     const V s1 = Simd::Add(x[1], x[2]), d1 = Simd::Sub(x[1], x[2]);  // points +-1
@@ -320,26 +349,27 @@ inline void StoreHeads(const WinogradChunk& c) {
   }
 }
 
-// products[rows x 16 * Panels] = transformed[rows x in] x panels[in x 16 * Panels], a row of
-// products every `row_step` floats; the panels lie `panel_step` floats apart and their products
-// side by side. `rows` <= kRows (the rows past it repeat the last one and are not stored).
+// products[rows x 16 * Panels] (+)= transformed[rows x depth] x panels[depth x 16 * Panels], a
+// row of transformed tiles every `tile_step` floats and of products every `row_step`; the panels
+// lie `panel_step` floats apart and their products side by side; `accumulate`: added to the
+// products there. `rows` <= kRows (the rows past it repeat the last one and are not stored).
 // Each product sums 16 channels at a time and adds those partial sums: the rounding error of a
 // sum of n terms one by one grows with n, in blocks with 16 + n / 16. Summed one by one, the
 // network's neck feature used 105 % of its parity tolerance on an AVX-512 Zen 5 (97 % on an
 // AVX2 Zen 3); in blocks of 16, 71 % (oneDNN's Winograd: 77 %).
 template <int Panels>
-inline void MultiplyBlock(const float* transformed, int64_t in_channels, int rows, const float* panel,
-                          int64_t panel_step, float* products, int64_t row_step) {
+inline void MultiplyBlock(const float* transformed, int64_t depth, int64_t tile_step, int rows, const float* panel,
+                          int64_t panel_step, float* products, int64_t row_step, bool accumulate) {
   constexpr int kVectors = 16 / L, kColumns = Panels * kVectors;
   V total[kTotalsInRegisters ? kRows : 1][kColumns];
   const float* row[kRows];
   for (int r = 0; r < kRows; ++r) {
-    row[r] = transformed + (r < rows ? r : rows - 1) * in_channels;
+    row[r] = transformed + (r < rows ? r : rows - 1) * tile_step;
     if constexpr (kTotalsInRegisters) {
       for (int v = 0; v < kColumns; ++v) total[r][v] = Simd::Zero();
     }
   }
-  for (int64_t k0 = 0; k0 < in_channels; k0 += 16) {  // in_channels is a multiple of 16
+  for (int64_t k0 = 0; k0 < depth; k0 += 16) {  // depth is a multiple of 16
     V part[kRows][kColumns];
     for (int r = 0; r < kRows; ++r) {
       for (int v = 0; v < kColumns; ++v) part[r][v] = Simd::Zero();
@@ -362,21 +392,111 @@ inline void MultiplyBlock(const float* transformed, int64_t in_channels, int row
       for (int r = 0; r < rows; ++r) {
         for (int v = 0; v < kColumns; ++v) {
           float* at = products + r * row_step + v * L;
-          Simd::Store(at, k0 == 0 ? part[r][v] : Simd::Add(Simd::Load(at), part[r][v]));
+          Simd::Store(at, k0 == 0 && !accumulate ? part[r][v] : Simd::Add(Simd::Load(at), part[r][v]));
         }
       }
     }
   }
   if constexpr (kTotalsInRegisters) {
     for (int r = 0; r < rows; ++r) {
-      for (int v = 0; v < kColumns; ++v) Simd::Store(products + r * row_step + v * L, total[r][v]);
+      for (int v = 0; v < kColumns; ++v) {
+        float* at = products + r * row_step + v * L;
+        Simd::Store(at, accumulate ? Simd::Add(Simd::Load(at), total[r][v]) : total[r][v]);
+      }
+    }
+  }
+}
+
+// With the kernels kept: every point's weights of `num_panels` panels of 16 output channels from
+// `first_panel` and the input channels [k0, k0 + depth), G g G^T of their 3x3 kernels, into
+// c.weight_block[point][panel][channel][16].
+template <class T>
+inline void TransformKernelBlock(const WinogradChunk& c, int64_t first_panel, int num_panels, int64_t k0,
+                                 int64_t depth) {
+  constexpr int n = T::kIn;
+  const int64_t point_step = WeightBlockPointStep(num_panels, depth);
+  for (int q = 0; q < num_panels; ++q) {
+    for (int64_t k = 0; k < depth; ++k) {
+      const float* g = c.weights + ((first_panel + q) * c.in_channels + k0 + k) * 9 * 16;
+      float* to = c.weight_block + (q * depth + k) * 16;
+      for (int v = 0; v < 16 / L; ++v) {
+        V gg[n][3];  // G g, column by column of the kernel
+        for (int b = 0; b < 3; ++b) {
+          const V x[3] = {Simd::Load(g + b * 16 + v * L), Simd::Load(g + (3 + b) * 16 + v * L),
+                          Simd::Load(g + (6 + b) * 16 + v * L)};
+          V y[n];
+          T::WeightColumn(x, y);
+          for (int i = 0; i < n; ++i) gg[i][b] = y[i];
+        }
+        for (int i = 0; i < n; ++i) {  // then (G g) G^T, row by row
+          V y[n];
+          T::WeightColumn(gg[i], y);
+          for (int j = 0; j < n; ++j) Simd::Store(to + (i * n + j) * point_step + v * L, y[j]);
+        }
+      }
+    }
+  }
+}
+
+// Step 2 of a pass (output channels [first, first + width)) with the weights stored transformed:
+// one product per point, products[point] = transformed[point] x weights[point][pass].
+template <class T>
+inline void MultiplyPoints(const WinogradChunk& c, int64_t first, int64_t width) {
+  const int64_t nt = c.num_tiles, panels = c.out_channels / 16, step = c.pass_channels;
+  const int64_t panel_step = c.in_channels * 16, last = (first + width) / 16;
+  for (int p = 0; p < T::kPoints; ++p) {
+    const float* a = c.transformed + p * c.transformed_stride;
+    float* prod = c.products + p * c.products_stride;
+    for (int64_t panel = first / 16; panel < last; panel += kPanels) {
+      const float* b = c.weights + (T::Matrix(p) * panels + panel) * panel_step;
+      for (int64_t t = 0; t < nt; t += kRows) {
+        const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
+        float* to = prod + t * step + (panel * 16 - first);
+        const float* tiles = a + t * c.in_channels;
+        if (last - panel >= kPanels) {
+          MultiplyBlock<kPanels>(tiles, c.in_channels, c.in_channels, rows, b, panel_step, to, step, false);
+        } else {
+          MultiplyBlock<1>(tiles, c.in_channels, c.in_channels, rows, b, panel_step, to, step, false);
+        }
+      }
+    }
+  }
+}
+
+// The same with the kernels kept: block by block of panels and input channels, each block's
+// weights transformed (TransformKernelBlock) then used by every point's product while they are
+// in the cache, the products summed over the blocks of input channels.
+template <class T>
+inline void MultiplyPointsFromKernels(const WinogradChunk& c, int64_t first, int64_t width) {
+  static_assert(kPanels <= kWeightBlockPanels, "a weight block holds the products' register block");
+  const int64_t nt = c.num_tiles, step = c.pass_channels, last = (first + width) / 16;
+  for (int64_t panel = first / 16; panel < last; panel += kPanels) {
+    const int num_panels = last - panel >= kPanels ? kPanels : 1;
+    for (int64_t k0 = 0; k0 < c.in_channels; k0 += kWeightBlockChannels) {
+      const int64_t depth = c.in_channels - k0 < kWeightBlockChannels ? c.in_channels - k0 : kWeightBlockChannels;
+      TransformKernelBlock<T>(c, panel, num_panels, k0, depth);
+      const int64_t panel_step = depth * 16, point_step = WeightBlockPointStep(num_panels, depth);
+      for (int p = 0; p < T::kPoints; ++p) {
+        const float* a = c.transformed + p * c.transformed_stride + k0;
+        const float* b = c.weight_block + p * point_step;
+        float* prod = c.products + p * c.products_stride + (panel * 16 - first);
+        for (int64_t t = 0; t < nt; t += kRows) {
+          const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
+          const float* tiles = a + t * c.in_channels;
+          if (num_panels == kPanels) {
+            MultiplyBlock<kPanels>(tiles, depth, c.in_channels, rows, b, panel_step, prod + t * step, step, k0 > 0);
+          } else {
+            MultiplyBlock<1>(tiles, depth, c.in_channels, rows, b, panel_step, prod + t * step, step, k0 > 0);
+          }
+        }
+      }
     }
   }
 }
 
 template <class T>
 inline void RunChunkOf(const WinogradChunk& c) {
-  constexpr int m = T::kOut, points = T::kPoints;
+  constexpr int m = T::kOut;
   const int64_t nt = c.num_tiles, plane = c.height * c.width * c.block, in_plane = c.in_height * c.in_width * c.block;
   // 1. Every input channel's tiles, the inputs side by side: transformed[point][tile][channel].
   // Tile by tile, its channel groups one after the other, so that each point's stores fill
@@ -401,25 +521,17 @@ inline void RunChunkOf(const WinogradChunk& c) {
   //    side in a row: each group's stores then stay within a few pages).
   // Only a pass's products are held, so that more tiles fit a chunk (each weight read from
   // memory then serves more of them).
-  const int64_t panels = c.out_channels / 16, step = c.pass_channels;
+  const int64_t step = c.pass_channels;
   for (int64_t first = c.first_out; first < c.first_out + c.num_out; first += step) {
     const int64_t width = c.first_out + c.num_out - first < step ? c.first_out + c.num_out - first : step;
-    for (int p = 0; p < points; ++p) {
-      const float* a = c.transformed + p * c.transformed_stride;
-      float* prod = c.products + p * c.products_stride;
-      const int64_t panel_step = c.in_channels * 16, last = (first + width) / 16;
-      for (int64_t panel = first / 16; panel < last; panel += kPanels) {
-        const float* b = c.weights + (T::Matrix(p) * panels + panel) * panel_step;
-        for (int64_t t = 0; t < nt; t += kRows) {
-          const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
-          float* to = prod + t * step + (panel * 16 - first);
-          if (last - panel >= kPanels) {
-            MultiplyBlock<kPanels>(a + t * c.in_channels, c.in_channels, rows, b, panel_step, to, step);
-          } else {
-            MultiplyBlock<1>(a + t * c.in_channels, c.in_channels, rows, b, panel_step, to, step);
-          }
-        }
+    if constexpr (T::kStride == 1) {  // WinogradConv keeps no kernels at stride 2
+      if (c.kernels_kept) {
+        MultiplyPointsFromKernels<T>(c, first, width);
+      } else {
+        MultiplyPoints<T>(c, first, width);
       }
+    } else {
+      MultiplyPoints<T>(c, first, width);
     }
     const auto output_tile = [&](int64_t t, int64_t k) {
       const int64_t tile = c.first_tile + t, top = tile / c.tiles_wide * m, left = tile % c.tiles_wide * m;

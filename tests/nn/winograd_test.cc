@@ -1,7 +1,8 @@
-// The engine's Winograd F(4x4,3x3) and F(6x6,3x3) convolutions, and its stride-2 one, against an
-// exact (double) direct convolution, for every 3x3 layer shape of the network and sizes that are
-// not multiples of the tiles, on every instruction-set path this CPU runs (the portable one everywhere, AVX2
-// also on AVX-512 machines). Bias, residual, ReLU and several inputs (a convolution of their
+// The engine's Winograd F(4x4,3x3) and F(6x6,3x3) convolutions (weights transformed, or their
+// kernels kept), and its stride-2 one, against an exact (double) direct convolution, for every
+// 3x3 layer shape of the network and sizes that are not multiples of the tiles, on every
+// instruction-set path this CPU runs (the portable one everywhere, AVX2 also on AVX-512
+// machines). Bias, residual, ReLU and several inputs (a convolution of their
 // concatenation) included; a 1x1 convolution fused into it against the two apart.
 #include <algorithm>
 #include <cmath>
@@ -123,14 +124,23 @@ void CheckShape(const Shape& s, int block, int stride) {
 
   std::vector<const float*> pointers;
   for (const auto& x : inputs) pointers.push_back(x.data());
-  const std::vector<int> tiles = stride == 2 ? std::vector<int>{4} : std::vector<int>{4, 6};
-  for (const int tile : tiles) {
+  // The tiles, each with its weights transformed or (stride 1) its kernels kept.
+  struct Form {
+    int tile;
+    WinogradWeights kept;
+  };
+  constexpr WinogradWeights kTransformed = WinogradWeights::kTransformed, kKernels = WinogradWeights::kKernels;
+  const std::vector<Form> forms = stride == 2 ? std::vector<Form>{{4, kTransformed}}
+                                             : std::vector<Form>{{4, kTransformed}, {6, kTransformed},
+                                                                 {4, kKernels}, {6, kKernels}};
+  for (const auto [tile, kept] : forms) {
     for (const VectorIsa isa : PathsOfThisCpu(block)) {
       for (const bool with_residual : {false, true}) {
-        const std::string algorithm = stride == 2 ? "F4 s2" : "F" + std::to_string(tile);
+        const std::string algorithm =
+            (stride == 2 ? "F4 s2" : "F" + std::to_string(tile)) + (kept == kKernels ? " kept" : "");
         SCOPED_TRACE(std::string(s.name) + ", " + algorithm + ", " + VectorIsaName(isa) + ", block " +
                      std::to_string(block) + (with_residual ? ", residual + relu" : ""));
-        WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa, tile, stride);
+        WinogradConv conv(weight, bias, s.out, in_channels, s.height, s.width, block, isa, tile, stride, kept);
         std::vector<float> out(s.out * out_plane, NAN);
         conv.Run(pointers, s.inputs, with_residual ? residual.data() : nullptr, out.data(), with_residual);
         double worst = 0;
@@ -151,7 +161,7 @@ void CheckShape(const Shape& s, int block, int stride) {
               << "k " << p.k << " at (" << p.h << ", " << p.w << "): " << got << " != " << exact;
           worst = std::max(worst, std::fabs(got - exact) / magnitude);
         }
-        std::printf("[ WINOGRAD ] %-24s %-5s %-8s block %2d: largest error %.2e of the summed magnitudes\n",
+        std::printf("[ WINOGRAD ] %-24s %-10s %-8s block %2d: largest error %.2e of the summed magnitudes\n",
                     s.name, algorithm.c_str(), VectorIsaName(isa), block, worst);
       }
     }
@@ -247,6 +257,20 @@ TEST(Winograd, AFusedPointwiseConvolutionMatchesItsOwnStep) {
   }
 }
 
+// What each form of the weights holds (the kept kernels are what frees backbone level 5's
+// memory): every point's weights, or the 3x3 kernels alone.
+TEST(Winograd, KeptKernelsHoldAQuarterOfF4sWeights) {
+  const std::vector<float> w(32 * 16 * 9), b(32);
+  const size_t kernels = w.size() * sizeof(float);
+  EXPECT_EQ(WinogradConv(w, b, 32, 16, 8, 8, 8, VectorIsa::kPortable, 4).weight_bytes(), 4 * kernels);
+  EXPECT_EQ(WinogradConv(w, b, 32, 16, 8, 8, 8, VectorIsa::kPortable, 6).weight_bytes(), 64 * kernels / 9);
+  for (const int tile : {4, 6}) {
+    EXPECT_EQ(WinogradConv(w, b, 32, 16, 8, 8, 8, VectorIsa::kPortable, tile, 1, WinogradWeights::kKernels)
+                  .weight_bytes(),
+              kernels);
+  }
+}
+
 TEST(Winograd, ShapesItCannotRunAreRefused) {
   const std::vector<float> w(16 * 24 * 9), b(16);
   EXPECT_THROW(WinogradConv(w, b, 16, 24, 8, 8, 8, VectorIsa::kPortable), std::invalid_argument);  // 24 channels
@@ -257,6 +281,8 @@ TEST(Winograd, ShapesItCannotRunAreRefused) {
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 5), std::invalid_argument);  // tile
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 4, 3), std::invalid_argument);  // stride
   EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 6, 2), std::invalid_argument);  // F6 s2
+  EXPECT_THROW(WinogradConv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable, 4, 2, WinogradWeights::kKernels),
+               std::invalid_argument);  // kernels kept at stride 2
   WinogradConv conv(w16, b, 16, 16, 8, 8, 8, VectorIsa::kPortable);
   EXPECT_THROW(conv.FusePointwise(std::vector<float>(9 * 16), std::vector<float>(9), 9), std::invalid_argument);
   EXPECT_THROW(conv.FusePointwise(std::vector<float>(3 * 15), std::vector<float>(3), 3), std::invalid_argument);

@@ -34,6 +34,14 @@ namespace monolss::detect {
 // Per-thread scratch buffers, shared by convolutions that never run at the same time (a graph's).
 using WinogradScratch = std::vector<AlignedVector<float>>;
 
+// How WinogradConv keeps its weights. kTransformed: every point's weights, transformed once
+// (F4 4x, F6 7.1x the 3x3 kernels' memory). kKernels: the 3x3 kernels themselves (stride 1
+// only), which each run transforms block by block as its products use them: per kernel and 16
+// output channels about 90 vector operations (F4), against 36 multiply-adds per tile in the
+// products. Worth it where the transformed weights are large for the tiles they serve (backbone
+// level 5: 37 MB per layer for 30 tiles), whose reading from memory then bounds the layer.
+enum class WinogradWeights { kTransformed, kKernels };
+
 // Whether WinogradConv runs these channel counts in a layout of `block` channels: the output's
 // and every input's multiples of 16 and of `block` (8 or 16).
 bool WinogradRuns(int64_t out_channels, const std::vector<int64_t>& in_channels_of, int block);
@@ -43,11 +51,13 @@ class WinogradConv {
   // `weight` OIHW (out_channels, in_channels, 3, 3), `bias` (out_channels); the inputs are
   // `height` x `width` in a layout of `block` channels (8 or 16), the output as large at stride 1
   // and (height - 1) / 2 + 1 x (width - 1) / 2 + 1 at `stride` 2; `output_tile` 4 (F(4x4,3x3))
-  // or 6 (F(6x6,3x3), stride 1 only). The channels must be ones WinogradRuns accepts and `isa`
-  // must run on this CPU (std::invalid_argument otherwise).
+  // or 6 (F(6x6,3x3), stride 1 only); `kept` as above (kKernels: stride 1 only). The channels
+  // must be ones WinogradRuns accepts and `isa` must run on this CPU (std::invalid_argument
+  // otherwise).
   WinogradConv(const std::vector<float>& weight, const std::vector<float>& bias, int64_t out_channels,
                int64_t in_channels, int64_t height, int64_t width, int block, VectorIsa isa, int output_tile = 4,
-               int stride = 1, std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
+               int stride = 1, WinogradWeights kept = WinogradWeights::kTransformed,
+               std::shared_ptr<WinogradScratch> scratch = std::make_shared<WinogradScratch>());
 
   // From now on Run stores, instead of the convolution's output, a 1x1 convolution of it:
   // `weight` (channels, out_channels), `bias` (channels), `channels` no more than the layout's
@@ -71,7 +81,9 @@ class WinogradConv {
   int block_;
   VectorIsa isa_;
   int output_tile_, stride_;
-  AlignedVector<float> weights_;  // [points, or matrices at stride 2][out/16][in][16]
+  WinogradWeights kept_;
+  // kTransformed: [points, or matrices at stride 2][out/16][in][16]; kKernels: [out/16][in][9][16]
+  AlignedVector<float> weights_;
   std::vector<float> bias_;
   std::vector<float> head_weights_, head_bias_;  // FusePointwise's (empty without)
   std::shared_ptr<WinogradScratch> scratch_;  // per thread: transformed inputs and products

@@ -11,6 +11,18 @@ namespace monolss::detect {
 // they use.
 constexpr int kStrideTwoPoints = 81, kStrideTwoMatrices = 36;
 
+// With the kernels kept (WinogradWeights::kKernels): the products transform them in blocks of
+// up to this many panels of 16 output channels (the products' register block: 1 on AVX2, 2 on
+// AVX-512) and input channels, all points of a block at once, which stays in the L2 cache while
+// every point's product uses it (F4: 296 KB per panel). With 64 input channels per block the
+// kept layers took up to 7 % longer on AVX-512 (monolss_winograd_bench), the products' sums
+// being shorter.
+constexpr int kWeightBlockPanels = 2, kWeightBlockChannels = 128;
+// Floats from one point of a weight block to the next: one cache line more than its weights,
+// an odd number of lines, so that the points of one kernel do not all fall into one set of the
+// L1 cache (8 KB apart, backbone level 5's blocks took 3.5 against 2.2 ms in the network).
+constexpr int64_t WeightBlockPointStep(int64_t panels, int64_t channels) { return (panels * channels + 1) * 16; }
+
 struct WinogradChunk {
   int64_t height, width, tiles_wide;  // the output's size; tiles per row of it
   int64_t in_height, in_width;        // the inputs' size (the output's at stride 1)
@@ -22,7 +34,9 @@ struct WinogradChunk {
   const int64_t* input_channels;  // of each input
   int64_t in_channels;            // their sum
   int64_t out_channels;
-  const float* weights;   // [matrices][out_channels / 16][in_channels][16] (one per point but at stride 2)
+  const float* weights;   // [matrices][out_channels / 16][in_channels][16] (one per point but at stride 2),
+                          // or with `kernels_kept` the 3x3 kernels: [out_channels / 16][in_channels][9][16]
+  bool kernels_kept;
   const float* bias;      // [out_channels]
   const float* residual;  // like out, or null
   float* out;
@@ -41,6 +55,7 @@ struct WinogradChunk {
   float* transformed;
   float* products;
   float* head_sums;  // with heads: [tile][position in the tile][head][vector lanes]
+  float* weight_block;  // with kernels_kept: [point][panel][input channel][16] of one block
   int64_t transformed_stride, products_stride;
 };
 
