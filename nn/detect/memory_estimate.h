@@ -10,8 +10,9 @@ namespace monolss::detect {
 
 // About how many bytes a detector for a width x height network input holds: its weights and
 // the dense graph's buffers, which grow with the input's pixels. Measured with `/usr/bin/time -v
-// monolss detect --input-size` (peak RSS 415 MB at 1280x384, 733 MB at 2560x768, 1257 MB at
-// 3840x1152: ~216 bytes per input pixel over ~310 MB).
+// monolss detect --input-size` (peak RSS 355 MB at 1280x384, 708 MB at 2560x768, 1363 MB at
+// 3840x1152: at most 255 bytes per input pixel over 240 MiB). The weights grow a little too:
+// with more tiles fewer Winograd layers keep their 3x3 kernels instead of transformed weights.
 int64_t EstimatedDetectorBytes(int width, int height);
 
 // How many more bytes this process may have: the machine's available memory (MemAvailable), and

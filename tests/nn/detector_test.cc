@@ -207,7 +207,7 @@ int RefusalUnderALimit() {
   const rlimit limit{bytes, bytes};
   if (::setrlimit(RLIMIT_AS, &limit) != 0) return 3;
   if (!detect::InputMemoryProblem(1280, 384).empty()) return 4;
-  if (detect::InputMemoryProblem(4096, 4096).find("a 4096 x 4096 network input needs about 3.68 GB, more than the ") != 0) {
+  if (detect::InputMemoryProblem(4096, 4096).find("a 4096 x 4096 network input needs about 4.22 GB, more than the ") != 0) {
     return 5;
   }
   detect::DetectorOptions o;
@@ -222,7 +222,7 @@ int RefusalUnderALimit() {
 }
 
 TEST(InputMemory, AnInputSizeBeyondWhatTheProcessCanHaveIsRefusedBeforeLoading) {
-  EXPECT_NEAR(static_cast<double>(detect::EstimatedDetectorBytes(1280, 384)), 415e6 * 1.048576, 30e6);
+  EXPECT_NEAR(static_cast<double>(detect::EstimatedDetectorBytes(1280, 384)), 346276e3 * 1.024, 30e6);
   EXPECT_GT(detect::EstimatedDetectorBytes(8192, 8192), int64_t{13} << 30);
   EXPECT_EXIT(std::_Exit(RefusalUnderALimit()), ::testing::ExitedWithCode(0), "");
 }
