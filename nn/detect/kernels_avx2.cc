@@ -25,6 +25,7 @@ struct Simd {
 };
 constexpr int kRows = 6, kPanels = 1;
 constexpr bool kTotalsInRegisters = false;
+constexpr int kKernelBlockChannels = 64;
 constexpr int kStemPixels = 5;
 constexpr bool kStemUnrollTaps = false;
 

@@ -26,6 +26,7 @@ struct Simd {
 };
 constexpr int kRows = 6, kPanels = 2;
 constexpr bool kTotalsInRegisters = true;
+constexpr int kKernelBlockChannels = 128;
 constexpr int kStemPixels = 12;
 constexpr bool kStemUnrollTaps = true;
 

@@ -21,6 +21,7 @@ struct Simd {
 };
 constexpr int kRows = 1, kPanels = 1;
 constexpr bool kTotalsInRegisters = true;
+constexpr int kKernelBlockChannels = 64;
 constexpr int kStemPixels = 4;
 constexpr bool kStemUnrollTaps = false;
 

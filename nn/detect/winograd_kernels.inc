@@ -6,6 +6,9 @@
 //   constexpr int kRows;    // rows of the matrix-product register block
 //   constexpr int kPanels;  // its columns, in panels of 16 output channels
 //   constexpr bool kTotalsInRegisters;  // whether the block's totals fit in registers too
+//   constexpr int kKernelBlockChannels;  // input channels per block of kept kernels transformed
+//                                        // at once (WinogradWeights::kKernels; at most
+//                                        // kWeightBlockChannels)
 // It includes nothing and calls nothing outside it, so that no function compiled for one
 // instruction set can be linked into another's place.
 
@@ -468,12 +471,13 @@ inline void MultiplyPoints(const WinogradChunk& c, int64_t first, int64_t width)
 // in the cache, the products summed over the blocks of input channels.
 template <class T>
 inline void MultiplyPointsFromKernels(const WinogradChunk& c, int64_t first, int64_t width) {
-  static_assert(kPanels <= kWeightBlockPanels, "a weight block holds the products' register block");
+  static_assert(kPanels <= kWeightBlockPanels && kKernelBlockChannels <= kWeightBlockChannels,
+                "a weight block holds the products' register block and its channels");
   const int64_t nt = c.num_tiles, step = c.pass_channels, last = (first + width) / 16;
   for (int64_t panel = first / 16; panel < last; panel += kPanels) {
     const int num_panels = last - panel >= kPanels ? kPanels : 1;
-    for (int64_t k0 = 0; k0 < c.in_channels; k0 += kWeightBlockChannels) {
-      const int64_t depth = c.in_channels - k0 < kWeightBlockChannels ? c.in_channels - k0 : kWeightBlockChannels;
+    for (int64_t k0 = 0; k0 < c.in_channels; k0 += kKernelBlockChannels) {
+      const int64_t depth = c.in_channels - k0 < kKernelBlockChannels ? c.in_channels - k0 : kKernelBlockChannels;
       TransformKernelBlock<T>(c, panel, num_panels, k0, depth);
       const int64_t panel_step = depth * 16, point_step = WeightBlockPointStep(num_panels, depth);
       for (int p = 0; p < T::kPoints; ++p) {

@@ -14,9 +14,11 @@ constexpr int kStrideTwoPoints = 81, kStrideTwoMatrices = 36;
 // With the kernels kept (WinogradWeights::kKernels): the products transform them in blocks of
 // up to this many panels of 16 output channels (the products' register block: 1 on AVX2, 2 on
 // AVX-512) and input channels, all points of a block at once, which stays in the L2 cache while
-// every point's product uses it (F4: 296 KB per panel). With 64 input channels per block the
-// kept layers took up to 7 % longer on AVX-512 (monolss_winograd_bench), the products' sums
-// being shorter.
+// every point's product uses it. Each path takes its own number of channels
+// (kKernelBlockChannels in its kernels): 128 with AVX-512, whose CPUs have 1-2 MB of L2 (with
+// 64 the kept layers took up to 7 % longer on a Zen 5, the products' sums being shorter); 64 on
+// AVX2, so that a block (F4: 148 KB) and the chunk's tiles of its channels (backbone level 5:
+// 276 KB) fit the 512 KB of a Zen 3 (on the Zen 5's AVX2 path 64 and 128 took the same time).
 constexpr int kWeightBlockPanels = 2, kWeightBlockChannels = 128;
 // Floats from one point of a weight block to the next: one cache line more than its weights,
 // an odd number of lines, so that the points of one kernel do not all fall into one set of the
