@@ -68,8 +68,8 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->check(InRange(32, 8192));
   command->add_option("--convolutions", args->detection.convolutions,
                       "How the convolutions run. auto: by a rule measured per CPU kind (on AVX2 and AVX-512 the "
-                      "engine's own kernels: Winograd on the stride-1 3x3 layers and on the stride-2 ones of 32-128 "
-                      "input channels, its direct kernel on the 7x7 first "
+                      "engine's own kernels: Winograd on the stride-1 3x3 layers and on the stride-2 ones of 32 or "
+                      "more input channels, its direct kernel on the 7x7 first "
                       "layer (and on AVX-512 on the 16-channel 3x3 after it); "
                       "else oneDNN's direct ones); fastest: per layer, the faster of the engine's kernel and "
                       "oneDNN's, timed at load (a few seconds); winograd: the engine's own kernels wherever they "

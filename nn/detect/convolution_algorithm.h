@@ -10,8 +10,8 @@ enum class ConvolutionAlgorithm {
   // took 136 ms with it, 159 ms with oneDNN's Winograd, 264 ms direct; its direct 7x7 first
   // layer 11.6 against oneDNN's 27.7 ms on AVX2, 5.2 against 6.2 ms on AVX-512; on AVX-512 its
   // direct kernel also on the 16-channel 3x3 after it, 5.5 against 6.6-8.5 ms for its
-  // Winograd; its stride-2 Winograd on the stride-2 3x3 layers of 32-128 input channels, 13-24 %
-  // faster than oneDNN's direct ones); on older CPUs oneDNN's direct ones.
+  // Winograd; its stride-2 Winograd on the stride-2 3x3 layers of 32 or more input channels,
+  // 3-27 % faster than oneDNN's direct ones); on older CPUs oneDNN's direct ones.
   kAuto,
   // Per layer, the faster of the engine's own kernel and oneDNN's convolution (its Winograd
   // where the CPU has AVX-512, else direct), timed on the layer when the detector loads: a few
@@ -22,7 +22,7 @@ enum class ConvolutionAlgorithm {
                     // layers of 16-multiple channels (F(6x6,3x3) on the layers where it keeps
                     // the parity tolerances, F(4x4,3x3) elsewhere), its direct kernel on the
                     // 7x7 (and on AVX-512 on the 16-channel 3x3 at full resolution), its
-                    // stride-2 Winograd on the stride-2 3x3 layers of 32-128 input channels
+                    // stride-2 Winograd on the stride-2 3x3 layers of 32 or more input channels
   kOnednnWinograd,  // oneDNN's Winograd wherever it has one (AVX-512 only), else direct
 };
 

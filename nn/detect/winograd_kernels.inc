@@ -441,27 +441,36 @@ inline void TransformKernelBlock(const WinogradChunk& c, int64_t first_panel, in
   }
 }
 
+// One point's product over every tile of the chunk, kRows tiles at a time: `a` the point's
+// transformed tiles (a tile every in_channels floats) from their first channel of the sum, `b`
+// its weights of `num_panels` (kPanels or 1) panels `panel_step` floats apart, `prod` where the
+// products of the first tile go.
+inline void MultiplyTiles(const WinogradChunk& c, const float* a, int64_t depth, int num_panels, const float* b,
+                          int64_t panel_step, float* prod, bool accumulate) {
+  const int64_t nt = c.num_tiles, step = c.pass_channels;
+  for (int64_t t = 0; t < nt; t += kRows) {
+    const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
+    const float* tiles = a + t * c.in_channels;
+    if (num_panels == kPanels) {
+      MultiplyBlock<kPanels>(tiles, depth, c.in_channels, rows, b, panel_step, prod + t * step, step, accumulate);
+    } else {
+      MultiplyBlock<1>(tiles, depth, c.in_channels, rows, b, panel_step, prod + t * step, step, accumulate);
+    }
+  }
+}
+
 // Step 2 of a pass (output channels [first, first + width)) with the weights stored transformed:
 // one product per point, products[point] = transformed[point] x weights[point][pass].
 template <class T>
 inline void MultiplyPoints(const WinogradChunk& c, int64_t first, int64_t width) {
-  const int64_t nt = c.num_tiles, panels = c.out_channels / 16, step = c.pass_channels;
-  const int64_t panel_step = c.in_channels * 16, last = (first + width) / 16;
+  const int64_t panels = c.out_channels / 16, panel_step = c.in_channels * 16, last = (first + width) / 16;
   for (int p = 0; p < T::kPoints; ++p) {
     const float* a = c.transformed + p * c.transformed_stride;
     float* prod = c.products + p * c.products_stride;
     for (int64_t panel = first / 16; panel < last; panel += kPanels) {
       const float* b = c.weights + (T::Matrix(p) * panels + panel) * panel_step;
-      for (int64_t t = 0; t < nt; t += kRows) {
-        const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
-        float* to = prod + t * step + (panel * 16 - first);
-        const float* tiles = a + t * c.in_channels;
-        if (last - panel >= kPanels) {
-          MultiplyBlock<kPanels>(tiles, c.in_channels, c.in_channels, rows, b, panel_step, to, step, false);
-        } else {
-          MultiplyBlock<1>(tiles, c.in_channels, c.in_channels, rows, b, panel_step, to, step, false);
-        }
-      }
+      const int num_panels = last - panel >= kPanels ? kPanels : 1;
+      MultiplyTiles(c, a, c.in_channels, num_panels, b, panel_step, prod + (panel * 16 - first), false);
     }
   }
 }
@@ -473,26 +482,17 @@ template <class T>
 inline void MultiplyPointsFromKernels(const WinogradChunk& c, int64_t first, int64_t width) {
   static_assert(kPanels <= kWeightBlockPanels && kKernelBlockChannels <= kWeightBlockChannels,
                 "a weight block holds the products' register block and its channels");
-  const int64_t nt = c.num_tiles, step = c.pass_channels, last = (first + width) / 16;
+  const int64_t last = (first + width) / 16;
   for (int64_t panel = first / 16; panel < last; panel += kPanels) {
     const int num_panels = last - panel >= kPanels ? kPanels : 1;
     for (int64_t k0 = 0; k0 < c.in_channels; k0 += kKernelBlockChannels) {
       const int64_t depth = c.in_channels - k0 < kKernelBlockChannels ? c.in_channels - k0 : kKernelBlockChannels;
       TransformKernelBlock<T>(c, panel, num_panels, k0, depth);
-      const int64_t panel_step = depth * 16, point_step = WeightBlockPointStep(num_panels, depth);
+      const int64_t point_step = WeightBlockPointStep(num_panels, depth);
       for (int p = 0; p < T::kPoints; ++p) {
-        const float* a = c.transformed + p * c.transformed_stride + k0;
-        const float* b = c.weight_block + p * point_step;
-        float* prod = c.products + p * c.products_stride + (panel * 16 - first);
-        for (int64_t t = 0; t < nt; t += kRows) {
-          const int rows = static_cast<int>(nt - t < kRows ? nt - t : kRows);
-          const float* tiles = a + t * c.in_channels;
-          if (num_panels == kPanels) {
-            MultiplyBlock<kPanels>(tiles, depth, c.in_channels, rows, b, panel_step, prod + t * step, step, k0 > 0);
-          } else {
-            MultiplyBlock<1>(tiles, depth, c.in_channels, rows, b, panel_step, prod + t * step, step, k0 > 0);
-          }
-        }
+        MultiplyTiles(c, c.transformed + p * c.transformed_stride + k0, depth, num_panels,
+                      c.weight_block + p * point_step, depth * 16,
+                      c.products + p * c.products_stride + (panel * 16 - first), k0 > 0);
       }
     }
   }

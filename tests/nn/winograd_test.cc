@@ -155,7 +155,7 @@ void CheckShape(const Shape& s, int block, int stride) {
           const double got = out[At(p.k, p.h, p.w, oh, ow, block)];
           // In float32 the transforms' coefficients (F4: up to 8 x 5 in B, 8 in A; F6: 5.25 and
           // 4.25 in B, 32 in A) grow the rounding to a few 1e-6 of the summed magnitudes
-          // (measured over these shapes: <= 2.7e-6 with F4, <= 3.6e-6 with F6).
+          // (measured over these shapes: <= 2.7e-6 with F4, <= 3.9e-6 with F6).
           ASSERT_TRUE(std::isfinite(got)) << "k " << p.k << " at (" << p.h << ", " << p.w << ")";
           ASSERT_LE(std::fabs(got - exact), 1e-5 * magnitude)
               << "k " << p.k << " at (" << p.h << ", " << p.w << "): " << got << " != " << exact;

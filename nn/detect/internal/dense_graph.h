@@ -2,10 +2,11 @@
 // chain of oneDNN primitives and the engine's own Winograd convolutions (winograd.h) in a blocked
 // layout (nChw16c with AVX-512, nChw8c without), built for one image of one input size from the
 // BatchNorm-folded weights. What it gains over layer-by-layer convolutions: Winograd for the
-// stride-1 3x3 convolutions (and most stride-2 ones), ReLU and residual additions fused into the convolutions (and the
-// heatmap head's 1x1 into its 3x3 where the engine's Winograd runs it), channel
-// concatenations never built (a convolution of a concatenation is the sum of convolutions of its
-// parts), and buffers allocated once, shared by tensors whose lifetimes do not overlap.
+// stride-1 3x3 convolutions (and most stride-2 ones), ReLU and residual additions fused into
+// the convolutions (and the heatmap head's 1x1 into its 3x3 where the engine's Winograd runs
+// it), channel concatenations never built (a convolution of a concatenation is the sum of
+// convolutions of its parts), and buffers allocated once, shared by tensors whose lifetimes do
+// not overlap.
 //
 // Module names are the official state_dict's ("backbone.level3.tree1.tree2.conv1", ...).
 // oneDNN primitives keep the thread count they were created with: build and run a graph under
