@@ -29,6 +29,7 @@ add_library(monolss_detect
   detect/network.cc
   detect/network_weights.cc
   detect/peaks.cc
+  detect/pil_rows_avx2.cc
   detect/preprocess.cc
   detect/roi_align.cc
   detect/roi_stage.cc
@@ -46,6 +47,8 @@ add_library(monolss_detect
 set_source_files_properties(detect/kernels_portable.cc PROPERTIES COMPILE_OPTIONS "-O3")
 set_source_files_properties(detect/kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
 set_source_files_properties(detect/kernels_avx512.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx512f;-mfma")
+# Without FMA: PIL's resampling rounds every multiply and add on its own (bit-exact with it).
+set_source_files_properties(detect/pil_rows_avx2.cc PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-ffp-contract=off")
 target_include_directories(monolss_detect PUBLIC ${MONOLSS_PUBLIC_INCLUDES} PRIVATE ${DNNL_INCLUDE_DIR})
 target_link_libraries(monolss_detect PUBLIC monolss_core
                       PRIVATE monolss_torchio ${DNNL_LIBRARY} OpenMP::OpenMP_CXX opencv_imgproc opencv_calib3d)

@@ -6,6 +6,8 @@
 
 #include "monolss/core/error.h"
 #include "monolss/nn/detect/camera_view.h"
+#include "monolss/nn/detect/internal/pil_rows.h"
+#include "monolss/nn/detect/internal/vector_isa.h"
 
 namespace monolss::detect {
 
@@ -77,14 +79,21 @@ inline void PilSample(const cv::Mat& image, double xin, double yin, cv::Vec3b* d
 
 }  // namespace
 
-cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, int out_width,
-                          int out_height) {
+cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, int out_width, int out_height,
+                          bool vectors) {
   if (image.type() != CV_8UC3) throw Error("PIL affine: expected an 8-bit 3-channel image");
   cv::Mat out(out_height, out_width, CV_8UC3, cv::Scalar(0, 0, 0));
+  // Four pixels at a time with AVX2 where the CPU has it, the rows' first multiple of 4 (a KITTI
+  // image to 1280 x 384 on 2 threads of a Zen 5: 1.56 against 2.75 ms).
+  const PilSource source{image.data, static_cast<int64_t>(image.step), image.cols, image.rows};
+  const bool avx2 = vectors && CpuRuns(VectorIsa::kAvx2) && image.cols >= 2 &&
+                    static_cast<double>(image.rows) * static_cast<double>(image.step) < 2147483648.0;
+  const int vector_width = avx2 ? out_width / 4 * 4 : 0;
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < out_height; ++y) {
     cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < out_width; ++x) {
+    if (vector_width > 0) PilAffineRowAvx2(source, a.data(), y, vector_width, out.ptr<uint8_t>(y));
+    for (int x = vector_width; x < out_width; ++x) {
       const double xo = x + 0.5, yo = y + 0.5;
       PilSample(image, a[0] * xo + a[1] * yo + a[2], a[3] * xo + a[4] * yo + a[5], &dst[x]);
     }

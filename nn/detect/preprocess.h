@@ -33,9 +33,9 @@ std::array<double, 6> ForwardAffine(double centre_x, double centre_y, double cro
                                     int out_width = kInputWidth, int out_height = kInputHeight);
 
 // PIL's Image.transform((w, h), AFFINE, data, BILINEAR) of an 8-bit RGB (or any 3-channel)
-// image.
+// image. `vectors`: with AVX2 where the CPU has it (the same bytes; false: scalar, for tests).
 cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& data, int out_width,
-                          int out_height);
+                          int out_height, bool vectors = true);
 
 // PIL's bilinear sampling at the source positions of a CV_32FC2 map (pixel-edge coordinates, as
 // InputSampleMap gives them): an output pixel samples the source as PilAffineBilinear would.

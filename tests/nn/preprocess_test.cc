@@ -1,11 +1,15 @@
 // The preprocessing reproduces the official (PIL) network input byte for byte.
 #include "monolss/nn/detect/preprocess.h"
 
+#include <cmath>
+#include <random>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "monolss/core/error.h"
+#include "monolss/nn/detect/internal/vector_isa.h"
 #include "monolss/nn/torchio/torch_file.h"
 #include "tests/core/test_support.h"
 
@@ -75,6 +79,48 @@ TEST(Preprocess, OutsideTheSourceIsBlack) {
   EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(383, 640), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(10, 640), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(p.rgb_u8.at<cv::Vec3b>(192, 640), cv::Vec3b(200, 100, 50));
+}
+
+// The AVX2 resampling against the scalar one, byte for byte: random images (a region of a
+// larger one too, whose rows are not contiguous) of sizes down to 2 x 1, through affines that
+// shrink, enlarge, rotate, shear and shift them partly or wholly outside, output widths that are
+// not multiples of 4. Real images and PIL itself: MatchesPilByteForByteOnRealImages.
+TEST(Preprocess, VectorResamplingIsTheScalarOneByteForByte) {
+  if (!detect::CpuRuns(detect::VectorIsa::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2: one path only";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const cv::Size sizes[] = {{2, 1}, {3, 2}, {5, 7}, {64, 48}, {1242, 375}};
+  int cases = 0;
+  for (const cv::Size size : sizes) {
+    cv::Mat larger(size.height + 3, size.width + 5, CV_8UC3);
+    cv::randu(larger, 0, 256);
+    for (const cv::Mat& image : {larger(cv::Rect(0, 0, size.width, size.height)).clone(),
+                                 larger(cv::Rect(2, 1, size.width, size.height))}) {
+      for (int t = 0; t < 12; ++t) {
+        const int out_width = 1 + static_cast<int>(std::fabs(u(rng)) * 130), out_height = 1 + t * 7;
+        const double scale = std::exp(2 * u(rng)) * size.width / out_width, angle = t % 3 == 0 ? u(rng) : 0.0;
+        const std::array<double, 6> a = {scale * std::cos(angle),
+                                         scale * std::sin(angle) + (t % 4 == 1 ? 1e-17 : 0.0),
+                                         size.width * (0.5 + 0.7 * u(rng)),
+                                         -scale * std::sin(angle),
+                                         scale * std::cos(angle) * (1 + 0.1 * u(rng)),
+                                         size.height * (0.5 + 0.7 * u(rng))};
+        const cv::Mat vector = detect::PilAffineBilinear(image, a, out_width, out_height, true);
+        const cv::Mat scalar = detect::PilAffineBilinear(image, a, out_width, out_height, false);
+        ASSERT_EQ(cv::norm(vector, scalar, cv::NORM_INF), 0)
+            << size << " image, " << out_width << " x " << out_height << " output, case " << t;
+        ++cases;
+      }
+    }
+  }
+  // And the network's input of a KITTI-sized image at the official affine.
+  cv::Mat kitti(375, 1242, CV_8UC3);
+  cv::randu(kitti, 0, 256);
+  const std::array<double, 6> official = detect::InverseAffine(621, 187.5, 1242);
+  EXPECT_EQ(cv::norm(detect::PilAffineBilinear(kitti, official, 1280, 384, true),
+                     detect::PilAffineBilinear(kitti, official, 1280, 384, false), cv::NORM_INF),
+            0);
+  EXPECT_EQ(cases, 120);
 }
 
 }  // namespace
