@@ -204,6 +204,73 @@ TEST(Peaks, TiesAreOrderedByClassThenCell) {
   EXPECT_EQ(peaks[1].y, 2.f);
 }
 
+// The peak search against the plain one it replaced (every cell's 3x3 maximum, every cell
+// ranked): the same peaks in the same order, on random heatmaps full of ties (logits on a
+// coarse grid, many clamped to 1e-4 or 1 - 1e-4), for maps of one cell to the network's and k
+// below and above the number of local maxima.
+std::vector<Peak> PlainTopKPeaks(const std::vector<float>& logits, int classes, int64_t height, int64_t width, int k) {
+  const int64_t plane = height * width;
+  std::vector<Peak> candidates;
+  for (int c = 0; c < classes; ++c) {
+    std::vector<float> heat(plane), kept(plane);
+    for (int64_t i = 0; i < plane; ++i) {
+      const float s = 1.f / (1.f + std::exp(-logits[c * plane + i]));
+      heat[i] = std::min(std::max(s, 1e-4f), 1.f - 1e-4f);
+    }
+    for (int64_t y = 0; y < height; ++y) {
+      for (int64_t x = 0; x < width; ++x) {
+        float best = heat[y * width + x];
+        for (int64_t yy = std::max<int64_t>(y - 1, 0); yy <= std::min(y + 1, height - 1); ++yy) {
+          for (int64_t xx = std::max<int64_t>(x - 1, 0); xx <= std::min(x + 1, width - 1); ++xx) {
+            best = std::max(best, heat[yy * width + xx]);
+          }
+        }
+        kept[y * width + x] = best == heat[y * width + x] ? best : 0.f;
+      }
+    }
+    std::vector<int64_t> order(plane);
+    for (int64_t i = 0; i < plane; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](int64_t a, int64_t b) { return kept[a] > kept[b] || (kept[a] == kept[b] && a < b); });
+    for (int64_t j = 0; j < std::min<int64_t>(k, plane); ++j) {
+      Peak p;
+      p.score = kept[order[j]], p.cell = order[j], p.cls = c;
+      candidates.push_back(p);
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Peak& a, const Peak& b) { return a.score > b.score; });
+  candidates.resize(std::min<size_t>(k, candidates.size()));
+  return candidates;
+}
+
+TEST(Peaks, TheSameAsRankingEveryCell) {
+  std::mt19937 rng(3);
+  struct Map {
+    int64_t height, width;
+  };
+  int compared = 0;
+  for (const Map m : {Map{1, 1}, Map{1, 7}, Map{3, 3}, Map{5, 4}, Map{96, 320}}) {
+    for (const int k : {1, 8, 50, 400}) {
+      for (const float step : {0.5f, 4.f}) {  // logits on a grid of `step`, up to +-12 (many clamp)
+        std::uniform_int_distribution<int> level(-static_cast<int>(12 / step), static_cast<int>(12 / step));
+        std::vector<float> logits(3 * m.height * m.width);
+        for (float& v : logits) v = level(rng) * step;
+        const std::vector<Peak> got = TopKPeaks(logits.data(), 3, m.height, m.width, k);
+        const std::vector<Peak> want = PlainTopKPeaks(logits, 3, m.height, m.width, k);
+        ASSERT_EQ(got.size(), want.size()) << m.height << " x " << m.width << ", k " << k;
+        for (size_t i = 0; i < want.size(); ++i) {
+          ASSERT_TRUE(got[i].score == want[i].score && got[i].cell == want[i].cell && got[i].cls == want[i].cls)
+              << m.height << " x " << m.width << ", k " << k << ", step " << step << ", peak " << i;
+          EXPECT_EQ(got[i].x, got[i].cell % m.width);
+          EXPECT_EQ(got[i].y, got[i].cell / m.width);
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 40);
+}
+
 // The 2D-box heads at the peaks give the official dense maps' values there, also at the map's
 // corners and edges, where the 3x3 neighbourhood is zero-padded.
 TEST_F(EngineParity, BoxHeadsAtPeaksEqualTheOfficialDenseMaps) {
