@@ -97,8 +97,9 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
       ->default_str("721.5377")  // KITTI's P2; CLI11 would print 6 digits
       ->check(InRange(10, 1e5));
   command->add_option("--viz", args->detection.viz,
-                      "Pictures: 3D boxes, bird's-eye view, LSS maps->check(NotEmpty()); a folder (a PNG per frame) or a video "
-                      "file (.avi, .mp4, .mkv)");
+                      "Pictures: 3D boxes, bird's-eye view, LSS maps; a folder (a PNG per frame) or a video file "
+                      "(.avi, .mp4, .mkv)")
+      ->check(NotEmpty());
   command->add_flag("--overwrite", args->detection.overwrite,
                     "Write into --out/--viz even when they hold files monolss detect did not write "
                     "(those are kept; files of the same name are replaced)");
