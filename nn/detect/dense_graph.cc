@@ -86,7 +86,8 @@ struct DenseGraph::Graph {
   std::shared_ptr<WinogradScratch> winograd_scratch = std::make_shared<WinogradScratch>();
   std::vector<std::unique_ptr<void, void (*)(void*)>> buffers;
   memory input;                     // the caller's NCHW image
-  memory level5, feature, heatmap;  // NCHW outputs, set per run
+  memory level5, feature, heatmap;  // NCHW outputs, into `maps`
+  DenseMaps maps;
 };
 
 namespace {
@@ -588,34 +589,33 @@ DenseGraph::DenseGraph(NetworkWeights& weights, int64_t height, int64_t width, c
   g.feature = b.Output(feature);
   g.heatmap = b.Output(heat);
   b.PlaceActivations();
-}
-
-DenseGraph::~DenseGraph() = default;
-
-DenseMaps DenseGraph::Run(const float* image) {
-  Graph& g = *graph_;
+  // The outputs' arrays, allocated once: each run fills them (a new 9 MB a run, zeroed on one
+  // thread, took ~0.4 ms of it).
   const auto numel = [](const memory& m) {
     const memory::dims d = m.get_desc().dims();
     return static_cast<size_t>(d[0] * d[1] * d[2] * d[3]);
   };
-  DenseMaps out;
-  out.level5.resize(numel(g.level5));
-  out.feature.resize(numel(g.feature));
-  out.heatmap.resize(numel(g.heatmap));
+  g.maps.level5.resize(numel(g.level5));
+  g.maps.feature.resize(numel(g.feature));
+  g.maps.heatmap.resize(numel(g.heatmap));
   const memory::dims fd = g.feature.get_desc().dims();
-  out.height = fd[2], out.width = fd[3];
+  g.maps.height = fd[2], g.maps.width = fd[3];
+  g.level5.set_data_handle(g.maps.level5.data());
+  g.feature.set_data_handle(g.maps.feature.data());
+  g.heatmap.set_data_handle(g.maps.heatmap.data());
+}
+
+DenseGraph::~DenseGraph() = default;
+
+const DenseMaps& DenseGraph::Run(const float* image) {
+  Graph& g = *graph_;
   g.input.set_data_handle(const_cast<float*>(image));
-  g.level5.set_data_handle(out.level5.data());
-  g.feature.set_data_handle(out.feature.data());
-  g.heatmap.set_data_handle(out.heatmap.data());
   for (const Graph::Step& step : g.steps) Execute(g, step);
-  return out;
+  return g.maps;
 }
 
 std::vector<StepProfile> DenseGraph::Profile(const float* image) {
-  // The outputs' handles point into `maps` (moved out of Run with their buffers) while the
-  // steps run again.
-  const DenseMaps maps = Run(image);
+  Run(image);
   std::vector<StepProfile> profile;
   for (const Graph::Step& step : graph_->steps) {
     const auto start = std::chrono::steady_clock::now();

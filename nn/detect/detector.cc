@@ -90,7 +90,7 @@ std::vector<Detection> DetectImage(Network& network, const DetectorOptions& o, c
   for (int i = 0; i < 12; ++i) frame.p2[i] = static_cast<float>(p2(i / 4, i % 4));
   frame.coord_range = pre.coord_range;
 
-  const DenseMaps dense = network.Dense(pre.chw.data());
+  const DenseMaps& dense = network.Dense(pre.chw.data());
   std::vector<Peak> kept;
   std::vector<int64_t> cells;
   for (const Peak& p : TopKPeaks(dense.heatmap.data(), 3, dense.height, dense.width, o.top_k)) {

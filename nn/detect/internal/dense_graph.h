@@ -55,8 +55,9 @@ class DenseGraph {
   DenseGraph(const DenseGraph&) = delete;
   DenseGraph& operator=(const DenseGraph&) = delete;
 
-  // `image`: (3,H,W) NCHW floats of the size the graph was built for.
-  DenseMaps Run(const float* image);
+  // `image`: (3,H,W) NCHW floats of the size the graph was built for. The maps are the graph's,
+  // valid until its next run.
+  const DenseMaps& Run(const float* image);
   // Runs every step once more on its own after a whole run, timing each.
   std::vector<StepProfile> Profile(const float* image);
 

@@ -25,8 +25,8 @@ class Network {
           const GraphOptions& options = {});
   ~Network();
 
-  // `image`: (3, height, width) NCHW, normalised.
-  DenseMaps Dense(const float* image) { return graph_->Run(image); }
+  // `image`: (3, height, width) NCHW, normalised. The maps are valid until the next call.
+  const DenseMaps& Dense(const float* image) { return graph_->Run(image); }
   std::vector<StepProfile> ProfileDense(const float* image) { return graph_->Profile(image); }
   const BoxHeads& box_heads() const { return *box_heads_; }
   const RoiHeads& roi_heads() const { return *roi_heads_; }
