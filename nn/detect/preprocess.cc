@@ -77,6 +77,17 @@ inline void PilSample(const cv::Mat& image, double xin, double yin, cv::Vec3b* d
   }
 }
 
+PilSource SourceOf(const cv::Mat& image) {
+  return {image.data, static_cast<int64_t>(image.step), image.cols, image.rows};
+}
+
+// Whether the AVX2 rows (pil_rows.h) sample `image`: on a CPU with AVX2, of 2 columns or more
+// and byte offsets within 32 bits.
+bool VectorsSample(const cv::Mat& image) {
+  return CpuRuns(VectorIsa::kAvx2) && image.cols >= 2 &&
+         static_cast<double>(image.rows) * static_cast<double>(image.step) < 2147483648.0;
+}
+
 }  // namespace
 
 cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, int out_width, int out_height,
@@ -85,10 +96,8 @@ cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, 
   cv::Mat out(out_height, out_width, CV_8UC3, cv::Scalar(0, 0, 0));
   // Four pixels at a time with AVX2 where the CPU has it, the rows' first multiple of 4 (a KITTI
   // image to 1280 x 384 on 2 threads of a Zen 5: 1.56 against 2.75 ms).
-  const PilSource source{image.data, static_cast<int64_t>(image.step), image.cols, image.rows};
-  const bool avx2 = vectors && CpuRuns(VectorIsa::kAvx2) && image.cols >= 2 &&
-                    static_cast<double>(image.rows) * static_cast<double>(image.step) < 2147483648.0;
-  const int vector_width = avx2 ? out_width / 4 * 4 : 0;
+  const PilSource source = SourceOf(image);
+  const int vector_width = vectors && VectorsSample(image) ? out_width / 4 * 4 : 0;
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < out_height; ++y) {
     cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
@@ -101,15 +110,19 @@ cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& a, 
   return out;
 }
 
-cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map) {
+cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map, bool vectors) {
   if (image.type() != CV_8UC3) throw Error("PIL remap: expected an 8-bit 3-channel image");
   if (sample_map.type() != CV_32FC2) throw Error("PIL remap: expected a CV_32FC2 map");
   cv::Mat out(sample_map.rows, sample_map.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  // As PilAffineBilinear (the same map of a KITTI image: 1.47 against 2.42 ms).
+  const PilSource source = SourceOf(image);
+  const int vector_width = vectors && VectorsSample(image) ? out.cols / 4 * 4 : 0;
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < out.rows; ++y) {
     cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
     const cv::Vec2f* at = sample_map.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < out.cols; ++x) PilSample(image, at[x][0], at[x][1], &dst[x]);
+    if (vector_width > 0) PilMapRowAvx2(source, sample_map.ptr<float>(y), vector_width, out.ptr<uint8_t>(y));
+    for (int x = vector_width; x < out.cols; ++x) PilSample(image, at[x][0], at[x][1], &dst[x]);
   }
   return out;
 }

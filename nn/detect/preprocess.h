@@ -38,8 +38,9 @@ cv::Mat PilAffineBilinear(const cv::Mat& image, const std::array<double, 6>& dat
                           int out_height, bool vectors = true);
 
 // PIL's bilinear sampling at the source positions of a CV_32FC2 map (pixel-edge coordinates, as
-// InputSampleMap gives them): an output pixel samples the source as PilAffineBilinear would.
-cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map);
+// InputSampleMap gives them): an output pixel samples the source as PilAffineBilinear would
+// (`vectors` as there).
+cv::Mat PilRemapBilinear(const cv::Mat& image, const cv::Mat& sample_map, bool vectors = true);
 
 // `rgb` (8-bit RGB) through the affine that maps the crop of the given centre and size onto the
 // input (training: the crop of the augmentation).

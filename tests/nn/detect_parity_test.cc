@@ -238,7 +238,8 @@ std::vector<Peak> PlainTopKPeaks(const std::vector<float>& logits, int classes, 
       candidates.push_back(p);
     }
   }
-  std::stable_sort(candidates.begin(), candidates.end(), [](const Peak& a, const Peak& b) { return a.score > b.score; });
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Peak& a, const Peak& b) { return a.score > b.score; });
   candidates.resize(std::min<size_t>(k, candidates.size()));
   return candidates;
 }

@@ -83,8 +83,9 @@ TEST(Preprocess, OutsideTheSourceIsBlack) {
 
 // The AVX2 resampling against the scalar one, byte for byte: random images (a region of a
 // larger one too, whose rows are not contiguous) of sizes down to 2 x 1, through affines that
-// shrink, enlarge, rotate, shear and shift them partly or wholly outside, output widths that are
-// not multiples of 4. Real images and PIL itself: MatchesPilByteForByteOnRealImages.
+// shrink, enlarge, rotate, shear and shift them partly or wholly outside, and through sample
+// maps of jittered positions, output widths that are not multiples of 4. Real images and PIL
+// itself: MatchesPilByteForByteOnRealImages.
 TEST(Preprocess, VectorResamplingIsTheScalarOneByteForByte) {
   if (!detect::CpuRuns(detect::VectorIsa::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2: one path only";
   std::mt19937 rng(5);
@@ -109,6 +110,19 @@ TEST(Preprocess, VectorResamplingIsTheScalarOneByteForByte) {
         const cv::Mat scalar = detect::PilAffineBilinear(image, a, out_width, out_height, false);
         ASSERT_EQ(cv::norm(vector, scalar, cv::NORM_INF), 0)
             << size << " image, " << out_width << " x " << out_height << " output, case " << t;
+        // A sample map of the same positions, jittered (as a lens's would be).
+        cv::Mat map(out_height, out_width, CV_32FC2);
+        for (int y = 0; y < out_height; ++y) {
+          for (int x = 0; x < out_width; ++x) {
+            const double xo = x + 0.5, yo = y + 0.5;
+            map.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(a[0] * xo + a[1] * yo + a[2] + 0.3 * u(rng)),
+                                                static_cast<float>(a[3] * xo + a[4] * yo + a[5] + 0.3 * u(rng)));
+          }
+        }
+        ASSERT_EQ(cv::norm(detect::PilRemapBilinear(image, map, true), detect::PilRemapBilinear(image, map, false),
+                           cv::NORM_INF),
+                  0)
+            << size << " image, " << out_width << " x " << out_height << " map, case " << t;
         ++cases;
       }
     }
