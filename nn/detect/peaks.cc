@@ -10,27 +10,27 @@ namespace {
 // The top k of one class's NMS-kept scores in the order (score descending, cell ascending).
 // The kept scores are the local maxima's (all >= 1e-4) and 0 elsewhere, so the local maxima
 // are ranked alone and the 0 cells follow by cell where fewer than k are maxima: the same
-// peaks as ranking every cell, without sorting the 30720 cells of a class (the whole search
-// took 0.62 ms per image before, on a Zen 5).
+// peaks as ranking every cell, without sorting the 30720 cells of a class.
 void TopOfClass(const float* heat, int cls, int64_t height, int64_t width, int64_t k, std::vector<Peak>* out) {
-  const auto kept_at = [&](int64_t y, int64_t x) {  // its score if it is its 3x3 neighbourhood's maximum
-    const float h = heat[y * width + x];
-    if (std::isnan(h)) return 0.f;  // never a maximum (NaN neighbours are passed over)
-    const int64_t y0 = std::max<int64_t>(y - 1, 0), y1 = std::min(y + 1, height - 1);
-    const int64_t x0 = std::max<int64_t>(x - 1, 0), x1 = std::min(x + 1, width - 1);
-    for (int64_t yy = y0; yy <= y1; ++yy) {
-      for (int64_t xx = x0; xx <= x1; ++xx) {
-        if (heat[yy * width + xx] > h) return 0.f;
-      }
-    }
-    return h;
-  };
-  std::vector<std::pair<float, int64_t>> maxima;
+  // Each cell's 3x3 maximum, rows and columns clamped at the edges (where they repeat a cell of
+  // the neighbourhood, which changes no maximum): the maximum of three columns' maxima. Rows in
+  // parallel; the columns between the first and the last without clamping, which vectorises.
+  std::vector<float> kept(height * width);
+#pragma omp parallel for schedule(static) if (height * width >= 8192)
   for (int64_t y = 0; y < height; ++y) {
-    for (int64_t x = 0; x < width; ++x) {
-      const float kept = kept_at(y, x);
-      if (kept != 0.f) maxima.emplace_back(kept, y * width + x);
-    }
+    const float* up = heat + std::max<int64_t>(y - 1, 0) * width;
+    const float* row = heat + y * width;
+    const float* down = heat + std::min(y + 1, height - 1) * width;
+    const auto column = [&](int64_t x) { return std::max(std::max(up[x], row[x]), down[x]); };
+    float* to = kept.data() + y * width;
+    const auto keep = [&](int64_t x, float best) { to[x] = best == row[x] ? row[x] : 0.f; };  // NaN: never
+    keep(0, std::max(column(0), column(std::min<int64_t>(1, width - 1))));
+    for (int64_t x = 1; x + 1 < width; ++x) keep(x, std::max(std::max(column(x - 1), column(x)), column(x + 1)));
+    if (width > 1) keep(width - 1, std::max(column(width - 2), column(width - 1)));
+  }
+  std::vector<std::pair<float, int64_t>> maxima;
+  for (int64_t cell = 0; cell < height * width; ++cell) {
+    if (kept[cell] != 0.f) maxima.emplace_back(kept[cell], cell);
   }
   const auto better = [](const std::pair<float, int64_t>& a, const std::pair<float, int64_t>& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
@@ -50,7 +50,7 @@ void TopOfClass(const float* heat, int cls, int64_t height, int64_t width, int64
   for (const auto& [score, cell] : maxima) add(score, cell);
   int64_t missing = std::min(k, height * width) - ranked;  // the first 0 cells
   for (int64_t cell = 0; missing > 0; ++cell) {
-    if (kept_at(cell / width, cell % width) == 0.f) add(0.f, cell), --missing;
+    if (kept[cell] == 0.f) add(0.f, cell), --missing;
   }
 }
 
