@@ -4,7 +4,7 @@
   /usr/bin/python3 bench/official_speed.py --official DIR --weights CHECKPOINT --image PNG --calib TXT
                                   [--runs 10] [--threads 2] [--rounds 3]
                                   [--monolss-bench build/release/bench/monolss_detect_bench]
-                                  [--monolss-bench-args "--winograd-isa avx2"]
+                                  [--monolss-bench-args "--winograd-isa avx2"] [--processes 1]
 
 DIR is a checkout of github.com/Traffic-X/MonoLSS (it is read, never copied here). The image is
 preprocessed once as the official tester does (official_model.py); each run then times the
@@ -16,8 +16,11 @@ threshold 0.2, on --threads threads:
 With --monolss-bench, that program runs right after on the same image and threads, so that both
 numbers come from one run on one machine (its "peak RSS" line then includes this Python
 process's). With --rounds N the two alternate N times and the ratio of each round is printed,
-then their median: the machine's speed drifts between one program and the next. Needs
-Debian's python3-torch, python3-torchvision, python3-pil and python3-numpy.
+then their median: the machine's speed drifts between one program and the next. With
+--processes P (and --monolss-bench) all that runs in P fresh Python processes one after another
+and the median of all their rounds is printed last: the official code's speed differs from one
+Python process to the next (traced 0.38-0.44 s on one AVX-512 machine), each process steady over
+its rounds. Needs Debian's python3-torch, python3-torchvision, python3-pil and python3-numpy.
 """
 import argparse
 import re
@@ -45,7 +48,12 @@ def main():
     parser.add_argument('--monolss-bench-args', default='',
                         help='more arguments for it, e.g. "--winograd-isa avx2" (with ONEDNN_MAX_CPU_ISA=AVX2 and '
                              'ATEN_CPU_CAPABILITY=avx2 in the environment, an AVX2 CPU played by an AVX-512 one)')
+    parser.add_argument('--processes', type=int, default=1,
+                        help='run everything in this many fresh Python processes, one after another')
     args = parser.parse_args()
+    if args.processes > 1:
+        measure_in_processes(args.processes)
+        return
 
     official = Official(args.official, args.weights, args.threads)
     model = official.model
@@ -129,6 +137,22 @@ def main():
     if ratios:
         print(f'official at its best / monolss, median of {len(ratios)} rounds: {statistics.median(ratios):.2f}x '
               f'(rounds: {", ".join(f"{r:.2f}" for r in ratios)})')
+
+
+def measure_in_processes(processes):
+    """This script with the same arguments in fresh processes; the median of all their rounds."""
+    ratios = []
+    for process in range(1, processes + 1):
+        print(f'== process {process} of {processes}', flush=True)
+        out = subprocess.run([sys.executable, __file__] + sys.argv[1:] + ['--processes', '1'], check=True,
+                             capture_output=True, text=True).stdout
+        print(out, end='', flush=True)
+        rounds = re.search(r'\(rounds: ([0-9., ]+)\)', out)
+        if rounds:
+            ratios += [float(r) for r in rounds.group(1).split(', ')]
+    if ratios:
+        print(f'official at its best / monolss, median of {len(ratios)} rounds in {processes} processes: '
+              f'{statistics.median(ratios):.2f}x (min {min(ratios):.2f}, max {max(ratios):.2f})')
 
 
 if __name__ == '__main__':
