@@ -144,9 +144,13 @@ def measure_in_processes(processes):
     ratios = []
     for process in range(1, processes + 1):
         print(f'== process {process} of {processes}', flush=True)
-        out = subprocess.run([sys.executable, __file__] + sys.argv[1:] + ['--processes', '1'], check=True,
-                             capture_output=True, text=True).stdout
+        # Its standard error passes through: a process that fails says why, and this one stops.
+        child = subprocess.run([sys.executable, __file__] + sys.argv[1:] + ['--processes', '1'],
+                               stdout=subprocess.PIPE, text=True)
+        out = child.stdout
         print(out, end='', flush=True)
+        if child.returncode != 0:
+            sys.exit(child.returncode)
         rounds = re.search(r'\(rounds: ([0-9., ]+)\)', out)
         if rounds:
             ratios += [float(r) for r in rounds.group(1).split(', ')]
