@@ -1,11 +1,24 @@
 """The official MonoLSS model and its test-time steps, from a checkout of github.com/Traffic-X/MonoLSS
 (read from there, never copied here), for the benchmarks that compare with it. Needs Debian's
-python3-torch, python3-torchvision, python3-pil and python3-numpy."""
+python3-torch, python3-torchvision, python3-opencv, python3-pil and python3-numpy
+(scripts/install-deps --official-bench)."""
 import sys
 
-import numpy as np
-import torch
-from PIL import Image
+# The modules the official code imports (torchvision for RoI align, OpenCV in its decoding
+# helpers), checked first so that a machine without them is told what to install.
+_DEBIAN_PACKAGES = {'numpy': 'python3-numpy', 'torch': 'python3-torch', 'PIL': 'python3-pil',
+                    'torchvision': 'python3-torchvision', 'cv2': 'python3-opencv'}
+try:
+    import cv2  # noqa: F401
+    import numpy as np
+    import torch
+    import torchvision  # noqa: F401
+    from PIL import Image
+except ModuleNotFoundError as missing:
+    print(f"Python module '{missing.name}' not found: the official MonoLSS code needs Debian's "
+          f"{_DEBIAN_PACKAGES.get(missing.name, missing.name)} (scripts/install-deps --official-bench "
+          f"installs them all); run with /usr/bin/python3, not another interpreter", file=sys.stderr)
+    sys.exit(2)
 
 CLASS_MEAN_SIZE = np.array([[1.76255119, 0.66068622, 0.84422524],
                             [1.52563191462, 1.62856739989, 3.88311640418],

@@ -20,9 +20,9 @@ import subprocess
 import sys
 import tempfile
 
-import numpy as np
+from official_model import CLASS_NAMES, Official  # first: it says which Debian package is missing, if one is
 
-from official_model import CLASS_NAMES, Official
+import numpy as np
 
 FIELDS = ['alpha', 'x1', 'y1', 'x2', 'y2', 'h', 'w', 'l', 'x', 'y', 'z', 'ry', 'score']
 

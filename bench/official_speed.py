@@ -20,7 +20,8 @@ then their median: the machine's speed drifts between one program and the next. 
 --processes P (and --monolss-bench) all that runs in P fresh Python processes one after another
 and the median of all their rounds is printed last: the official code's speed differs from one
 Python process to the next (traced 0.38-0.44 s on one AVX-512 machine), each process steady over
-its rounds. Needs Debian's python3-torch, python3-torchvision, python3-pil and python3-numpy.
+its rounds. Needs Debian's python3-torch, python3-torchvision, python3-opencv, python3-pil and
+python3-numpy (scripts/install-deps --official-bench).
 """
 import argparse
 import re
@@ -29,9 +30,9 @@ import subprocess
 import sys
 import time
 
-import torch
+from official_model import Official  # first: it says which Debian package is missing, if one is
 
-from official_model import Official
+import torch
 
 
 def main():
