@@ -104,8 +104,8 @@ int main(int argc, char** argv) {
   }
   std::map<std::string, ConvolutionAlgorithm> algorithms;
   for (const auto& [name, algorithm] : monolss::detect::kConvolutionAlgorithmNames) algorithms[name] = algorithm;
-  const std::map<std::string, VectorIsa> caps = {
-      {"avx512", VectorIsa::kAvx512}, {"avx2", VectorIsa::kAvx2}, {"portable", VectorIsa::kPortable}};
+  std::map<std::string, VectorIsa> caps;
+  for (const auto& [name, cap] : monolss::detect::kVectorIsaNames) caps[name] = cap;
   if (weights.empty() || image_path.empty() || calib_path.empty() || !algorithms.count(convolutions) ||
       !caps.count(isa)) {
     std::fprintf(stderr,

@@ -5,6 +5,7 @@ by default the ones no parity fixture holds.
   /usr/bin/python3 bench/official_parity.py --official DIR --weights CHECKPOINT --kitti-root ROOT
                                    [--frames 000000,000003,000005] [--thresholds 0,0.065]
                                    [--monolss build/release/monolss] [--convolutions auto]
+                                   [--winograd-isa avx512]
 
 DIR is a checkout of github.com/Traffic-X/MonoLSS (read, never copied here); ROOT has image_2/
 and calib/. For each frame and threshold the official tester's steps run (official_model.py),
@@ -27,11 +28,11 @@ import numpy as np
 FIELDS = ['alpha', 'x1', 'y1', 'x2', 'y2', 'h', 'w', 'l', 'x', 'y', 'z', 'ry', 'score']
 
 
-def ours(monolss, weights, image, calib, threshold, convolutions):
+def ours(monolss, weights, image, calib, threshold, convolutions, isa):
     """`monolss detect`'s rows for one image: (class name, the 13 numbers of FIELDS)."""
     with tempfile.TemporaryDirectory() as out:
         subprocess.run([monolss, 'detect', '--weights', weights, '--image', image, '--calib', calib, '--out', out,
-                        '--threshold', str(threshold), '--convolutions', convolutions],
+                        '--threshold', str(threshold), '--convolutions', convolutions, '--winograd-isa', isa],
                        check=True, stdout=subprocess.DEVNULL)
         name = os.path.splitext(os.path.basename(image))[0] + '.txt'
         with open(os.path.join(out, name)) as f:
@@ -71,6 +72,9 @@ def main():
     parser.add_argument('--thresholds', default='0,0.065')
     parser.add_argument('--monolss', default='build/release/monolss')
     parser.add_argument('--convolutions', default='auto')
+    parser.add_argument('--winograd-isa', default='avx512',
+                        help='the widest path of our kernels: avx2 (with ONEDNN_MAX_CPU_ISA=AVX2 in the environment) '
+                             'gives an AVX2 CPU\'s detections on an AVX-512 one')
     parser.add_argument('--threads', type=int, default=2)
     args = parser.parse_args()
 
@@ -82,7 +86,7 @@ def main():
         frame = official.frame(image, calib)
         for threshold in (float(t) for t in args.thresholds.split(',')):
             want = official.detect(frame, threshold)
-            got = ours(args.monolss, args.weights, image, calib, threshold, args.convolutions)
+            got = ours(args.monolss, args.weights, image, calib, threshold, args.convolutions, args.winograd_isa)
             worst, misses = compare(want, got)
             print(f'{frame_id} threshold {threshold:g}: official {len(want)}, monolss {len(got)}, '
                   f'{misses} outside the tolerance; largest differences: ' +

@@ -76,6 +76,12 @@ CommandRunner SetupDetectCommand(CLI::App* command) {
                       "apply; direct: oneDNN's direct ones only")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "fastest", "winograd", "direct"}));
+  command->add_option("--winograd-isa", args->detection.winograd_isa,
+                      "The widest instruction set the engine's own kernels may use: avx512 (the best the CPU has), "
+                      "avx2 or portable (a narrower path's results on this machine, e.g. to compare with an AVX2 "
+                      "one; oneDNN's kernels follow the environment variable ONEDNN_MAX_CPU_ISA)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"avx512", "avx2", "portable"}));
   command->add_option("--max-image-pixels", args->detection.max_image_pixels,
                       "Refuse images larger than this many pixels, from their header (memory: 3 bytes each)")
       ->capture_default_str()

@@ -141,6 +141,11 @@ detect::DetectorOptions DetectorOptionsFrom(const DetectionOptions& o) {
     if (o.convolutions == name) d.convolutions = algorithm, known = true;
   }
   if (!known) throw Error("--convolutions: unknown algorithm '" + o.convolutions + "'");
+  known = false;
+  for (const auto& [name, isa] : detect::kVectorIsaNames) {
+    if (o.winograd_isa == name) d.winograd_isa = isa, known = true;
+  }
+  if (!known) throw Error("--winograd-isa: unknown instruction set '" + o.winograd_isa + "'");
   return d;
 }
 

@@ -35,6 +35,7 @@ struct DetectionOptions {
   int batch = 1;           // images per network call, 1..64
   int input_width = 1280, input_height = 384;  // the network input (a model trained at another size)
   std::string convolutions = "auto";           // a name of detect::kConvolutionAlgorithmNames
+  std::string winograd_isa = "avx512";         // a name of detect::kVectorIsaNames: the widest for our kernels
   std::string virtual_camera = "auto";         // auto, on or off (docs/cameras.md)
   double virtual_focal = detect::VirtualCameraOptions().focal;
 

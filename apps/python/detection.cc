@@ -68,15 +68,16 @@ void BindDetection(py::module_& m) {
            const std::string& part, const std::string& image, const std::string& images, const std::string& video,
            const std::string& calib, const std::string& intrinsics, const std::string& camera, int every,
            int max_frames, double threshold, int threads, int batch, const std::pair<int, int>& input_size,
-           const std::string& convolutions, const std::string& virtual_camera, double virtual_focal,
-           const std::string& viz, int64_t max_image_pixels, bool overwrite, bool lenient) {
+           const std::string& convolutions, const std::string& winograd_isa, const std::string& virtual_camera,
+           double virtual_focal, const std::string& viz, int64_t max_image_pixels, bool overwrite, bool lenient) {
           pipeline::DetectionOptions o;
           o.weights = weights, o.out = out, o.kitti_root = kitti_root, o.split = split, o.part = part;
           o.image = image, o.images = images, o.video = video;
           o.calib = calib, o.intrinsics = intrinsics, o.camera = camera;
           o.every = every, o.max_frames = max_frames, o.threshold = threshold, o.threads = threads, o.batch = batch;
           std::tie(o.input_width, o.input_height) = input_size;
-          o.convolutions = convolutions, o.virtual_camera = virtual_camera, o.virtual_focal = virtual_focal;
+          o.convolutions = convolutions, o.winograd_isa = winograd_isa;
+          o.virtual_camera = virtual_camera, o.virtual_focal = virtual_focal;
           o.viz = viz, o.max_image_pixels = max_image_pixels, o.overwrite = overwrite, o.lenient = lenient;
           py::gil_scoped_release release;
           const pipeline::DetectionSummary s = pipeline::RunDetection(o);
@@ -88,14 +89,16 @@ void BindDetection(py::module_& m) {
         "every"_a = defaults.every, "max_frames"_a = defaults.max_frames, "threshold"_a = defaults.threshold,
         "threads"_a = defaults.threads, "batch"_a = defaults.batch,
         "input_size"_a = std::make_pair(defaults.input_width, defaults.input_height),
-        "convolutions"_a = defaults.convolutions, "virtual_camera"_a = defaults.virtual_camera,
+        "convolutions"_a = defaults.convolutions, "winograd_isa"_a = defaults.winograd_isa,
+        "virtual_camera"_a = defaults.virtual_camera,
         "virtual_focal"_a = defaults.virtual_focal, "viz"_a = "", "max_image_pixels"_a = defaults.max_image_pixels,
         "overwrite"_a = false, "lenient"_a = false,
         "`monolss detect` on files, with its options as keywords: the frames (kitti_root and split, or image, images "
         "or video, with calib, intrinsics ('fx,fy,cx,cy') or camera for one's own), which of them (part, every, "
-        "max_frames), the detector (threshold, threads, batch, input_size=(W, H), convolutions, virtual_camera, "
-        "virtual_focal), pictures (viz: a folder or a video file), overwrite and lenient. Writes the same result set "
-        "(OUT/<id>.txt and .json; camera.txt and image_sizes.txt for one's own frames). Returns {'frames': N, "
+        "max_frames), the detector (threshold, threads, batch, input_size=(W, H), convolutions, winograd_isa, "
+        "virtual_camera, virtual_focal), pictures (viz: a folder or a video file), overwrite and lenient. Writes "
+        "the same result set (OUT/<id>.txt and .json; camera.txt and image_sizes.txt for one's own frames). "
+        "Returns {'frames': N, "
         "'detections': M, 'damaged_frames': K}.");
   m.def("read_image", [](const std::string& path) {
         cv::Mat image;

@@ -42,4 +42,12 @@ inline constexpr NamedConvolutionAlgorithm kConvolutionAlgorithmNames[] = {
 // the widest one it may take; a lower one forces a narrower path (AVX2 on an AVX-512 machine).
 enum class VectorIsa { kPortable, kAvx2, kAvx512 };
 
+// The paths by the names `monolss detect --winograd-isa` and the benchmarks take.
+struct NamedVectorIsa {
+  const char* name;
+  VectorIsa isa;
+};
+inline constexpr NamedVectorIsa kVectorIsaNames[] = {
+    {"avx512", VectorIsa::kAvx512}, {"avx2", VectorIsa::kAvx2}, {"portable", VectorIsa::kPortable}};
+
 }  // namespace monolss::detect

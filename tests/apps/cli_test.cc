@@ -409,6 +409,52 @@ TEST(Cli, DetectOnTheSixRealImages) {
   EXPECT_NE(r.output.find("does not match the MonoLSS network"), std::string::npos) << r.output;
 }
 
+// --winograd-isa avx2 gives an AVX2 machine's detections on any CPU with AVX2: the same boxes to
+// the files' rounding as the widest path; on an AVX-512 CPU the sidecars' full-precision depths
+// show that another path ran.
+TEST(Cli, DetectOnANarrowerKernelPath) {
+  MONOLSS_REQUIRE_SHARED();
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+    GTEST_SKIP() << "the CPU has no AVX2+FMA";
+  }
+  ScratchDir dir;
+  const std::string kitti = testing::SharedDir() + "/kitti";
+  const std::string weights = testing::SharedDir() + "/fixtures/monolss_reference/checkpoint_zip.pth";
+  const std::string split = dir.Write("three.txt", "000000\n000003\n000005\n");
+  const std::string detect = "detect --weights " + weights + " --kitti-root " + kitti + " --split " + split +
+                             " --threshold 0.06 --threads 2 --out " + dir.path();
+  RunResult r = RunMonolss(detect + "/widest");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunMonolss(detect + "/avx2 --winograd-isa avx2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int compared = 0;
+  bool sidecars_differ = false;
+  for (const char* id : {"000000", "000003", "000005"}) {
+    const std::string widest = dir.path() + "/widest/" + id, avx2 = dir.path() + "/avx2/" + id;
+    const std::vector<Detection> a = ReadDetections(widest + ".txt"), b = ReadDetections(avx2 + ".txt");
+    ASSERT_EQ(a.size(), b.size()) << id;
+    for (size_t i = 0; i < a.size(); ++i, ++compared) {
+      const KittiObject &x = a[i].object, &y = b[i].object;
+      EXPECT_EQ(x.type, y.type) << id;
+      for (const auto& [p, q] : {std::pair{x.alpha, y.alpha}, {x.box.x1, y.box.x1}, {x.box.y1, y.box.y1},
+                                 {x.box.x2, y.box.x2}, {x.box.y2, y.box.y2}, {x.box3d.h, y.box3d.h},
+                                 {x.box3d.w, y.box3d.w}, {x.box3d.l, y.box3d.l}, {x.box3d.x, y.box3d.x},
+                                 {x.box3d.y, y.box3d.y}, {x.box3d.z, y.box3d.z}, {x.box3d.ry, y.box3d.ry}}) {
+        EXPECT_NEAR(p, q, 0.011) << id << " detection " << i;  // 2 decimals: one rounding step apart at most
+      }
+      EXPECT_NEAR(*x.score, *y.score, 1.1e-4) << id << " detection " << i;
+    }
+    sidecars_differ |= testing::ReadFile(widest + ".json") != testing::ReadFile(avx2 + ".json");
+  }
+  EXPECT_GT(compared, 5);
+  if (__builtin_cpu_supports("avx512f")) {
+    EXPECT_TRUE(sidecars_differ) << "--winograd-isa avx2 ran the widest path";
+  }
+  r = RunMonolss(detect + "/x --winograd-isa avx1024");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--winograd-isa"), std::string::npos) << r.output;
+}
+
 // An output that is, or lies inside, an input of the same run is refused before anything runs,
 // and the inputs are left byte for byte as they were.
 TEST(Cli, OutputsNeverOverwriteInputs) {

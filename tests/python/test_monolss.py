@@ -171,10 +171,11 @@ def test_detect_files_writes_what_the_command_writes(tmp_path):
     weights = os.path.join(SHARED, "fixtures", "monolss_reference", "checkpoint_zip.pth")
     images = tmp_path / "images.txt"
     images.write_text("".join(os.path.join(KITTI, "training", "image_2", i + ".png") + "\n" for i in ("000001", "000004")))
+    # On the AVX2 path (a narrower one than an AVX-512 CPU's own): the same files show the keyword is passed on.
     run("detect", "--weights", weights, "--images", str(images), "--intrinsics", "721.5377,721.5377,609.5593,172.854",
-        "--threads", "2", "--out", str(tmp_path / "cli"))
+        "--threads", "2", "--winograd-isa", "avx2", "--out", str(tmp_path / "cli"))
     summary = monolss.detect_files(weights, str(tmp_path / "py"), images=str(images),
-                                   intrinsics="721.5377,721.5377,609.5593,172.854", threads=2)
+                                   intrinsics="721.5377,721.5377,609.5593,172.854", threads=2, winograd_isa="avx2")
     assert summary["frames"] == 2
     same_files(tmp_path / "cli", tmp_path / "py",
                ["000001.txt", "000001.json", "000004.txt", "000004.json", "camera.txt", "image_sizes.txt"])
