@@ -90,28 +90,32 @@ RoiHeads::RoiHeads(NetworkWeights& weights) {
 
 std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
   constexpr int kColumns = kRoiChannels * 9, kStacked = 6 * kHidden;
-  // im2col of each 7x7 RoI with zero padding 1: (n * 49 cells) x (69 * 9).
-  std::vector<float> columns(n * kRoiCells * kColumns, 0.f);
+  // im2col of each 7x7 RoI with zero padding 1: (n * 49 cells) x (69 * 9), every value written
+  // (the buffer is reused).
+  columns_.resize(n * kRoiCells * kColumns);
+#pragma omp parallel for schedule(static)
   for (int64_t r = 0; r < n; ++r) {
     for (int c = 0; c < kRoiChannels; ++c) {
       const float* plane = rois + (r * kRoiChannels + c) * kRoiCells;
       for (int y = 0; y < kRoiSize; ++y) {
         for (int x = 0; x < kRoiSize; ++x) {
-          float* row = columns.data() + (r * kRoiCells + y * kRoiSize + x) * kColumns + c * 9;
+          float* row = columns_.data() + (r * kRoiCells + y * kRoiSize + x) * kColumns + c * 9;
           for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
               const int yy = y + dy, xx = x + dx;
-              if (yy >= 0 && yy < kRoiSize && xx >= 0 && xx < kRoiSize) row[(dy + 1) * 3 + dx + 1] = plane[yy * kRoiSize + xx];
+              const bool inside = yy >= 0 && yy < kRoiSize && xx >= 0 && xx < kRoiSize;
+              row[(dy + 1) * 3 + dx + 1] = inside ? plane[yy * kRoiSize + xx] : 0.f;
             }
           }
         }
       }
     }
   }
-  std::vector<float> hidden(n * kRoiCells * kStacked);
-  MultiplyTransposed(columns.data(), hidden_weight_.data(), n * kRoiCells, kStacked, kColumns, hidden.data());
+  hidden_.resize(n * kRoiCells * kStacked);
+  MultiplyTransposed(columns_.data(), hidden_weight_.data(), n * kRoiCells, kStacked, kColumns, hidden_.data());
 
   std::vector<RoiHeadOutputs> out(n);
+#pragma omp parallel for schedule(static)
   for (int64_t r = 0; r < n; ++r) {
     RoiHeadOutputs& o = out[r];
     float* const pooled_outputs[3] = {o.offset_3d.data(), o.size_3d.data(), o.heading.data()};
@@ -121,7 +125,7 @@ std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
       if (h < 3) {  // ReLU, average over the 49 cells, 1x1 conv
         std::array<float, kHidden> mean{};
         for (int cell = 0; cell < kRoiCells; ++cell) {
-          const float* v = hidden.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
+          const float* v = hidden_.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
           for (int j = 0; j < kHidden; ++j) mean[j] += std::max(v[j] + hidden_bias_[h * kHidden + j], 0.f);
         }
         for (float& m : mean) m /= kRoiCells;
@@ -129,13 +133,12 @@ std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
           pooled_outputs[h][k] = Dot(mean.data(), last.weight.data() + k * kHidden, kHidden) + last.bias[k];
         }
       } else {  // LeakyReLU, 1x1 conv per cell
+        const float* bias = hidden_bias_.data() + h * kHidden;
         for (int cell = 0; cell < kRoiCells; ++cell) {
-          float* v = hidden.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
-          for (int j = 0; j < kHidden; ++j) {
-            const float a = v[j] + hidden_bias_[h * kHidden + j];
-            v[j] = a > 0 ? a : 0.01f * a;
-          }
-          maps[h - 3][cell] = Dot(v, last.weight.data(), kHidden) + last.bias[0];
+          const float* v = hidden_.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
+          std::array<float, kHidden> activated;  // into its own array: in place it did not vectorise
+          for (int j = 0; j < kHidden; ++j) activated[j] = std::max(v[j] + bias[j], 0.01f * (v[j] + bias[j]));
+          maps[h - 3][cell] = Dot(activated.data(), last.weight.data(), kHidden) + last.bias[0];
         }
       }
     }

@@ -321,6 +321,28 @@ TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
   }
 }
 
+// The heads keep their scratch between calls: a call with fewer RoIs after one with more gives
+// the same outputs for its RoIs (nothing of the earlier call is left in the columns or the
+// hidden values; an accumulating product fails here).
+TEST_F(EngineParity, RoiHeadsAfterALargerCall) {
+  MONOLSS_REQUIRE_SHARED();
+  const std::vector<float> rois = Values("roi_feature");
+  const std::vector<RoiHeadOutputs> all = network_->roi_heads().Run(rois.data(), 50);
+  constexpr int64_t kFirst = 43, kCount = 7;
+  const std::vector<RoiHeadOutputs> some =
+      network_->roi_heads().Run(rois.data() + kFirst * kRoiChannels * kRoiCells, kCount);
+  ASSERT_EQ(static_cast<int64_t>(some.size()), kCount);
+  for (int64_t i = 0; i < kCount; ++i) {
+    const RoiHeadOutputs &a = all[kFirst + i], &b = some[i];
+    for (int k = 0; k < 24; ++k) EXPECT_NEAR(a.heading[k], b.heading[k], 1e-5) << i;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.size_3d[k], b.size_3d[k], 1e-5) << i;
+    for (int cell = 0; cell < kRoiCells; ++cell) {
+      EXPECT_NEAR(a.vis_depth_raw[cell], b.vis_depth_raw[cell], 1e-5) << i;
+      EXPECT_NEAR(a.attention[cell], b.attention[cell], 1e-5) << i;
+    }
+  }
+}
+
 // The RoI stage and decoding from the official dense outputs, for the real 2D maps and for the
 // synthetic-RoI case (realistic box sizes: unclamped RoIs, boxes leaving the map, scale_depth
 // 1.024, varying coordinate maps).

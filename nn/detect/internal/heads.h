@@ -44,12 +44,16 @@ struct RoiHeadOutputs {
 class RoiHeads {
  public:
   explicit RoiHeads(NetworkWeights& weights);
-  // `rois`: (n, 69, 7, 7).
+  // `rois`: (n, 69, 7, 7). On the calling thread's OpenMP threads. One call at a time (the
+  // Detector serialises its calls): the scratch is kept.
   std::vector<RoiHeadOutputs> Run(const float* rois, int64_t n) const;
 
  private:
   std::vector<float> hidden_weight_, hidden_bias_;  // the six 3x3 convs: 1536 x 621
   std::array<ConvLayer, 6> out_;                    // their 1x1 convs
+  // The im2col columns and the hidden values of the last call, 6 and 15 MB at 50 RoIs: allocated
+  // and zeroed on every call they cost more than the work that fills them.
+  mutable std::vector<float> columns_, hidden_;
 };
 
 }  // namespace monolss::detect
