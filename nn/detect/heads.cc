@@ -10,6 +10,9 @@ namespace monolss::detect {
 namespace {
 
 constexpr int kHidden = 256;
+// The RoI heads' Winograd: input channels padded to a multiple of 16, rows per stacked RoI (7 and
+// a zero row), and the RoIs it is built for (the official top-k; a call may have any number).
+constexpr int64_t kWinogradChannels = 80, kStackedRows = kRoiSize + 1, kBuiltRois = 50;
 
 // C (m x n) = A (m x k) * B^T, B (n x k), all row-major.
 void MultiplyTransposed(const float* a, const float* b, int64_t m, int64_t n, int64_t k, float* c) {
@@ -78,7 +81,7 @@ constexpr int kOutputs[6] = {2, 3, 24, 1, 1, 1};
 
 }  // namespace
 
-RoiHeads::RoiHeads(NetworkWeights& weights) {
+RoiHeads::RoiHeads(NetworkWeights& weights, VectorIsa winograd) {
   for (int h = 0; h < 6; ++h) {
     const std::string name = kHeads[h];
     const bool pooled = h < 3;
@@ -86,9 +89,20 @@ RoiHeads::RoiHeads(NetworkWeights& weights) {
           &hidden_weight_, &hidden_bias_);
     out_[h] = weights.Conv(name + (pooled ? ".4" : ".2"), "", kOutputs[h], kHidden, 1, 1, true);
   }
+  if (winograd == VectorIsa::kPortable) return;
+  // The input channels padded to 80 (a multiple of 16) with zero weights; the bias is added after.
+  std::vector<float> padded(static_cast<size_t>(6 * kHidden) * kWinogradChannels * 9, 0.f);
+  for (int64_t o = 0; o < 6 * kHidden; ++o) {
+    std::copy_n(hidden_weight_.data() + o * kRoiChannels * 9, kRoiChannels * 9,
+                padded.data() + o * kWinogradChannels * 9);
+  }
+  winograd_ = std::make_unique<WinogradConv>(padded, std::vector<float>(6 * kHidden, 0.f), 6 * kHidden,
+                                             kWinogradChannels, kBuiltRois * kStackedRows, kRoiSize,
+                                             VectorLanes(winograd), winograd);
+  hidden_weight_ = {};
 }
 
-std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
+RoiHeads::HiddenLayout RoiHeads::HiddenBySgemm(const float* rois, int64_t n) const {
   constexpr int kColumns = kRoiChannels * 9, kStacked = 6 * kHidden;
   // im2col of each 7x7 RoI with zero padding 1: (n * 49 cells) x (69 * 9), every value written
   // (the buffer is reused).
@@ -113,7 +127,32 @@ std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
   }
   hidden_.resize(n * kRoiCells * kStacked);
   MultiplyTransposed(columns_.data(), hidden_weight_.data(), n * kRoiCells, kStacked, kColumns, hidden_.data());
+  return {kRoiCells * kStacked, kRoiSize * kStacked, kStacked, kStacked, 0};
+}
 
+RoiHeads::HiddenLayout RoiHeads::HiddenByWinograd(const float* rois, int64_t n) const {
+  // The RoIs one above the other in one image of the engine's blocked layout, each followed by a
+  // zero row: the 3x3 conv's zero padding of every RoI.
+  const int64_t block = VectorLanes(winograd_->isa()), rows = n * kStackedRows;
+  const int64_t plane = rows * kRoiSize * block;  // one block of channels
+  columns_.assign(kWinogradChannels / block * plane, 0.f);
+#pragma omp parallel for schedule(static)
+  for (int64_t r = 0; r < n; ++r) {
+    for (int c = 0; c < kRoiChannels; ++c) {
+      const float* from = rois + (r * kRoiChannels + c) * kRoiCells;
+      float* to = columns_.data() + c / block * plane + r * kStackedRows * kRoiSize * block + c % block;
+      for (int cell = 0; cell < kRoiCells; ++cell) to[cell * block] = from[cell];
+    }
+  }
+  hidden_.resize(6 * kHidden / block * plane);
+  winograd_->Run({columns_.data()}, {kWinogradChannels}, nullptr, hidden_.data(), false, rows);
+  return {kStackedRows * kRoiSize * block, kRoiSize * block, block, block, plane};
+}
+
+std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
+  if (n == 0) return {};
+  const HiddenLayout at = winograd_ ? HiddenByWinograd(rois, n) : HiddenBySgemm(rois, n);
+  const int64_t run = std::min<int64_t>(at.block, kHidden);  // channels of a cell stored together
   std::vector<RoiHeadOutputs> out(n);
 #pragma omp parallel for schedule(static)
   for (int64_t r = 0; r < n; ++r) {
@@ -122,23 +161,27 @@ std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
     float* const maps[3] = {o.vis_depth_raw.data(), o.vis_depth_uncer.data(), o.attention.data()};
     for (int h = 0; h < 6; ++h) {
       const ConvLayer& last = out_[h];
-      if (h < 3) {  // ReLU, average over the 49 cells, 1x1 conv
-        std::array<float, kHidden> mean{};
-        for (int cell = 0; cell < kRoiCells; ++cell) {
-          const float* v = hidden_.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
-          for (int j = 0; j < kHidden; ++j) mean[j] += std::max(v[j] + hidden_bias_[h * kHidden + j], 0.f);
+      const float* bias = hidden_bias_.data() + h * kHidden;
+      std::array<float, kHidden> mean{}, activated;
+      for (int cell = 0; cell < kRoiCells; ++cell) {
+        const float* v = hidden_.data() + r * at.roi + cell / kRoiSize * at.row + cell % kRoiSize * at.column;
+        for (int j = 0; j < kHidden; j += run) {
+          const int64_t channel = h * kHidden + j;
+          const float* values = v + channel / at.block * at.block_stride + channel % at.block;
+          if (h < 3) {  // ReLU, summed for the average over the 49 cells
+            for (int l = 0; l < run; ++l) mean[j + l] += std::max(values[l] + bias[j + l], 0.f);
+          } else {  // LeakyReLU, for the 1x1 conv of this cell
+            for (int l = 0; l < run; ++l) {
+              activated[j + l] = std::max(values[l] + bias[j + l], 0.01f * (values[l] + bias[j + l]));
+            }
+          }
         }
+        if (h >= 3) maps[h - 3][cell] = Dot(activated.data(), last.weight.data(), kHidden) + last.bias[0];
+      }
+      if (h < 3) {
         for (float& m : mean) m /= kRoiCells;
         for (int k = 0; k < kOutputs[h]; ++k) {
           pooled_outputs[h][k] = Dot(mean.data(), last.weight.data() + k * kHidden, kHidden) + last.bias[k];
-        }
-      } else {  // LeakyReLU, 1x1 conv per cell
-        const float* bias = hidden_bias_.data() + h * kHidden;
-        for (int cell = 0; cell < kRoiCells; ++cell) {
-          const float* v = hidden_.data() + (r * kRoiCells + cell) * kStacked + h * kHidden;
-          std::array<float, kHidden> activated;  // into its own array: in place it did not vectorise
-          for (int j = 0; j < kHidden; ++j) activated[j] = std::max(v[j] + bias[j], 0.01f * (v[j] + bias[j]));
-          maps[h - 3][cell] = Dot(activated.data(), last.weight.data(), kHidden) + last.bias[0];
         }
       }
     }

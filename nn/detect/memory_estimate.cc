@@ -11,8 +11,8 @@
 namespace monolss::detect {
 namespace {
 
-constexpr int64_t kFixedBytes = int64_t{240} << 20;
-constexpr int64_t kBytesPerInputPixel = 255;
+constexpr int64_t kFixedBytes = int64_t{270} << 20;
+constexpr int64_t kBytesPerInputPixel = 266;
 
 std::string Gigabytes(int64_t bytes) {
   char text[32];

@@ -9,10 +9,11 @@
 namespace monolss::detect {
 
 // About how many bytes a detector for a width x height network input holds: its weights and
-// the dense graph's buffers, which grow with the input's pixels. Measured with `/usr/bin/time -v
-// monolss detect --input-size` (peak RSS 355 MB at 1280x384, 708 MB at 2560x768, 1363 MB at
-// 3840x1152: at most 255 bytes per input pixel over 240 MiB). The weights grow a little too:
-// with more tiles fewer Winograd layers keep their 3x3 kernels instead of transformed weights.
+// the dense graph's buffers, which grow with the input's pixels, and the RoI stage's at 50 RoIs.
+// Measured with `/usr/bin/time -v monolss detect --threshold 0 --input-size` (peak RSS 413 MB at
+// 1280x384, 767 MB at 2560x768, 1420 MB at 3840x1152: at most 266 bytes per input pixel over
+// 270 MiB). The weights grow a little too: with more tiles fewer Winograd layers keep their 3x3
+// kernels instead of transformed weights.
 int64_t EstimatedDetectorBytes(int width, int height);
 
 // How many more bytes this process may have: the machine's available memory (MemAvailable), and

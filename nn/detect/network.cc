@@ -27,7 +27,11 @@ Network::Network(torchio::TorchFile file, const std::string& source, int64_t hei
   NetworkWeights weights(std::move(file), source);
   graph_ = std::make_unique<DenseGraph>(weights, height, width, options);
   box_heads_ = std::make_unique<BoxHeads>(weights);
-  roi_heads_ = std::make_unique<RoiHeads>(weights);
+  // The RoI heads' 3x3 convs on the engine's Winograd wherever its kernels run the graph's.
+  const bool own = options.convolutions == ConvolutionAlgorithm::kAuto ||
+                   options.convolutions == ConvolutionAlgorithm::kOwnWinograd ||
+                   options.convolutions == ConvolutionAlgorithm::kFastest;
+  roi_heads_ = std::make_unique<RoiHeads>(weights, own ? BestVectorIsa(16, options.winograd_isa) : VectorIsa::kPortable);
   ExpectUnusedTensors(weights);
   weights.Check();
 }

@@ -210,15 +210,16 @@ void WinogradConv::FusePointwise(const std::vector<float>& weight, const std::ve
 }
 
 void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
-                       const float* residual, float* out, bool relu) {
+                       const float* residual, float* out, bool relu, int64_t rows) {
   int64_t total = 0;
   for (const int64_t c : in_channels_of) total += c;
   if (total != in_channels_ || inputs.size() != in_channels_of.size() ||
-      !WinogradRuns(out_channels_, in_channels_of, block_)) {
+      !WinogradRuns(out_channels_, in_channels_of, block_) || rows < 0 || (rows > 0 && stride_ != 1)) {
     throw std::invalid_argument("WinogradConv: inputs do not match the weights");
   }
+  const int64_t height = rows > 0 ? rows : height_, in_height = rows > 0 ? rows : in_height_;
   const int m = output_tile_, points = stride_ == 2 ? kStrideTwoPoints : (m + 2) * (m + 2);
-  const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height_ + m - 1) / m * tiles_wide;
+  const int64_t tiles_wide = (width_ + m - 1) / m, tiles = (height + m - 1) / m * tiles_wide;
   const int threads = omp_get_max_threads();
   // A fused 1x1 sums over all output channels: one slice, whose chunk adds them up alone.
   const int64_t heads = static_cast<int64_t>(head_bias_.size());
@@ -237,8 +238,8 @@ void WinogradConv::Run(const std::vector<const float*>& inputs, const std::vecto
   void (*kernel)(const WinogradChunk&) =
       ForVectorIsa(isa_, RunWinogradChunkPortable, RunWinogradChunkAvx2, RunWinogradChunkAvx512);
   WinogradChunk base{};
-  base.height = height_, base.width = width_, base.tiles_wide = tiles_wide, base.block = block_;
-  base.in_height = in_height_, base.in_width = in_width_;
+  base.height = height, base.width = width_, base.tiles_wide = tiles_wide, base.block = block_;
+  base.in_height = in_height, base.in_width = in_width_;
   base.output_tile = m, base.stride = stride_;
   base.num_inputs = static_cast<int>(inputs.size());
   base.inputs = inputs.data(), base.input_channels = in_channels_of.data();

@@ -294,30 +294,37 @@ TEST_F(EngineParity, BoxHeadsAtPeaksEqualTheOfficialDenseMaps) {
   EXPECT_TRUE(AllClose("2D heads at the peaks", got_v, want_v, 1e-4, 1e-5));
 }
 
+// On every path of this CPU: oneDNN's sgemm over im2col columns (direct, oneDNN's Winograd), the
+// engine's Winograd on each of its paths.
 TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
   MONOLSS_REQUIRE_SHARED();
-  for (const std::string prefix : {"", "synth_"}) {
-    SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
-    const std::vector<float> rois = Values(prefix + "roi_feature");
-    const std::vector<RoiHeadOutputs> out = network_->roi_heads().Run(rois.data(), 50);
-    std::vector<float> offset, size, heading, raw, uncer, attention;
-    for (const RoiHeadOutputs& o : out) {
-      offset.insert(offset.end(), o.offset_3d.begin(), o.offset_3d.end());
-      size.insert(size.end(), o.size_3d.begin(), o.size_3d.end());
-      heading.insert(heading.end(), o.heading.begin(), o.heading.end());
-      raw.insert(raw.end(), o.vis_depth_raw.begin(), o.vis_depth_raw.end());
-      uncer.insert(uncer.end(), o.vis_depth_uncer.begin(), o.vis_depth_uncer.end());
-      attention.insert(attention.end(), o.attention.begin(), o.attention.end());
+  for (const auto& [name, options] : AlgorithmsOfThisCpu()) {
+    SCOPED_TRACE(name);
+    std::printf("[ ALGORITHM] %s\n", name.c_str());
+    const Network net(*checkpoint_, "checkpoint_zip.pth", 384, 1280, options);
+    for (const std::string prefix : {"", "synth_"}) {
+      SCOPED_TRACE(prefix.empty() ? "real" : "synthetic");
+      const std::vector<float> rois = Values(prefix + "roi_feature");
+      const std::vector<RoiHeadOutputs> out = net.roi_heads().Run(rois.data(), 50);
+      std::vector<float> offset, size, heading, raw, uncer, attention;
+      for (const RoiHeadOutputs& o : out) {
+        offset.insert(offset.end(), o.offset_3d.begin(), o.offset_3d.end());
+        size.insert(size.end(), o.size_3d.begin(), o.size_3d.end());
+        heading.insert(heading.end(), o.heading.begin(), o.heading.end());
+        raw.insert(raw.end(), o.vis_depth_raw.begin(), o.vis_depth_raw.end());
+        uncer.insert(uncer.end(), o.vis_depth_uncer.begin(), o.vis_depth_uncer.end());
+        attention.insert(attention.end(), o.attention.begin(), o.attention.end());
+      }
+      EXPECT_TRUE(AllClose(prefix + "offset_3d", offset, Values(prefix + "offset_3d"), 1e-4, 1e-4));
+      EXPECT_TRUE(AllClose(prefix + "size_3d", size, Values(prefix + "size_3d"), 1e-4, 1e-4));
+      EXPECT_TRUE(AllClose(prefix + "heading", heading, Values(prefix + "heading"), 1e-4, 1e-4));
+      EXPECT_TRUE(
+          AllClose(prefix + "vis_depth_raw", raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
+      EXPECT_TRUE(AllClose(prefix + "vis_depth_uncer", uncer, Values(prefix + "vis_depth_uncer"),
+                           1e-4, 1e-4));
+      EXPECT_TRUE(AllClose(prefix + "attention_map", attention, Values(prefix + "attention_map"),
+                           1e-4, 1e-4));
     }
-    EXPECT_TRUE(AllClose(prefix + "offset_3d", offset, Values(prefix + "offset_3d"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "size_3d", size, Values(prefix + "size_3d"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "heading", heading, Values(prefix + "heading"), 1e-4, 1e-4));
-    EXPECT_TRUE(
-        AllClose(prefix + "vis_depth_raw", raw, Values(prefix + "vis_depth_raw"), 1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "vis_depth_uncer", uncer, Values(prefix + "vis_depth_uncer"),
-                         1e-4, 1e-4));
-    EXPECT_TRUE(AllClose(prefix + "attention_map", attention, Values(prefix + "attention_map"),
-                         1e-4, 1e-4));
   }
 }
 
@@ -327,19 +334,24 @@ TEST_F(EngineParity, RoiHeadsMatchOnTheOfficialRoiFeatures) {
 TEST_F(EngineParity, RoiHeadsAfterALargerCall) {
   MONOLSS_REQUIRE_SHARED();
   const std::vector<float> rois = Values("roi_feature");
-  const std::vector<RoiHeadOutputs> all = network_->roi_heads().Run(rois.data(), 50);
-  constexpr int64_t kFirst = 43, kCount = 7;
-  const std::vector<RoiHeadOutputs> some =
-      network_->roi_heads().Run(rois.data() + kFirst * kRoiChannels * kRoiCells, kCount);
-  ASSERT_EQ(static_cast<int64_t>(some.size()), kCount);
-  for (int64_t i = 0; i < kCount; ++i) {
-    const RoiHeadOutputs &a = all[kFirst + i], &b = some[i];
-    for (int k = 0; k < 24; ++k) EXPECT_NEAR(a.heading[k], b.heading[k], 1e-5) << i;
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.size_3d[k], b.size_3d[k], 1e-5) << i;
-    for (int cell = 0; cell < kRoiCells; ++cell) {
-      EXPECT_NEAR(a.vis_depth_raw[cell], b.vis_depth_raw[cell], 1e-5) << i;
-      EXPECT_NEAR(a.attention[cell], b.attention[cell], 1e-5) << i;
+  const Network direct(*checkpoint_, "checkpoint_zip.pth", 384, 1280, {ConvolutionAlgorithm::kDirect});
+  // The engine's Winograd, then the sgemm.
+  for (const Network* net : std::vector<const Network*>{network_, &direct}) {
+    const std::vector<RoiHeadOutputs> all = net->roi_heads().Run(rois.data(), 50);
+    constexpr int64_t kFirst = 43, kCount = 7;
+    const std::vector<RoiHeadOutputs> some =
+        net->roi_heads().Run(rois.data() + kFirst * kRoiChannels * kRoiCells, kCount);
+    ASSERT_EQ(static_cast<int64_t>(some.size()), kCount);
+    for (int64_t i = 0; i < kCount; ++i) {
+      const RoiHeadOutputs &a = all[kFirst + i], &b = some[i];
+      for (int k = 0; k < 24; ++k) EXPECT_NEAR(a.heading[k], b.heading[k], 1e-5) << i;
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.size_3d[k], b.size_3d[k], 1e-5) << i;
+      for (int cell = 0; cell < kRoiCells; ++cell) {
+        EXPECT_NEAR(a.vis_depth_raw[cell], b.vis_depth_raw[cell], 1e-5) << i;
+        EXPECT_NEAR(a.attention[cell], b.attention[cell], 1e-5) << i;
+      }
     }
+    EXPECT_TRUE(net->roi_heads().Run(rois.data(), 0).empty());
   }
 }
 

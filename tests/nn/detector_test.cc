@@ -195,8 +195,6 @@ TEST(Detector, RejectsBadOptionsAndWeights) {
   EXPECT_NE(options.Validate().find("mean sizes"), std::string::npos);
 }
 
-// A thread count applies to the calling thread only while the scope lasts: another thread's
-// count is untouched, and the caller's comes back.
 // In a child whose address space may grow by 1 GB more (as under `ulimit -v`; the test process
 // itself keeps no limit): 0 when the estimate passes 1280x384 and refuses 4096x4096, by itself
 // and in the detector before the weights are opened.
@@ -207,7 +205,7 @@ int RefusalUnderALimit() {
   const rlimit limit{bytes, bytes};
   if (::setrlimit(RLIMIT_AS, &limit) != 0) return 3;
   if (!detect::InputMemoryProblem(1280, 384).empty()) return 4;
-  if (detect::InputMemoryProblem(4096, 4096).find("a 4096 x 4096 network input needs about 4.22 GB, more than the ") != 0) {
+  if (detect::InputMemoryProblem(4096, 4096).find("a 4096 x 4096 network input needs about 4.42 GB, more than the ") != 0) {
     return 5;
   }
   detect::DetectorOptions o;
@@ -222,11 +220,14 @@ int RefusalUnderALimit() {
 }
 
 TEST(InputMemory, AnInputSizeBeyondWhatTheProcessCanHaveIsRefusedBeforeLoading) {
-  EXPECT_NEAR(static_cast<double>(detect::EstimatedDetectorBytes(1280, 384)), 346276e3 * 1.024, 30e6);
+  // Peak RSS of monolss detect --threshold 0 (50 RoIs): 403,132 KiB.
+  EXPECT_NEAR(static_cast<double>(detect::EstimatedDetectorBytes(1280, 384)), 403132e3 * 1.024, 30e6);
   EXPECT_GT(detect::EstimatedDetectorBytes(8192, 8192), int64_t{13} << 30);
   EXPECT_EXIT(std::_Exit(RefusalUnderALimit()), ::testing::ExitedWithCode(0), "");
 }
 
+// A thread count applies to the calling thread only while the scope lasts: another thread's
+// count is untouched, and the caller's comes back.
 TEST(ThreadScope, SetsTheCallingThreadsCountOnlyAndRestoresIt) {
   const int before = omp_get_max_threads();
   int inside_a = 0, inside_b = 0, after_b = 0;

@@ -67,9 +67,11 @@ class WinogradConv {
   // out = relu?(conv(concat(inputs)) + bias [+ residual]); inputs[i] has in_channels_of[i]
   // channels (summing to in_channels); `residual` (may be null) and `out` have out_channels
   // (with FusePointwise, `out` has its channels: out's first block, the rest of it zero).
-  // `out` must not alias an input or the residual.
+  // `out` must not alias an input or the residual. `rows` (stride 1 only; 0: the height it was
+  // built for): this call's input and output height, for images of varying height (the weights
+  // do not depend on it).
   void Run(const std::vector<const float*>& inputs, const std::vector<int64_t>& in_channels_of,
-           const float* residual, float* out, bool relu);
+           const float* residual, float* out, bool relu, int64_t rows = 0);
 
   VectorIsa isa() const { return isa_; }
   int output_tile() const { return output_tile_; }
