@@ -31,7 +31,8 @@ Network::Network(torchio::TorchFile file, const std::string& source, int64_t hei
   const bool own = options.convolutions == ConvolutionAlgorithm::kAuto ||
                    options.convolutions == ConvolutionAlgorithm::kOwnWinograd ||
                    options.convolutions == ConvolutionAlgorithm::kFastest;
-  roi_heads_ = std::make_unique<RoiHeads>(weights, own ? BestVectorIsa(16, options.winograd_isa) : VectorIsa::kPortable);
+  const VectorIsa roi_isa = own ? BestVectorIsa(16, options.winograd_isa) : VectorIsa::kPortable;
+  roi_heads_ = std::make_unique<RoiHeads>(weights, roi_isa);
   ExpectUnusedTensors(weights);
   weights.Check();
 }
