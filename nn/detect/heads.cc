@@ -106,14 +106,14 @@ RoiHeads::HiddenLayout RoiHeads::HiddenBySgemm(const float* rois, int64_t n) con
   constexpr int kColumns = kRoiChannels * 9, kStacked = 6 * kHidden;
   // im2col of each 7x7 RoI with zero padding 1: (n * 49 cells) x (69 * 9), every value written
   // (the buffer is reused).
-  columns_.resize(n * kRoiCells * kColumns);
+  input_.resize(n * kRoiCells * kColumns);
 #pragma omp parallel for schedule(static)
   for (int64_t r = 0; r < n; ++r) {
     for (int c = 0; c < kRoiChannels; ++c) {
       const float* plane = rois + (r * kRoiChannels + c) * kRoiCells;
       for (int y = 0; y < kRoiSize; ++y) {
         for (int x = 0; x < kRoiSize; ++x) {
-          float* row = columns_.data() + (r * kRoiCells + y * kRoiSize + x) * kColumns + c * 9;
+          float* row = input_.data() + (r * kRoiCells + y * kRoiSize + x) * kColumns + c * 9;
           for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
               const int yy = y + dy, xx = x + dx;
@@ -126,8 +126,8 @@ RoiHeads::HiddenLayout RoiHeads::HiddenBySgemm(const float* rois, int64_t n) con
     }
   }
   hidden_.resize(n * kRoiCells * kStacked);
-  MultiplyTransposed(columns_.data(), hidden_weight_.data(), n * kRoiCells, kStacked, kColumns, hidden_.data());
-  return {kRoiCells * kStacked, kRoiSize * kStacked, kStacked, kStacked, 0};
+  MultiplyTransposed(input_.data(), hidden_weight_.data(), n * kRoiCells, kStacked, kColumns, hidden_.data());
+  return {kRoiCells * kStacked, kRoiSize * kStacked, kStacked, 0};
 }
 
 RoiHeads::HiddenLayout RoiHeads::HiddenByWinograd(const float* rois, int64_t n) const {
@@ -135,18 +135,18 @@ RoiHeads::HiddenLayout RoiHeads::HiddenByWinograd(const float* rois, int64_t n) 
   // zero row: the 3x3 conv's zero padding of every RoI.
   const int64_t block = VectorLanes(winograd_->isa()), rows = n * kStackedRows;
   const int64_t plane = rows * kRoiSize * block;  // one block of channels
-  columns_.assign(kWinogradChannels / block * plane, 0.f);
+  input_.assign(kWinogradChannels / block * plane, 0.f);
 #pragma omp parallel for schedule(static)
   for (int64_t r = 0; r < n; ++r) {
     for (int c = 0; c < kRoiChannels; ++c) {
       const float* from = rois + (r * kRoiChannels + c) * kRoiCells;
-      float* to = columns_.data() + c / block * plane + r * kStackedRows * kRoiSize * block + c % block;
+      float* to = input_.data() + c / block * plane + r * kStackedRows * kRoiSize * block + c % block;
       for (int cell = 0; cell < kRoiCells; ++cell) to[cell * block] = from[cell];
     }
   }
   hidden_.resize(6 * kHidden / block * plane);
-  winograd_->Run({columns_.data()}, {kWinogradChannels}, nullptr, hidden_.data(), false, rows);
-  return {kStackedRows * kRoiSize * block, kRoiSize * block, block, block, plane};
+  winograd_->Run({input_.data()}, {kWinogradChannels}, nullptr, hidden_.data(), false, rows);
+  return {kStackedRows * kRoiSize * block, kRoiSize * block, block, plane};
 }
 
 std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
@@ -164,7 +164,7 @@ std::vector<RoiHeadOutputs> RoiHeads::Run(const float* rois, int64_t n) const {
       const float* bias = hidden_bias_.data() + h * kHidden;
       std::array<float, kHidden> mean{}, activated;
       for (int cell = 0; cell < kRoiCells; ++cell) {
-        const float* v = hidden_.data() + r * at.roi + cell / kRoiSize * at.row + cell % kRoiSize * at.column;
+        const float* v = hidden_.data() + r * at.roi + cell / kRoiSize * at.row + cell % kRoiSize * at.block;
         for (int j = 0; j < kHidden; j += run) {
           const int64_t channel = h * kHidden + j;
           const float* values = v + channel / at.block * at.block_stride + channel % at.block;

@@ -56,10 +56,12 @@ class RoiHeads {
   std::vector<RoiHeadOutputs> Run(const float* rois, int64_t n) const;
 
  private:
-  // Where channel j of RoI r's cell (y, x) is among the hidden values of a call.
+  // Where channel j of RoI r's cell (y, x) is among the hidden values of a call: blocks of
+  // channels stored together, a cell's block after the previous cell's (so the column stride is
+  // the block), the next block of channels block_stride further.
   struct HiddenLayout {
-    int64_t roi, row, column;  // strides
-    int64_t block, block_stride;  // channels stored together, and from one such block to the next
+    int64_t roi, row;  // strides
+    int64_t block, block_stride;
   };
   HiddenLayout HiddenBySgemm(const float* rois, int64_t n) const;
   HiddenLayout HiddenByWinograd(const float* rois, int64_t n) const;
@@ -67,9 +69,10 @@ class RoiHeads {
   std::vector<float> hidden_weight_, hidden_bias_;  // the six 3x3 convs: 1536 x 621 (the sgemm's)
   std::array<ConvLayer, 6> out_;                    // their 1x1 convs
   std::unique_ptr<WinogradConv> winograd_;          // the six 3x3 convs as one (null: the sgemm)
-  // The scratch of the last call (the im2col columns or the stacked RoIs, the hidden values,
-  // ~20 MB at 50 RoIs): allocated and zeroed on every call it cost more than the work on it.
-  mutable std::vector<float> columns_, hidden_;
+  // The scratch of the last call (the conv's input: the im2col columns or the stacked RoIs; the
+  // hidden values; ~20 MB at 50 RoIs): allocated and zeroed on every call it cost more than the
+  // work on it.
+  mutable std::vector<float> input_, hidden_;
 };
 
 }  // namespace monolss::detect
